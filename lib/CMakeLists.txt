@@ -1,0 +1,5 @@
+add_subdirectory(model)
+add_subdirectory(control)
+add_subdirectory(rt)
+add_subdirectory(dds)
+add_subdirectory(mission)

@@ -1,0 +1,4 @@
+add_library(flight_control src/ziegler_nichols.cpp)
+add_library(flight::control ALIAS flight_control)
+target_include_directories(flight_control PUBLIC include)
+target_link_libraries(flight_control PUBLIC Eigen3::Eigen PRIVATE flight_warnings)

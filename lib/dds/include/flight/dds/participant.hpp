@@ -1,0 +1,143 @@
+#pragma once
+// One Fast DDS participant per process and typed writers/readers on it, after the shape of Fast
+// DDS's own examples (participant -> type -> topic -> writer/reader, each checked) but with
+// factories that return an error text instead of throwing, and one owner that tears down.
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "flight/dds/qos.hpp"
+
+namespace flight::dds {
+
+// Domain id: FLIGHT_DOMAIN_ID from the environment when set (so tests side by side never talk
+// to each other), else the configured value.
+int domain_id(int configured);
+
+class Participant;
+
+template <typename T>
+class Writer {
+ public:
+  bool write(const T& sample) {
+    return writer_->write(const_cast<T*>(&sample));
+  }
+  // Readers currently matched.
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+  eprosima::fastdds::dds::DataWriter* raw() { return writer_; }
+
+ private:
+  friend class Participant;
+  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : writer_(w) {}
+  eprosima::fastdds::dds::DataWriter* writer_;
+};
+
+// Calls on_sample(sample) on Fast DDS's listener thread for every valid sample received.
+template <typename T>
+class Reader : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  using Callback = std::function<void(const T&)>;
+  int matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus st;
+    reader_->get_subscription_matched_status(st);
+    return st.current_count;
+  }
+  void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) callback_(sample_);
+    }
+  }
+
+ private:
+  friend class Participant;
+  explicit Reader(Callback cb) : callback_(std::move(cb)) {}
+  Callback callback_;
+  T sample_{};
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+class Participant {
+ public:
+  // name appears in discovery (e.g. "flightd"). Returns nullptr and fills err on failure.
+  static std::unique_ptr<Participant> create(int domain, const std::string& name, std::string& err);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  // PubSub is the fastddsgen-generated TopicDataType of T.
+  template <typename T, typename PubSub>
+  std::unique_ptr<Writer<T>> writer(const std::string& topic, QosKind kind, std::string& err) {
+    auto* t = topic_for<PubSub>(topic, err);
+    if (!t) return nullptr;
+    auto* w = publisher_->create_datawriter(t, writer_qos(kind));
+    if (!w) {
+      err = "cannot create a writer on " + topic;
+      return nullptr;
+    }
+    return std::unique_ptr<Writer<T>>(new Writer<T>(w));
+  }
+
+  template <typename T, typename PubSub>
+  std::unique_ptr<Reader<T>> reader(const std::string& topic, QosKind kind,
+                                    typename Reader<T>::Callback cb, std::string& err) {
+    auto* t = topic_for<PubSub>(topic, err);
+    if (!t) return nullptr;
+    std::unique_ptr<Reader<T>> rd(new Reader<T>(std::move(cb)));
+    rd->reader_ = subscriber_->create_datareader(t, reader_qos(kind), rd.get());
+    if (!rd->reader_) {
+      err = "cannot create a reader on " + topic;
+      return nullptr;
+    }
+    return rd;
+  }
+
+  // Detach a reader before its object is destroyed so that no callback runs on a dead object.
+  template <typename T>
+  void close(std::unique_ptr<Reader<T>>& r) {
+    if (r && r->reader_) subscriber_->delete_datareader(r->reader_);
+    r.reset();
+  }
+  template <typename T>
+  void close(std::unique_ptr<Writer<T>>& w) {
+    if (w) publisher_->delete_datawriter(w->writer_);
+    w.reset();
+  }
+
+  [[nodiscard]] int domain() const { return domain_; }
+
+ private:
+  Participant() = default;
+  template <typename PubSub>
+  eprosima::fastdds::dds::Topic* topic_for(const std::string& name, std::string& err) {
+    if (auto* existing = participant_->find_topic(name, eprosima::fastrtps::Duration_t(0, 0))) return existing;
+    eprosima::fastdds::dds::TypeSupport ts(new PubSub());
+    if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK &&
+        participant_->find_type(ts.get_type_name()).empty()) {
+      err = "cannot register type " + ts.get_type_name();
+      return nullptr;
+    }
+    auto* t = participant_->create_topic(name, ts.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    if (!t) err = "cannot create topic " + name;
+    return t;
+  }
+
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  int domain_ = 0;
+};
+
+}  // namespace flight::dds

@@ -1,0 +1,18 @@
+#pragma once
+// The three kinds of stream and their QoS:
+//  sensor   best-effort, keep-last 4, volatile: a late sample is worth less than the next one
+//  command  reliable, keep-last 32, volatile: requests, replies, actuator commands
+//  lockstep reliable, transient-local, keep-all: every stream when the simulator owns time, so
+//           that no step is ever lost (a lost step would stall the loop) and a process that
+//           matches late still gets what was sent before it joined.
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+namespace flight::dds {
+
+enum class QosKind { sensor, command, lockstep };
+
+eprosima::fastdds::dds::DataWriterQos writer_qos(QosKind k);
+eprosima::fastdds::dds::DataReaderQos reader_qos(QosKind k);
+
+}  // namespace flight::dds

@@ -1,0 +1,51 @@
+#include "flight/dds/participant.hpp"
+
+#include <cstdlib>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+namespace flight::dds {
+
+using namespace eprosima::fastdds::dds;
+
+int domain_id(int configured) {
+  if (const char* env = std::getenv("FLIGHT_DOMAIN_ID")) {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end != env && *end == '\0' && v >= 0 && v <= 232) return static_cast<int>(v);
+  }
+  return configured;
+}
+
+std::unique_ptr<Participant> Participant::create(int domain, const std::string& name, std::string& err) {
+  if (domain < 0 || domain > 232) {
+    err = "DDS domain id " + std::to_string(domain) + " is outside 0..232";
+    return nullptr;
+  }
+  std::unique_ptr<Participant> p(new Participant());
+  p->domain_ = domain;
+  DomainParticipantQos pq = PARTICIPANT_QOS_DEFAULT;
+  pq.name(name);
+  p->participant_ = DomainParticipantFactory::get_instance()->create_participant(domain, pq);
+  if (!p->participant_) {
+    err = "cannot create a DDS participant on domain " + std::to_string(domain);
+    return nullptr;
+  }
+  p->publisher_ = p->participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  p->subscriber_ = p->participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (!p->publisher_ || !p->subscriber_) {
+    err = "cannot create a DDS publisher/subscriber";
+    return nullptr;
+  }
+  return p;
+}
+
+Participant::~Participant() {
+  if (participant_) {
+    participant_->delete_contained_entities();
+    DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+}  // namespace flight::dds

@@ -1,0 +1,48 @@
+#include "flight/dds/qos.hpp"
+
+namespace flight::dds {
+
+using namespace eprosima::fastdds::dds;
+
+namespace {
+template <typename Qos>
+void apply(Qos& q, QosKind k) {
+  switch (k) {
+    case QosKind::sensor:
+      q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+      q.durability().kind = VOLATILE_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 4;
+      break;
+    case QosKind::command:
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = VOLATILE_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 32;
+      break;
+    case QosKind::lockstep:
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = KEEP_ALL_HISTORY_QOS;
+      q.resource_limits().max_samples = 20000;
+      q.resource_limits().max_instances = 1;
+      q.resource_limits().max_samples_per_instance = 20000;
+      break;
+  }
+}
+}  // namespace
+
+DataWriterQos writer_qos(QosKind k) {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  apply(q, k);
+  if (k == QosKind::lockstep) q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
+  return q;
+}
+
+DataReaderQos reader_qos(QosKind k) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  apply(q, k);
+  return q;
+}
+
+}  // namespace flight::dds

@@ -1,0 +1,61 @@
+#pragma once
+// Nonlinear 6-DOF multirotor: Newton-Euler rigid body with quaternion attitude, first-order motor
+// dynamics and ground contact. Seed 000 eq. 3 and seed 004 eq. 2-5, kept nonlinear, including the
+// gyroscopic term w x (J w) that the linear models drop.
+#include <array>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include "flight/model/vehicle_model.hpp"
+
+namespace flight::model {
+
+struct PlantState {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();     // world ENU
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();   // world
+  Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  // body -> world
+  Eigen::Vector3d omega_radps = Eigen::Vector3d::Zero();    // body
+  std::array<double, kMaxRotors> rotor_radps{};             // actual rotor speeds
+};
+
+struct PlantDerivative {
+  Eigen::Vector3d dposition, dvelocity, domega;
+  Eigen::Vector4d dattitude;  // quaternion coefficients (w, x, y, z)
+  std::array<double, kMaxRotors> drotor{};
+};
+
+class RigidBodyPlant {
+ public:
+  explicit RigidBodyPlant(const VehicleModel& m);
+
+  // Advances by dt with the rotor speed commands held constant (RK4, then ground contact).
+  void step(double dt, const std::array<double, kMaxRotors>& command_radps);
+  [[nodiscard]] PlantDerivative derivative(const PlantState& s,
+                                           const std::array<double, kMaxRotors>& command_radps) const;
+  // Body wrench [T, tau] produced by the given rotor speeds.
+  [[nodiscard]] Eigen::Vector4d wrench(const std::array<double, kMaxRotors>& rotor_radps) const;
+  // Specific force in the body frame (what an ideal accelerometer reads).
+  [[nodiscard]] Eigen::Vector3d specific_force() const;
+
+  PlantState& state() { return s_; }
+  [[nodiscard]] const PlantState& state() const { return s_; }
+  [[nodiscard]] bool landed() const { return landed_; }
+  [[nodiscard]] bool crashed() const { return crashed_; }
+  [[nodiscard]] const Eigen::Vector3d& acceleration() const { return accel_world_; }
+  [[nodiscard]] const VehicleModel& model() const { return m_; }
+
+  // Touch-down faster than this, or a tilt beyond crash_tilt_rad on the ground, is a crash.
+  double crash_speed_mps = 2.0;
+  double crash_tilt_rad = 1.2;
+
+ private:
+  void apply_ground_contact();
+
+  VehicleModel m_;
+  Eigen::Matrix<double, 4, Eigen::Dynamic> alloc_;
+  PlantState s_;
+  Eigen::Vector3d accel_world_ = Eigen::Vector3d::Zero();
+  bool landed_ = true;
+  bool crashed_ = false;
+};
+
+}  // namespace flight::model

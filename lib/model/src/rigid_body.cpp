@@ -1,0 +1,104 @@
+#include "flight/model/rigid_body.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flight::model {
+
+RigidBodyPlant::RigidBodyPlant(const VehicleModel& m) : m_(m), alloc_(m.allocation()) {}
+
+Eigen::Vector4d RigidBodyPlant::wrench(const std::array<double, kMaxRotors>& w) const {
+  Eigen::VectorXd sq(m_.rotor_count);
+  for (int i = 0; i < m_.rotor_count; ++i) sq[i] = w[i] * w[i];
+  return alloc_ * sq;
+}
+
+PlantDerivative RigidBodyPlant::derivative(const PlantState& s,
+                                           const std::array<double, kMaxRotors>& cmd) const {
+  PlantDerivative d;
+  const Eigen::Vector4d u = wrench(s.rotor_radps);
+  const Eigen::Matrix3d r = s.attitude.normalized().toRotationMatrix();
+  const Eigen::Vector3d thrust_world = r * Eigen::Vector3d(0, 0, u[0]);
+  d.dposition = s.velocity_mps;
+  d.dvelocity = thrust_world / m_.mass_kg - Eigen::Vector3d(0, 0, m_.gravity_mps2);
+  // Euler's equation J w' = tau - w x (J w).
+  const Eigen::Vector3d jw = m_.inertia_kgm2.cwiseProduct(s.omega_radps);
+  d.domega = (u.tail<3>() - s.omega_radps.cross(jw)).cwiseQuotient(m_.inertia_kgm2);
+  // q' = 1/2 q (x) [0, w]
+  const Eigen::Quaterniond& q = s.attitude;
+  const Eigen::Quaterniond dq = q * Eigen::Quaterniond(0, s.omega_radps.x(), s.omega_radps.y(), s.omega_radps.z());
+  d.dattitude = 0.5 * Eigen::Vector4d(dq.w(), dq.x(), dq.y(), dq.z());
+  for (int i = 0; i < m_.rotor_count; ++i)
+    d.drotor[i] = (cmd[i] - s.rotor_radps[i]) / m_.motor_time_constant_s;
+  return d;
+}
+
+namespace {
+PlantState add(const PlantState& s, const PlantDerivative& d, double h) {
+  PlantState o = s;
+  o.position_m += h * d.dposition;
+  o.velocity_mps += h * d.dvelocity;
+  o.omega_radps += h * d.domega;
+  o.attitude.coeffs() += h * Eigen::Vector4d(d.dattitude[1], d.dattitude[2], d.dattitude[3], d.dattitude[0]);
+  for (size_t i = 0; i < s.rotor_radps.size(); ++i) o.rotor_radps[i] += h * d.drotor[i];
+  return o;
+}
+}  // namespace
+
+void RigidBodyPlant::step(double dt, const std::array<double, kMaxRotors>& command) {
+  std::array<double, kMaxRotors> cmd{};
+  for (int i = 0; i < m_.rotor_count; ++i)
+    cmd[i] = std::isfinite(command[i])
+                 ? std::clamp(command[i], m_.rotor_speed_min_radps, m_.rotor_speed_max_radps)
+                 : 0.0;
+  const PlantDerivative k1 = derivative(s_, cmd);
+  const PlantDerivative k2 = derivative(add(s_, k1, dt / 2), cmd);
+  const PlantDerivative k3 = derivative(add(s_, k2, dt / 2), cmd);
+  const PlantDerivative k4 = derivative(add(s_, k3, dt), cmd);
+  PlantState n = s_;
+  n.position_m += dt / 6 * (k1.dposition + 2 * k2.dposition + 2 * k3.dposition + k4.dposition);
+  n.velocity_mps += dt / 6 * (k1.dvelocity + 2 * k2.dvelocity + 2 * k3.dvelocity + k4.dvelocity);
+  n.omega_radps += dt / 6 * (k1.domega + 2 * k2.domega + 2 * k3.domega + k4.domega);
+  const Eigen::Vector4d dq = dt / 6 * (k1.dattitude + 2 * k2.dattitude + 2 * k3.dattitude + k4.dattitude);
+  n.attitude.coeffs() += Eigen::Vector4d(dq[1], dq[2], dq[3], dq[0]);
+  n.attitude.normalize();
+  for (int i = 0; i < m_.rotor_count; ++i)
+    n.rotor_radps[i] += dt / 6 * (k1.drotor[i] + 2 * k2.drotor[i] + 2 * k3.drotor[i] + k4.drotor[i]);
+  accel_world_ = (n.velocity_mps - s_.velocity_mps) / dt;
+  s_ = n;
+  apply_ground_contact();
+}
+
+void RigidBodyPlant::apply_ground_contact() {
+  if (s_.position_m.z() > 0.0) {
+    landed_ = false;
+    return;
+  }
+  // The ground is rigid and absorbs the impact: the vehicle rests at z = 0, level in roll and pitch.
+  const double impact = -s_.velocity_mps.z();
+  const Eigen::Vector3d body_z = s_.attitude * Eigen::Vector3d::UnitZ();
+  const double tilt = std::acos(std::clamp(body_z.z(), -1.0, 1.0));
+  if (!landed_ && (impact > crash_speed_mps || tilt > crash_tilt_rad)) crashed_ = true;
+  s_.position_m.z() = 0.0;
+  const Eigen::Vector3d thrust_world = s_.attitude * Eigen::Vector3d(0, 0, wrench(s_.rotor_radps)[0]);
+  const bool pushed_up = thrust_world.z() > m_.mass_kg * m_.gravity_mps2;
+  if (!pushed_up) {
+    const double yaw = std::atan2(2 * (s_.attitude.w() * s_.attitude.z() + s_.attitude.x() * s_.attitude.y()),
+                                  1 - 2 * (s_.attitude.y() * s_.attitude.y() + s_.attitude.z() * s_.attitude.z()));
+    s_.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+    s_.velocity_mps.setZero();
+    s_.omega_radps.setZero();
+    accel_world_.setZero();
+    landed_ = true;
+  } else {
+    s_.velocity_mps.z() = std::max(0.0, s_.velocity_mps.z());
+    landed_ = false;
+  }
+}
+
+Eigen::Vector3d RigidBodyPlant::specific_force() const {
+  const Eigen::Vector3d f_world = accel_world_ + Eigen::Vector3d(0, 0, m_.gravity_mps2);
+  return s_.attitude.conjugate() * f_world;
+}
+
+}  // namespace flight::model

@@ -1,0 +1,125 @@
+#include "flight/model/vehicle_model.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <yaml-cpp/yaml.h>
+
+namespace flight::model {
+
+double VehicleModel::hover_rotor_speed() const {
+  return std::sqrt(mass_kg * gravity_mps2 / (rotor_count * k_thrust));
+}
+
+Eigen::Matrix<double, 4, Eigen::Dynamic> VehicleModel::allocation() const {
+  Eigen::Matrix<double, 4, Eigen::Dynamic> a(4, rotor_count);
+  const double step = 2.0 * M_PI / rotor_count;
+  const double offset = layout == RotorLayout::plus ? 0.0 : step / 2.0;
+  for (int i = 0; i < rotor_count; ++i) {
+    // Rotor i sits at angle offset + i*step (counter-clockwise from +x); even index spins so that
+    // its reaction torque is +z (rotor 1 of seed 001).
+    const double ang = offset + i * step;
+    const double x = arm_length_m * std::cos(ang), y = arm_length_m * std::sin(ang);
+    a(0, i) = k_thrust;
+    a(1, i) = y * k_thrust;   // r x F, F along +z: tau_x = y F
+    a(2, i) = -x * k_thrust;  // tau_y = -x F
+    a(3, i) = (i % 2 == 0 ? 1.0 : -1.0) * k_drag;
+  }
+  // Clean round-off so that exact zeros of the "plus" layout stay exact.
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < rotor_count; ++c)
+      if (std::abs(a(r, c)) < 1e-15 * k_thrust) a(r, c) = 0.0;
+  return a;
+}
+
+namespace {
+
+template <typename T>
+bool read(const YAML::Node& n, const char* key, T& out, std::string& err) {
+  if (!n[key]) return false;
+  try {
+    out = n[key].as<T>();
+  } catch (const YAML::Exception& e) {
+    err = std::string("key '") + key + "': " + e.what();
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string parse_vehicle_model(const std::string& yaml_text, VehicleModel& out) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    return std::string("not valid YAML: ") + e.what();
+  }
+  if (!root.IsMap()) return "a vehicle model must be a YAML mapping";
+  static const std::set<std::string> known = {
+      "name", "mass_kg", "gravity_mps2", "arm_length_m", "inertia_kgm2", "k_thrust", "k_drag",
+      "motor_time_constant_s", "rotor_speed_min_radps", "rotor_speed_max_radps", "rotor_count",
+      "layout", "effects", "description"};
+  for (const auto& kv : root) {
+    const auto key = kv.first.as<std::string>();
+    if (!known.count(key)) return "unknown key '" + key + "'";
+  }
+  VehicleModel m;
+  std::string err;
+  read(root, "name", m.name, err);
+  read(root, "mass_kg", m.mass_kg, err);
+  read(root, "gravity_mps2", m.gravity_mps2, err);
+  read(root, "arm_length_m", m.arm_length_m, err);
+  read(root, "k_thrust", m.k_thrust, err);
+  read(root, "k_drag", m.k_drag, err);
+  read(root, "motor_time_constant_s", m.motor_time_constant_s, err);
+  read(root, "rotor_speed_min_radps", m.rotor_speed_min_radps, err);
+  read(root, "rotor_speed_max_radps", m.rotor_speed_max_radps, err);
+  read(root, "rotor_count", m.rotor_count, err);
+  std::vector<double> inertia;
+  if (read(root, "inertia_kgm2", inertia, err) && err.empty()) {
+    if (inertia.size() != 3) return "inertia_kgm2 needs three values [Jx, Jy, Jz]";
+    m.inertia_kgm2 = {inertia[0], inertia[1], inertia[2]};
+  }
+  std::string layout;
+  if (read(root, "layout", layout, err) && err.empty()) {
+    if (layout == "plus") m.layout = RotorLayout::plus;
+    else if (layout == "x") m.layout = RotorLayout::x;
+    else return "layout must be 'plus' or 'x', not '" + layout + "'";
+  }
+  if (!err.empty()) return err;
+  if (auto v = validate(m); !v.empty()) return v;
+  out = m;
+  return {};
+}
+
+std::string load_vehicle_model(const std::string& path, VehicleModel& out) {
+  std::ifstream f(path);
+  if (!f) return "cannot open vehicle model '" + path + "'";
+  std::stringstream ss;
+  ss << f.rdbuf();
+  auto err = parse_vehicle_model(ss.str(), out);
+  return err.empty() ? err : path + ": " + err;
+}
+
+std::string validate(const VehicleModel& m) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(m.mass_kg)) return "mass_kg must be positive";
+  if (!positive(m.gravity_mps2)) return "gravity_mps2 must be positive";
+  if (!positive(m.arm_length_m)) return "arm_length_m must be positive";
+  for (int i = 0; i < 3; ++i)
+    if (!positive(m.inertia_kgm2[i])) return "inertia_kgm2 values must be positive";
+  if (!positive(m.k_thrust)) return "k_thrust must be positive";
+  if (!positive(m.k_drag)) return "k_drag must be positive";
+  if (!positive(m.motor_time_constant_s)) return "motor_time_constant_s must be positive";
+  if (m.rotor_count < 4 || m.rotor_count > kMaxRotors || m.rotor_count % 2 != 0)
+    return "rotor_count must be 4, 6 or 8";
+  if (!std::isfinite(m.rotor_speed_min_radps) || m.rotor_speed_min_radps < 0.0 ||
+      !positive(m.rotor_speed_max_radps) || m.rotor_speed_max_radps <= m.rotor_speed_min_radps)
+    return "need 0 <= rotor_speed_min_radps < rotor_speed_max_radps";
+  if (m.hover_rotor_speed() > 0.9 * m.rotor_speed_max_radps)
+    return "rotor_speed_max_radps leaves less than 10 % margin above hover: the vehicle cannot be controlled";
+  return {};
+}
+
+}  // namespace flight::model

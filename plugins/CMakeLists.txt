@@ -1,0 +1,22 @@
+# The ABI header is a C header; the C++ helper adds a base class and the export macro.
+add_library(flight_plugin_api INTERFACE)
+add_library(flight::plugin_api ALIAS flight_plugin_api)
+target_include_directories(flight_plugin_api INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+
+# flight_add_plugin(name sources...): MODULE library name.so (no lib prefix) in build/plugins,
+# exporting only flight_plugin_entry (version script) and linked with -z defs so that a missing
+# symbol fails the build, not the load.
+function(flight_add_plugin name)
+  set(target flight_plugin_${name})
+  add_library(${target} MODULE ${ARGN})
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${name}
+    LIBRARY_OUTPUT_DIRECTORY ${FLIGHT_PLUGIN_BUILD_DIR}
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_link_libraries(${target} PRIVATE flight::plugin_api flight::control Eigen3::Eigen yaml-cpp flight_warnings)
+  target_link_options(${target} PRIVATE -Wl,-z,defs
+    -Wl,--version-script=${PROJECT_SOURCE_DIR}/plugins/plugin.version)
+  install(TARGETS ${target} LIBRARY DESTINATION ${FLIGHT_PLUGIN_INSTALL_DIR})
+endfunction()
+
+add_subdirectory(pid_cascade)

@@ -1,0 +1,1 @@
+flight_add_plugin(pid_cascade pid_cascade.cpp)

@@ -1,0 +1,29 @@
+# pid_cascade parameters (PX4's params layout: description, unit, min, max, default).
+# PID form, seed 000 eq. 15: u = kp (e + 1/ti_s * integral(e) + td_s * de/dt).
+max_tilt_rad:   {description: tilt the speed loop may ask for, unit: rad, min: 0.05, max: 0.8, default: 0.35}
+max_speed_mps:  {description: horizontal speed the position loop may ask for, unit: m/s, min: 0.1, max: 10, default: 2.0}
+max_climb_mps:  {description: climb/descent rate clamp on the reference, unit: m/s, min: 0.1, max: 5, default: 1.5}
+speed_derivative_filter_s: {description: time constant of the filtered velocity difference used by the speed D term, unit: s, min: 0.001, max: 1, default: 0.05}
+position:
+  kp:   {description: position gain Kpp, unit: 1/s, min: 0, max: 10, default: 1.0}
+  ti_s: {description: integral time Tip (.inf = none), unit: s, min: 0.01, max: .inf, default: .inf}
+  td_s: {description: derivative time Tdp, unit: s, min: 0, max: 5, default: 0.0}
+speed:
+  kcr:  {description: Ziegler-Nichols critical gain (sets kp, ti_s, td_s), unit: rad/(m/s), min: 0, max: 10, default: 0.4}
+  tcr:  {description: Ziegler-Nichols critical period, unit: s, min: 0, max: 60, default: 2.5}
+  zn_type: {description: Ziegler-Nichols row, values: [p, pi, pid], default: pid}
+  kp:   {description: speed gain Kps (overrides kcr), unit: rad/(m/s), min: 0, max: 5, default: 0.24}
+  ti_s: {description: integral time Tis, unit: s, min: 0.01, max: .inf, default: 1.25}
+  td_s: {description: derivative time Tds, unit: s, min: 0, max: 5, default: 0.3125}
+attitude:
+  kp:     {description: attitude gain Kap (roll, pitch), unit: 1/s, min: 0.1, max: 50, default: 8.0}
+  kp_yaw: {description: yaw angle gain, unit: 1/s, min: 0.1, max: 50, default: 3.0}
+rate:
+  kp:        {description: rate gain Krp (roll, pitch), unit: 1/s, min: 0.1, max: 200, default: 20.0}
+  kp_yaw:    {description: yaw rate gain, unit: 1/s, min: 0.1, max: 200, default: 8.0}
+  max_radps: {description: body rate reference clamp, unit: rad/s, min: 0.1, max: 20, default: 4.0}
+altitude:
+  c1:       {description: sliding surface slope c1 (eq. 17), unit: 1/s, min: 0.01, max: 20, default: 2.0}
+  k1:       {description: reaching gain k1 (eq. 18), unit: 1/s, min: 0.01, max: 50, default: 3.0}
+  eps1:     {description: switching gain epsilon1 (eq. 18), unit: m/s^2, min: 0, max: 10, default: 0.3}
+  boundary: {description: boundary layer replacing sgn() (0 = pure sgn), unit: m/s, min: 0, max: 5, default: 0.2}
