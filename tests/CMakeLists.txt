@@ -1,1 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# flight_add_test(name LABEL label SOURCES ... LIBS ...): one gtest binary, its tests labelled by kind
+# (unit, integration, papers, faults) so that `ctest -L unit` runs one kind.
+function(flight_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${ARG_LIBS} flight_warnings)
+  target_compile_definitions(${name} PRIVATE
+    FLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FLIGHT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT} DISCOVERY_TIMEOUT 30)
+endfunction()
+
+add_subdirectory(unit)
