@@ -1,1 +1,21 @@
+# Unit tests: one binary per library in lib/ (flight::dds is covered by the integration tests).
+flight_add_test(model_test LABEL unit
+  SOURCES vehicle_model_test.cpp rigid_body_test.cpp mixer_test.cpp
+  LIBS flight::model)
 
+flight_add_test(control_test LABEL unit
+  SOURCES pid_test.cpp sliding_mode_altitude_test.cpp ziegler_nichols_test.cpp attitude_test.cpp
+  LIBS flight::control)
+
+# The numbers printed in seed 000 (Ziegler-Nichols for its speed loop), labelled `papers`.
+flight_add_test(papers_zn_test LABEL papers
+  SOURCES papers_zn_test.cpp
+  LIBS flight::control)
+
+flight_add_test(rt_test LABEL unit
+  SOURCES triple_buffer_test.cpp spsc_queue_test.cpp histogram_test.cpp
+  LIBS flight::rt)
+
+flight_add_test(mission_test LABEL unit
+  SOURCES mission_test.cpp
+  LIBS flight::mission)

@@ -24,7 +24,10 @@ bool Mixer::mix(const Eigen::Vector4d& wrench, double* out_radps) const {
   bool clean = true;
   for (int i = 0; i < n_; ++i) {
     double sq = inverse_.row(i).dot(wrench);
-    if (!std::isfinite(sq)) sq = w_min_sq_;
+    if (!std::isfinite(sq)) {  // a non-finite request is replaced, so it is not a clean mix
+      sq = w_min_sq_;
+      clean = false;
+    }
     if (sq < w_min_sq_ || sq > w_max_sq_) clean = false;
     sq = std::clamp(sq, w_min_sq_, w_max_sq_);
     out_radps[i] = std::clamp(std::sqrt(sq), w_min_, w_max_);

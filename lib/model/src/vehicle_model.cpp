@@ -15,7 +15,8 @@ double VehicleModel::hover_rotor_speed() const {
 Eigen::Matrix<double, 4, Eigen::Dynamic> VehicleModel::allocation() const {
   Eigen::Matrix<double, 4, Eigen::Dynamic> a(4, rotor_count);
   const double step = 2.0 * M_PI / rotor_count;
-  const double offset = layout == RotorLayout::plus ? 0.0 : step / 2.0;
+  // "x": rotor 1 front-right (-step/2), as the header documents; counting continues counter-clockwise.
+  const double offset = layout == RotorLayout::plus ? 0.0 : -step / 2.0;
   for (int i = 0; i < rotor_count; ++i) {
     // Rotor i sits at angle offset + i*step (counter-clockwise from +x); even index spins so that
     // its reaction torque is +z (rotor 1 of seed 001).
@@ -61,6 +62,7 @@ std::string parse_vehicle_model(const std::string& yaml_text, VehicleModel& out)
       "motor_time_constant_s", "rotor_speed_min_radps", "rotor_speed_max_radps", "rotor_count",
       "layout", "effects", "description"};
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) return "every key must be a plain name";
     const auto key = kv.first.as<std::string>();
     if (!known.count(key)) return "unknown key '" + key + "'";
   }

@@ -1,0 +1,93 @@
+#include "config.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <yaml-cpp/yaml.h>
+
+namespace flight::daemon {
+
+namespace {
+
+// Relative paths in the file are relative to the file itself, so a config can travel with its
+// model and plugins.
+std::string resolve(const std::string& p, const std::filesystem::path& base) {
+  if (p.empty() || std::filesystem::path(p).is_absolute()) return p;
+  return (base / p).lexically_normal().string();
+}
+
+}  // namespace
+
+std::string load_config(const std::string& path, DaemonConfig& out) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    return "cannot read config '" + path + "'";
+  } catch (const YAML::Exception& e) {
+    return path + ": not valid YAML: " + e.what();
+  }
+  if (!root.IsMap()) return path + ": the config must be a YAML mapping";
+  static const std::set<std::string> known = {"vehicle_model", "loop_rate_hz", "time_mode", "rt", "plugin",
+                                              "mission", "failsafe", "status_rate_hz", "dds"};
+  for (const auto& kv : root)
+    if (!known.count(kv.first.as<std::string>())) return path + ": unknown key '" + kv.first.as<std::string>() + "'";
+  const auto base = std::filesystem::absolute(path).parent_path();
+  DaemonConfig c;
+  try {
+    if (root["vehicle_model"]) c.vehicle_model = resolve(root["vehicle_model"].as<std::string>(), base);
+    if (root["loop_rate_hz"]) c.loop_rate_hz = root["loop_rate_hz"].as<double>();
+    if (root["status_rate_hz"]) c.status_rate_hz = root["status_rate_hz"].as<double>();
+    if (root["time_mode"]) {
+      const auto m = root["time_mode"].as<std::string>();
+      if (m == "realtime") c.time_mode = TimeMode::realtime;
+      else if (m == "lockstep") c.time_mode = TimeMode::lockstep;
+      else return path + ": time_mode must be realtime or lockstep";
+    }
+    if (const auto rt = root["rt"]) {
+      if (rt["priority"]) c.rt_priority = rt["priority"].as<int>();
+      if (rt["cpu"]) c.rt_cpu = rt["cpu"].as<int>();
+      if (rt["lock_memory"]) c.lock_memory = rt["lock_memory"].as<bool>();
+    }
+    if (const auto p = root["plugin"]) {
+      if (p["name"]) c.plugin = p["name"].as<std::string>();
+      if (p["path"]) c.plugin = resolve(p["path"].as<std::string>(), base);
+      if (p["dir"]) c.plugin_dir = resolve(p["dir"].as<std::string>(), base);
+      if (p["require_root_owned"]) c.require_root_owned_plugins = p["require_root_owned"].as<bool>();
+      if (p["params"]) {
+        YAML::Emitter e;
+        e << p["params"];
+        c.plugin_params_yaml = e.c_str();
+      }
+    }
+    if (const auto m = root["mission"]) {
+      if (m["file"]) c.mission = resolve(m["file"].as<std::string>(), base);
+      if (m["autostart"]) c.autostart = m["autostart"].as<bool>();
+    }
+    if (const auto f = root["failsafe"]) {
+      if (f["estimate_timeout_s"]) c.estimate_timeout_s = f["estimate_timeout_s"].as<double>();
+      if (f["descent_s"]) c.failsafe_descent_s = f["descent_s"].as<double>();
+    }
+    if (const auto d = root["dds"]) {
+      if (d["domain_id"]) c.domain_id = d["domain_id"].as<int>();
+    }
+  } catch (const YAML::Exception& e) {
+    return path + ": " + e.what();
+  }
+  out = c;
+  return {};
+}
+
+std::string validate(const DaemonConfig& c) {
+  if (c.vehicle_model.empty()) return "vehicle_model is not set";
+  if (c.plugin.empty()) return "plugin.name or plugin.path is not set";
+  if (!(c.loop_rate_hz >= 10.0 && c.loop_rate_hz <= 2000.0)) return "loop_rate_hz must be in [10, 2000]";
+  if (!(c.status_rate_hz > 0.0 && c.status_rate_hz <= c.loop_rate_hz)) return "status_rate_hz must be in (0, loop_rate_hz]";
+  if (c.rt_priority < 1 || c.rt_priority > 99) return "rt.priority must be in [1, 99]";
+  if (!(c.estimate_timeout_s > 0.0 && std::isfinite(c.estimate_timeout_s))) return "failsafe.estimate_timeout_s must be positive";
+  if (!(c.failsafe_descent_s >= 0.0 && std::isfinite(c.failsafe_descent_s))) return "failsafe.descent_s must be >= 0";
+  if (c.autostart && c.mission.empty()) return "mission.autostart needs mission.file";
+  return {};
+}
+
+}  // namespace flight::daemon

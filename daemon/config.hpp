@@ -1,0 +1,38 @@
+#pragma once
+// flightd's configuration file (/etc/flight/flightd.yaml; deploy/config/flightd.yaml documents
+// every key). Command-line flags override single keys, so that flight-sitl can reuse one file.
+#include <cstdint>
+#include <string>
+
+namespace flight::daemon {
+
+enum class TimeMode { realtime, lockstep };
+
+struct DaemonConfig {
+  std::string vehicle_model;           // path of the vehicle model file
+  double loop_rate_hz = 500.0;
+  TimeMode time_mode = TimeMode::realtime;
+  int rt_priority = 80;                // SCHED_FIFO priority of the control thread only
+  int rt_cpu = -1;                     // CPU to pin the control thread to, -1: none
+  bool lock_memory = true;
+
+  std::string plugin;                  // name (looked up in plugin_dir) or path of a plugin .so
+  std::string plugin_dir;              // only plugins inside this directory are loaded
+  std::string plugin_params_yaml;      // params handed to create(), as YAML text
+  bool require_root_owned_plugins = false;  // deployment: refuse plugins not owned by root
+
+  std::string mission;                 // optional mission file
+  bool autostart = false;              // arm and start the mission at the first valid estimate
+
+  double estimate_timeout_s = 0.1;     // older estimate: failsafe
+  double failsafe_descent_s = 3.0;     // open-loop descent before the motors stop
+  double status_rate_hz = 10.0;
+  int domain_id = 0;
+};
+
+// Reads the file. Returns an empty string on success, otherwise a message naming the key.
+std::string load_config(const std::string& path, DaemonConfig& out);
+// Checks values (rates, limits). Same return convention.
+std::string validate(const DaemonConfig& c);
+
+}  // namespace flight::daemon

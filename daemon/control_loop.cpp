@@ -1,0 +1,200 @@
+#include "control_loop.hpp"
+
+#include <cerrno>
+#include <ctime>
+#include <spdlog/spdlog.h>
+
+#include "flight/rt/rt_thread.hpp"
+#include "plugin_loader.hpp"
+
+namespace flight::daemon {
+
+namespace {
+CoreConfig core_config(const DaemonConfig& c) {
+  CoreConfig k;
+  k.estimate_timeout_s = c.estimate_timeout_s;
+  k.failsafe_descent_s = c.failsafe_descent_s;
+  k.period_s = 1.0 / c.loop_rate_hz;
+  return k;
+}
+
+bool timed_wait(sem_t* s, int64_t timeout_ns) {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  const int64_t t = static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec + timeout_ns;
+  ts.tv_sec = t / 1'000'000'000;
+  ts.tv_nsec = t % 1'000'000'000;
+  while (sem_timedwait(s, &ts) != 0) {
+    if (errno != EINTR) return false;
+  }
+  return true;
+}
+}  // namespace
+
+ControlLoop::ControlLoop(const DaemonConfig& cfg, const model::VehicleModel& vehicle,
+                         std::unique_ptr<LoadedPlugin> plugin, Sink sink, StatusSink status)
+    : cfg_(cfg),
+      plugin_(std::move(plugin)),
+      core_(vehicle, core_config(cfg)),
+      sink_(std::move(sink)),
+      status_sink_(std::move(status)),
+      period_ns_(static_cast<int64_t>(1e9 / cfg.loop_rate_hz)) {
+  sem_init(&estimate_ready_, 0, 0);
+  sem_init(&outbox_ready_, 0, 0);
+  core_.set_plugin(plugin_.get());
+}
+
+ControlLoop::~ControlLoop() {
+  stop();
+  sem_destroy(&estimate_ready_);
+  sem_destroy(&outbox_ready_);
+}
+
+void ControlLoop::on_estimate(const Estimate& e) {
+  if (cfg_.time_mode == TimeMode::lockstep) {
+    while (!lockstep_estimates_.try_push(e) && !stop_.load()) std::this_thread::yield();
+    sem_post(&estimate_ready_);
+  } else {
+    latest_estimate_.write(e);
+  }
+}
+
+bool ControlLoop::push_command(const CommandEvent& ev) { return commands_.try_push(ev); }
+
+LoopSnapshot ControlLoop::snapshot() {
+  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  return latest_snapshot_;
+}
+
+void ControlLoop::start() {
+  stop_ = false;
+  publisher_stop_ = false;
+  running_ = true;
+  publisher_thread_ = std::thread([this] { publisher_main(); });
+  rt_thread_ = std::thread([this] { rt_main(); });
+}
+
+void ControlLoop::stop() {
+  stop_ = true;
+  sem_post(&estimate_ready_);
+  if (rt_thread_.joinable()) rt_thread_.join();
+  // The RT thread has stopped: let the publisher drain what it sent, then end.
+  publisher_stop_ = true;
+  sem_post(&outbox_ready_);
+  if (publisher_thread_.joinable()) publisher_thread_.join();
+  running_ = false;
+}
+
+void ControlLoop::rt_main() {
+  if (cfg_.time_mode == TimeMode::realtime) {
+    // Only this thread becomes SCHED_FIFO; DDS, logging and the service thread stay SCHED_OTHER.
+    std::string msg;
+    if (cfg_.lock_memory) {
+      const auto m = rt::lock_memory();
+      msg += m.message + "; ";
+    }
+    const auto a = rt::set_thread_affinity(cfg_.rt_cpu);
+    const auto f = rt::configure_sched_fifo(cfg_.rt_priority);
+    rt::prefault_stack();
+    msg += f.message;
+    if (!a.ok) msg += "; " + a.message;
+    rt_message_ = msg;
+    if (f.ok) spdlog::info("control thread: {}", msg);
+    else spdlog::warn("control thread: {}", msg);
+    run_realtime();
+  } else {
+    rt_message_ = "lockstep: driven by the simulator's steps";
+    run_lockstep();
+  }
+}
+
+void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
+  const int64_t t0 = rt::monotonic_ns();
+  CommandEvent ev;
+  while (commands_.try_pop(ev)) core_.apply(ev, now_ns);
+
+  PublishItem item;
+  item.out = core_.cycle(now_ns, fresh);
+  item.stamp_ns = now_ns;
+  const Estimate& used = core_.estimate();
+  item.sample_stamp_ns = used.stamp_ns;
+  item.step = fresh ? fresh->step : used.step;
+  if (cfg_.time_mode == TimeMode::lockstep) {
+    // Every step must be answered, or the simulator waits forever: wait for room.
+    while (!outbox_.try_push(item) && !stop_.load()) std::this_thread::yield();
+  } else if (!outbox_.try_push(item)) {
+    dropped_outputs_.fetch_add(1, std::memory_order_relaxed);
+  }
+  sem_post(&outbox_ready_);
+
+  if (fresh) stats_.input_age.record(now_ns - fresh->stamp_ns);
+  stats_.cycle_time.record(rt::monotonic_ns() - t0);
+  stats_.stamp_ns = now_ns;
+  stats_.step = item.step;
+  stats_.mode = core_.mode();
+  stats_.mission_complete = core_.mission_complete();
+  stats_.phase = item.out.reference.phase;
+  stats_.core = core_.counters();
+  stats_.event = core_.last_event();
+  // A 2 kB copy every few cycles is cheap; every cycle would be wasteful. Mode changes and
+  // events go out at once.
+  if ((stats_.core.cycles & 7) == 0 || stats_.event.seq != published_event_seq_ || stats_.mode != published_mode_) {
+    snapshots_.write(stats_);
+    published_event_seq_ = stats_.event.seq;
+    published_mode_ = stats_.mode;
+  }
+}
+
+void ControlLoop::run_realtime() {
+  int64_t next = rt::monotonic_ns() + period_ns_;
+  while (!stop_.load(std::memory_order_relaxed)) {
+    rt::sleep_until_ns(next);
+    const int64_t woke = rt::monotonic_ns();
+    stats_.wake_latency.record(woke - next);
+    Estimate e;
+    const bool fresh = latest_estimate_.read(e);
+    cycle(woke, fresh ? &e : nullptr);
+    next += period_ns_;
+    const int64_t after = rt::monotonic_ns();
+    if (after > next) {
+      // Missed: count every deadline we slept past, and restart from now rather than run a burst
+      // of late cycles back to back.
+      stats_.overruns += static_cast<uint64_t>((after - next) / period_ns_ + 1);
+      next += ((after - next) / period_ns_ + 1) * period_ns_;
+    }
+  }
+}
+
+void ControlLoop::run_lockstep() {
+  while (!stop_.load(std::memory_order_relaxed)) {
+    if (!timed_wait(&estimate_ready_, 200'000'000)) continue;
+    Estimate e;
+    while (lockstep_estimates_.try_pop(e)) cycle(e.stamp_ns, &e);
+  }
+}
+
+void ControlLoop::publisher_main() {
+  const auto status_period_ns = static_cast<int64_t>(1e9 / cfg_.status_rate_hz);
+  int64_t next_status = rt::monotonic_ns();
+  PublishItem item;
+  while (true) {
+    timed_wait(&outbox_ready_, 20'000'000);
+    while (outbox_.try_pop(item)) sink_(item);
+    // The publisher is the snapshot buffer's one reader; others get a copy under a plain mutex,
+    // which the RT thread never touches.
+    LoopSnapshot s;
+    if (snapshots_.read(s)) {
+      std::lock_guard<std::mutex> lock(snapshot_mutex_);
+      latest_snapshot_ = s;
+    }
+    const int64_t now = rt::monotonic_ns();
+    if (now >= next_status) {
+      next_status = now + status_period_ns;
+      status_sink_(snapshot());
+    }
+    if (publisher_stop_.load()) break;
+  }
+  while (outbox_.try_pop(item)) sink_(item);
+}
+
+}  // namespace flight::daemon

@@ -1,0 +1,105 @@
+#pragma once
+// The RT thread of flightd and the two threads that serve it.
+//
+//   DDS listener  --Estimate (triple buffer / lockstep queue)-->  RT thread  --CycleOutput (SPSC)-->  publisher
+//   service       --CommandEvent (SPSC)------------------------>  RT thread  --LoopSnapshot (triple buffer)--> status
+//
+// Real-time mode: the RT thread runs SCHED_FIFO (when permitted), sleeps to absolute deadlines on
+// CLOCK_MONOTONIC, reads the newest estimate without blocking and counts every missed deadline.
+// Lockstep mode: the simulator owns time; the RT thread runs one cycle per estimate, in order,
+// stamped with the estimate's (simulated) time. The cycle itself is the same code in both modes.
+// Nothing on the RT side locks or allocates; DDS writes happen on the publisher thread.
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <semaphore.h>
+#include <thread>
+
+#include "config.hpp"
+#include "flight/rt/histogram.hpp"
+#include "flight/rt/spsc_queue.hpp"
+#include "flight/rt/triple_buffer.hpp"
+#include "flight_core.hpp"
+
+namespace flight::daemon {
+
+struct LoopSnapshot {
+  int64_t stamp_ns = 0;
+  uint64_t step = 0;
+  uint64_t overruns = 0;
+  Mode mode = Mode::disarmed;
+  bool mission_complete = false;
+  int phase = -1;
+  CoreCounters core;
+  EventText event;
+  rt::LatencyHistogram wake_latency, cycle_time, input_age;
+};
+
+// A cycle's result on its way to the publisher thread.
+struct PublishItem {
+  int64_t stamp_ns = 0;
+  int64_t sample_stamp_ns = 0;
+  uint64_t step = 0;
+  CycleOutput out;
+};
+
+class ControlLoop {
+ public:
+  using Sink = std::function<void(const PublishItem&)>;       // [publisher thread]
+  using StatusSink = std::function<void(const LoopSnapshot&)>; // [publisher thread]
+
+  ControlLoop(const DaemonConfig& cfg, const model::VehicleModel& vehicle, std::unique_ptr<LoadedPlugin> plugin,
+              Sink sink, StatusSink status);
+  ~ControlLoop();
+
+  void on_estimate(const Estimate& e);        // [DDS listener thread]
+  bool push_command(const CommandEvent& ev);  // [service thread]
+  // What the RT thread last reported. [any non-RT thread]
+  LoopSnapshot snapshot();
+
+  // Before start(): arm and fly this mission at the first valid estimate.
+  void set_autostart(const mission::Mission* m) { core_.set_autostart(m); }
+  void start();
+  void stop();
+  [[nodiscard]] const std::string& rt_message() const { return rt_message_; }
+  [[nodiscard]] bool running() const { return running_.load(); }
+  [[nodiscard]] uint64_t dropped_outputs() const { return dropped_outputs_.load(); }
+
+ private:
+  void rt_main();
+  void run_realtime();
+  void run_lockstep();
+  void cycle(int64_t now_ns, const Estimate* fresh);
+  void publisher_main();
+
+  DaemonConfig cfg_;
+  std::unique_ptr<LoadedPlugin> plugin_;
+  FlightCore core_;
+  Sink sink_;
+  StatusSink status_sink_;
+  int64_t period_ns_;
+
+  rt::TripleBuffer<Estimate> latest_estimate_;
+  rt::SpscQueue<Estimate, 4096> lockstep_estimates_;
+  sem_t estimate_ready_{};
+  rt::SpscQueue<CommandEvent, 64> commands_;
+  rt::SpscQueue<PublishItem, 1024> outbox_;
+  sem_t outbox_ready_{};
+  rt::TripleBuffer<LoopSnapshot> snapshots_;
+  LoopSnapshot stats_;  // RT thread's own
+  std::mutex snapshot_mutex_;  // guards latest_snapshot_, between publisher and service threads
+  LoopSnapshot latest_snapshot_;
+
+  uint64_t published_event_seq_ = 0;
+  Mode published_mode_ = Mode::disarmed;
+
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> publisher_stop_{false};
+  std::atomic<bool> running_{false};
+  std::atomic<uint64_t> dropped_outputs_{0};
+  std::thread rt_thread_, publisher_thread_;
+  std::string rt_message_;
+};
+
+}  // namespace flight::daemon

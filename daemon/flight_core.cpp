@@ -1,0 +1,297 @@
+#include "flight_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+
+#include "plugin_loader.hpp"
+
+namespace flight::daemon {
+
+namespace {
+double seconds(int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+constexpr double kGroundBand_m = 0.05;    // estimate this close to the arming height: on the ground
+constexpr double kTouchdownSpeed_mps = 0.2;
+constexpr double kTouchdownHold_s = 0.5;  // on the ground this long while landing: disarm
+constexpr double kFailsafeThrustRatio = 0.85;  // of hover thrust, for the blind descent
+constexpr int kMaxPluginErrors = 5;             // consecutive unusable outputs: failsafe
+}  // namespace
+
+const char* mode_name(Mode m) {
+  switch (m) {
+    case Mode::disarmed: return "disarmed";
+    case Mode::armed_idle: return "armed_idle";
+    case Mode::position: return "position";
+    case Mode::mission: return "mission";
+    case Mode::failsafe: return "failsafe";
+  }
+  return "?";
+}
+
+FlightCore::FlightCore(const model::VehicleModel& vehicle, const CoreConfig& cfg)
+    : vehicle_(vehicle), mixer_(vehicle), cfg_(cfg) {}
+
+void FlightCore::set_plugin(const LoadedPlugin* plugin) {
+  plugin_ = plugin;
+  output_kind_ = plugin ? plugin->entry().output_kind : FLIGHT_OUTPUT_THRUST_TORQUE;
+}
+
+void FlightCore::event(const char* fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(event_.text, sizeof(event_.text), fmt, ap);
+  va_end(ap);
+  ++event_.seq;
+}
+
+bool FlightCore::plausible(const Estimate& e) {
+  for (double v : e.position_m)
+    if (!std::isfinite(v) || std::abs(v) > 1e4) return false;
+  for (double v : e.velocity_mps)
+    if (!std::isfinite(v) || std::abs(v) > 100.0) return false;
+  for (double v : e.angular_velocity_radps)
+    if (!std::isfinite(v) || std::abs(v) > 100.0) return false;
+  double n = 0.0;
+  for (double v : e.attitude_q) {
+    if (!std::isfinite(v)) return false;
+    n += v * v;
+  }
+  return std::abs(n - 1.0) < 0.05;
+}
+
+bool FlightCore::estimate_ok(int64_t now_ns) const {
+  return have_estimate_ && seconds(now_ns - last_good_ns_) <= cfg_.estimate_timeout_s;
+}
+
+void FlightCore::disarm(const char* why) {
+  if (mode_ != Mode::disarmed) event("disarmed: %s", why);
+  mode_ = Mode::disarmed;
+  landing_ = false;
+  touchdown_since_ns_ = -1;
+}
+
+void FlightCore::enter_failsafe(int64_t now_ns, const char* why) {
+  if (mode_ == Mode::failsafe) return;
+  event("failsafe: %s", why);
+  mode_ = Mode::failsafe;
+  failsafe_start_ns_ = now_ns;
+  landing_ = true;
+  landing_start_ns_ = now_ns;
+  hold_ = est_.position_m;
+}
+
+void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
+  switch (ev.kind) {
+    case CommandEvent::arm:
+    case CommandEvent::start_mission:
+      if (!plugin_) {
+        event("arming refused: no controller loaded");
+        return;
+      }
+      if (!estimate_ok(now_ns)) {
+        event("arming refused: no valid estimate");
+        return;
+      }
+      if (mode_ == Mode::disarmed) {
+        origin_ = est_.position_m;
+        hold_ = origin_;
+        hold_yaw_ = 0.0;
+        mission_complete_ = false;
+        landing_ = false;
+        touchdown_since_ns_ = -1;
+        consecutive_plugin_errors_ = 0;
+        if (plugin_) plugin_->entry().reset(plugin_->instance());
+        mode_ = Mode::armed_idle;
+        event("armed");
+      }
+      if (ev.kind == CommandEvent::start_mission && ev.mission && mode_ != Mode::failsafe) {
+        mission_ = ev.mission;
+        mission_start_ns_ = now_ns;
+        mode_ = Mode::mission;
+        event("mission '%s' started", mission_->name().c_str());
+      }
+      break;
+    case CommandEvent::disarm: disarm("requested"); break;
+    case CommandEvent::setpoint:
+      if (mode_ == Mode::disarmed || mode_ == Mode::failsafe) return;
+      hold_ = ev.position_m;
+      hold_yaw_ = ev.yaw_rad;
+      landing_ = false;
+      mode_ = Mode::position;
+      break;
+    case CommandEvent::land:
+      if (mode_ == Mode::disarmed || mode_ == Mode::failsafe) return;
+      hold_ = est_.position_m;
+      mode_ = Mode::position;
+      landing_ = true;
+      landing_start_ns_ = now_ns;
+      event("landing");
+      break;
+  }
+}
+
+mission::Reference FlightCore::reference(int64_t now_ns) const {
+  mission::Reference r;
+  if (mode_ == Mode::mission && mission_) {
+    r = mission_->reference(seconds(now_ns - mission_start_ns_), origin_);
+    return r;
+  }
+  r.position_m = hold_;
+  r.yaw_rad = hold_yaw_;
+  if (landing_) {
+    // Descend from where the landing began, at a constant rate, to below the ground.
+    const double z = hold_[2] - cfg_.landing_descent_mps * seconds(now_ns - landing_start_ns_);
+    r.position_m[2] = std::max(z, origin_[2] - 0.3);
+    r.velocity_mps[2] = z > origin_[2] - 0.3 ? -cfg_.landing_descent_mps : 0.0;
+    r.landing = true;
+  }
+  return r;
+}
+
+flight_plugin_input FlightCore::make_input(int64_t now_ns, const mission::Reference& ref, bool on_ground) const {
+  flight_plugin_input in{};
+  in.struct_size = sizeof(in);
+  in.flags = FLIGHT_INPUT_ARMED | (on_ground ? FLIGHT_INPUT_ON_GROUND : 0u);
+  in.stamp_ns = now_ns;
+  const double dt = last_step_ns_ > 0 ? seconds(now_ns - last_step_ns_) : cfg_.period_s;
+  // dt from stamps, clamped (PX4's rate controller does the same): a late cycle must not make
+  // an integrator jump, a duplicated stamp must not divide by zero.
+  in.dt_s = std::clamp(dt, 0.2 * cfg_.period_s, 5.0 * cfg_.period_s);
+  for (int i = 0; i < 3; ++i) {
+    in.position_m[i] = est_.position_m[i];
+    in.velocity_mps[i] = est_.velocity_mps[i];
+    in.angular_velocity_radps[i] = est_.angular_velocity_radps[i];
+    in.ref_position_m[i] = ref.position_m[i];
+    in.ref_velocity_mps[i] = ref.velocity_mps[i];
+    in.ref_acceleration_mps2[i] = ref.acceleration_mps2[i];
+  }
+  for (int i = 0; i < 4; ++i) in.attitude_q[i] = est_.attitude_q[i];
+  in.ref_yaw_rad = ref.yaw_rad;
+  return in;
+}
+
+void FlightCore::idle(CycleOutput& o) const {
+  o.count = vehicle_.rotor_count;
+  for (int i = 0; i < o.count; ++i) o.rotor_speed_radps[i] = vehicle_.rotor_speed_min_radps;
+}
+
+void FlightCore::to_rotors(const flight_plugin_output& out, int32_t kind, CycleOutput& o) const {
+  o.count = vehicle_.rotor_count;
+  const double lo = vehicle_.rotor_speed_min_radps, hi = vehicle_.rotor_speed_max_radps;
+  switch (kind) {
+    case FLIGHT_OUTPUT_THRUST_TORQUE:
+      mixer_.mix(Eigen::Vector4d(out.values[0], out.values[1], out.values[2], out.values[3]), o.rotor_speed_radps.data());
+      break;
+    case FLIGHT_OUTPUT_ROTOR_SPEED_SQUARED:
+      for (int i = 0; i < o.count; ++i) o.rotor_speed_radps[i] = std::clamp(std::sqrt(std::max(0.0, out.values[i])), lo, hi);
+      break;
+    default:
+      for (int i = 0; i < o.count; ++i) o.rotor_speed_radps[i] = std::clamp(out.values[i], lo, hi);
+      break;
+  }
+}
+
+CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
+  ++counters_.cycles;
+  CycleOutput o;
+  if (fresh) {
+    if (plausible(*fresh) && (fresh->flags & 1u)) {
+      est_ = *fresh;
+      have_estimate_ = true;
+      last_good_ns_ = now_ns;
+      o.used_estimate = true;
+    } else {
+      ++counters_.estimate_rejected;
+      if (counters_.estimate_rejected == 1 || (counters_.estimate_rejected & 1023) == 0)
+        event("estimate rejected (non-finite, not valid or implausible), %llu so far",
+              static_cast<unsigned long long>(counters_.estimate_rejected));
+    }
+  }
+  const bool est_ok = estimate_ok(now_ns);
+  if (autostart_ && est_ok && mode_ == Mode::disarmed) {
+    CommandEvent start;
+    start.kind = CommandEvent::start_mission;
+    start.mission = autostart_;
+    autostart_ = nullptr;
+    apply(start, now_ns);
+  }
+  if (mode_ != Mode::disarmed && mode_ != Mode::failsafe && !est_ok) enter_failsafe(now_ns, "estimate stale or invalid");
+
+  o.reference = reference(now_ns);
+  if (mode_ == Mode::disarmed) {
+    last_step_ns_ = 0;
+    return o;
+  }
+  o.armed = true;
+
+  if (mode_ == Mode::failsafe && (!est_ok || consecutive_plugin_errors_ >= kMaxPluginErrors)) {
+    // Blind: no attitude to hold, so level torques and a thrust below hover, then motors off.
+    if (seconds(now_ns - failsafe_start_ns_) >= cfg_.failsafe_descent_s) {
+      disarm("failsafe descent time elapsed");
+      o.armed = false;
+      return o;
+    }
+    flight_plugin_output out{};
+    out.count = 4;
+    out.values[0] = kFailsafeThrustRatio * vehicle_.mass_kg * vehicle_.gravity_mps2;
+    to_rotors(out, FLIGHT_OUTPUT_THRUST_TORQUE, o);
+    return o;
+  }
+
+  const double height = est_.position_m[2] - origin_[2];
+  const bool near_ground = height < kGroundBand_m && std::abs(est_.velocity_mps[2]) < kTouchdownSpeed_mps;
+  const bool ref_on_ground = o.reference.position_m[2] - origin_[2] < kGroundBand_m;
+  const bool on_ground = near_ground && ref_on_ground;
+
+  // Touch-down while landing (the mission's land item, a land request, or failsafe): disarm.
+  if ((o.reference.landing || landing_) && near_ground && ref_on_ground) {
+    if (touchdown_since_ns_ < 0) touchdown_since_ns_ = now_ns;
+    if (seconds(now_ns - touchdown_since_ns_) >= kTouchdownHold_s) {
+      if (mode_ == Mode::mission) mission_complete_ = true;
+      disarm(mode_ == Mode::failsafe ? "landed after failsafe" : "landed");
+      o.armed = false;
+      return o;
+    }
+  } else {
+    touchdown_since_ns_ = -1;
+  }
+  if (mode_ == Mode::mission && o.reference.finished && !o.reference.landing) {
+    // A mission that does not end with a landing leaves the vehicle holding its last point.
+    mode_ = Mode::position;
+    hold_ = o.reference.position_m;
+    mission_complete_ = true;
+  }
+
+  if (!plugin_) {
+    idle(o);
+    return o;
+  }
+  const flight_plugin_input in = make_input(now_ns, o.reference, on_ground);
+  flight_plugin_output out{};
+  out.struct_size = sizeof(out);
+  const int32_t rc = plugin_->step(in, out);
+  last_step_ns_ = now_ns;
+  bool finite = out.count > 0 && out.count <= FLIGHT_PLUGIN_MAX_OUTPUTS;
+  for (uint32_t i = 0; finite && i < out.count; ++i) finite = std::isfinite(out.values[i]);
+  if (rc == FLIGHT_PLUGIN_ERROR || !finite) {
+    ++counters_.plugin_errors;
+    if (++consecutive_plugin_errors_ >= kMaxPluginErrors) {
+      enter_failsafe(now_ns, "controller output unusable");
+    }
+    out = last_output_;  // hold the last good output for at most a few cycles
+  } else {
+    consecutive_plugin_errors_ = 0;
+    if (rc == FLIGHT_PLUGIN_SATURATED) ++counters_.saturated;
+    last_output_ = out;
+  }
+  if (on_ground) {
+    // Armed on the ground with the reference on the ground: spin at idle, do not hop.
+    idle(o);
+    return o;
+  }
+  to_rotors(out, output_kind_, o);
+  return o;
+}
+
+}  // namespace flight::daemon

@@ -1,0 +1,129 @@
+#pragma once
+// What one control cycle decides, with no threads, clocks or DDS in it, so that tests can drive it
+// directly: estimate checks, arming, the reference (setpoint or mission), the plugin call, mixing,
+// landing detection and the failsafe. Called only from the RT thread; nothing here allocates.
+#include <array>
+#include <cstdint>
+
+#include "flight/mission/mission.hpp"
+#include "flight/model/mixer.hpp"
+#include "flight/model/vehicle_model.hpp"
+#include "flight/plugin_api.h"
+
+namespace flight::daemon {
+
+class LoadedPlugin;
+
+// A state estimate as the loop sees it (a plain copy of flight::msg::StateEstimate).
+struct Estimate {
+  int64_t stamp_ns = 0;
+  int64_t sample_stamp_ns = 0;
+  uint64_t step = 0;
+  uint32_t flags = 0;
+  std::array<double, 3> position_m{};
+  std::array<double, 3> velocity_mps{};
+  std::array<double, 4> attitude_q{1, 0, 0, 0};
+  std::array<double, 3> angular_velocity_radps{};
+};
+
+// Requests from the service thread, already checked there (finite, in range, mission loaded).
+struct CommandEvent {
+  enum Kind : uint8_t { arm, disarm, setpoint, start_mission, land } kind = arm;
+  std::array<double, 3> position_m{};
+  double yaw_rad = 0.0;
+  const mission::Mission* mission = nullptr;  // owned by the service thread, outlives the loop
+};
+
+enum class Mode : uint8_t { disarmed, armed_idle, position, mission, failsafe };
+const char* mode_name(Mode m);
+
+struct CycleOutput {
+  bool armed = false;
+  int count = 0;
+  std::array<double, model::kMaxRotors> rotor_speed_radps{};
+  mission::Reference reference;
+  bool used_estimate = false;  // a valid estimate was used this cycle
+};
+
+// Counters the RT thread keeps and the status publisher reads from a snapshot.
+struct CoreCounters {
+  uint64_t cycles = 0;
+  uint64_t estimate_rejected = 0;
+  uint64_t plugin_errors = 0;
+  uint64_t saturated = 0;
+};
+
+// A short description of the newest event, fixed-size so that the RT thread can write it.
+struct EventText {
+  char text[96] = {};
+  uint64_t seq = 0;
+};
+
+struct CoreConfig {
+  double estimate_timeout_s = 0.1;
+  double failsafe_descent_s = 3.0;
+  double landing_descent_mps = 0.4;
+  double period_s = 0.002;
+};
+
+class FlightCore {
+ public:
+  FlightCore(const model::VehicleModel& vehicle, const CoreConfig& cfg);
+
+  // The plugin must outlive its use; swapping it is the caller's job, between cycles.
+  void set_plugin(const LoadedPlugin* plugin);
+  void apply(const CommandEvent& ev, int64_t now_ns);
+  // Arms and starts this mission at the first cycle with a valid estimate (deterministic in lockstep).
+  void set_autostart(const mission::Mission* m) { autostart_ = m; }
+  // One cycle at time now_ns. fresh is the newest estimate if one arrived since the last cycle.
+  CycleOutput cycle(int64_t now_ns, const Estimate* fresh);
+
+  [[nodiscard]] Mode mode() const { return mode_; }
+  [[nodiscard]] bool armed() const { return mode_ != Mode::disarmed; }
+  [[nodiscard]] bool mission_complete() const { return mission_complete_; }
+  [[nodiscard]] const CoreCounters& counters() const { return counters_; }
+  [[nodiscard]] const EventText& last_event() const { return event_; }
+  [[nodiscard]] bool estimate_ok(int64_t now_ns) const;
+  [[nodiscard]] const Estimate& estimate() const { return est_; }
+
+ private:
+  static bool plausible(const Estimate& e);
+  void event(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+  void enter_failsafe(int64_t now_ns, const char* why);
+  void disarm(const char* why);
+  flight_plugin_input make_input(int64_t now_ns, const mission::Reference& ref, bool on_ground) const;
+  void to_rotors(const flight_plugin_output& out, int32_t kind, CycleOutput& o) const;
+  void idle(CycleOutput& o) const;
+  mission::Reference reference(int64_t now_ns) const;
+
+  model::VehicleModel vehicle_;
+  model::Mixer mixer_;
+  CoreConfig cfg_;
+  const LoadedPlugin* plugin_ = nullptr;
+  int32_t output_kind_ = FLIGHT_OUTPUT_THRUST_TORQUE;
+
+  Mode mode_ = Mode::disarmed;
+  Estimate est_;
+  bool have_estimate_ = false;
+  int64_t last_good_ns_ = 0;
+  int64_t last_step_ns_ = 0;
+
+  std::array<double, 3> origin_{};         // where the vehicle was armed: the ground reference
+  std::array<double, 3> hold_{};           // position setpoint
+  double hold_yaw_ = 0.0;
+  const mission::Mission* mission_ = nullptr;
+  const mission::Mission* autostart_ = nullptr;
+  int64_t mission_start_ns_ = 0;
+  bool mission_complete_ = false;
+  int64_t landing_start_ns_ = 0;           // landing commanded (land request or failsafe)
+  bool landing_ = false;
+  int64_t touchdown_since_ns_ = -1;
+  int64_t failsafe_start_ns_ = 0;
+  int consecutive_plugin_errors_ = 0;
+  flight_plugin_output last_output_{};
+
+  CoreCounters counters_;
+  EventText event_;
+};
+
+}  // namespace flight::daemon

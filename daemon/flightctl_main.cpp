@@ -1,0 +1,143 @@
+// flightctl: command-line client of flightd. Sends one ControlRequest, waits for the matching
+// ControlReply and prints it (text, or --json for scripts). Exit 0 when flightd said ok, 1 when it
+// refused, 2 when it could not be reached.
+#include <chrono>
+#include <condition_variable>
+#include <iostream>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "flight/dds/participant.hpp"
+#include "flight/dds/topics.hpp"
+#include "flight/msg/ControlReplyPubSubTypes.h"
+#include "flight/msg/ControlRequestPubSubTypes.h"
+#include "flight/rt/rt_thread.hpp"
+
+namespace fm = flight::msg;
+
+namespace {
+
+void print_status_text(const nlohmann::json& j) {
+  std::cout << "mode        " << j.value("mode", "?") << (j.value("armed", false) ? " (armed)" : "") << "\n"
+            << "controller  " << j.value("controller", "") << "\n"
+            << "mission     phase " << j.value("mission_phase", -1)
+            << (j.value("mission_complete", false) ? ", complete" : "") << "\n"
+            << "cycles      " << j.value("cycles", 0) << ", overruns " << j.value("overruns", 0)
+            << ", estimates rejected " << j.value("estimate_rejected", 0) << ", plugin errors "
+            << j.value("plugin_errors", 0) << "\n";
+  for (const char* k : {"wake_latency", "cycle_time", "input_age"}) {
+    if (!j.contains(k)) continue;
+    const auto& t = j[k];
+    std::printf("%-11s p50 %.1f us  p99 %.1f us  p99.9 %.1f us  max %.1f us  (%llu)\n", k, t.value("p50_us", 0.0),
+                t.value("p99_us", 0.0), t.value("p999_us", 0.0), t.value("max_us", 0.0),
+                static_cast<unsigned long long>(t.value("count", 0ULL)));
+  }
+  std::cout << "rt          " << j.value("rt", "") << "\n"
+            << "last event  " << j.value("last_event", "") << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flightctl: talk to flightd"};
+  app.require_subcommand(1);
+  bool json = false;
+  int domain = 0;
+  double timeout_s = 3.0;
+  app.add_flag("--json", json, "print the reply as JSON");
+  app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  app.add_option("--timeout", timeout_s, "seconds to wait for flightd");
+
+  fm::ControlRequest req;
+  auto* status = app.add_subcommand("status", "show mode, controller, loop statistics");
+  auto* arm = app.add_subcommand("arm", "arm the motors (needs a valid estimate)");
+  auto* disarm = app.add_subcommand("disarm", "stop the motors");
+  auto* land = app.add_subcommand("land", "descend where it is and disarm on touch-down");
+  auto* setpoint = app.add_subcommand("setpoint", "fly to a position (world ENU, m)");
+  std::vector<double> pos;
+  double yaw = 0.0;
+  setpoint->add_option("position", pos, "x y z")->expected(3)->required();
+  setpoint->add_option("--yaw", yaw, "yaw in rad");
+  auto* mission = app.add_subcommand("mission", "fly a mission file");
+  std::string mission_file;
+  mission->add_option("file", mission_file, "mission YAML (path as flightd sees it)")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  if (status->parsed()) req.kind(fm::REQUEST_STATUS);
+  if (arm->parsed()) req.kind(fm::REQUEST_ARM);
+  if (disarm->parsed()) req.kind(fm::REQUEST_DISARM);
+  if (land->parsed()) req.kind(fm::REQUEST_LAND);
+  if (setpoint->parsed()) {
+    req.kind(fm::REQUEST_SETPOINT);
+    req.position_m({pos[0], pos[1], pos[2]});
+    req.yaw_rad(yaw);
+  }
+  if (mission->parsed()) {
+    req.kind(fm::REQUEST_MISSION);
+    req.argument(mission_file);
+  }
+
+  std::string err;
+  const int dom = flight::dds::domain_id(domain);
+  auto participant = flight::dds::Participant::create(dom, "flightctl", err);
+  if (!participant) {
+    std::cerr << "flightctl: " << err << "\n";
+    return 2;
+  }
+  std::mutex m;
+  std::condition_variable cv;
+  bool got = false;
+  fm::ControlReply reply;
+  std::random_device rd;
+  const uint32_t client = rd();
+  const uint64_t request_id = (static_cast<uint64_t>(rd()) << 32) | rd();
+  using flight::dds::QosKind;
+  auto reader = participant->reader<fm::ControlReply, fm::ControlReplyPubSubType>(
+      flight::dds::topic::control_reply, QosKind::command,
+      [&](const fm::ControlReply& r) {
+        if (r.client_id() != client || r.request_id() != request_id) return;
+        std::lock_guard<std::mutex> l(m);
+        reply = r;
+        got = true;
+        cv.notify_one();
+      },
+      err);
+  auto writer = participant->writer<fm::ControlRequest, fm::ControlRequestPubSubType>(
+      flight::dds::topic::control_request, QosKind::command, err);
+  if (!reader || !writer) {
+    std::cerr << "flightctl: " << err << "\n";
+    return 2;
+  }
+  // Discovery first: a request sent before flightd has matched would be lost.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while ((writer->matched() == 0 || reader->matched() == 0) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (writer->matched() == 0 || reader->matched() == 0) {
+    std::cerr << "flightctl: no flightd answers on DDS domain " << dom << "\n";
+    return 2;
+  }
+  req.stamp_ns(static_cast<uint64_t>(flight::rt::monotonic_ns()));
+  req.client_id(client);
+  req.request_id(request_id);
+  writer->write(req);
+  std::unique_lock<std::mutex> l(m);
+  if (!cv.wait_until(l, deadline + std::chrono::seconds(1), [&] { return got; })) {
+    std::cerr << "flightctl: flightd did not reply within " << timeout_s << " s\n";
+    return 2;
+  }
+  if (req.kind() == fm::REQUEST_STATUS) {
+    auto j = nlohmann::json::parse(reply.message(), nullptr, false);
+    if (json) std::cout << (j.is_discarded() ? nlohmann::json{{"ok", reply.ok()}, {"message", reply.message()}} : j).dump(2) << "\n";
+    else if (!j.is_discarded()) print_status_text(j);
+    else std::cout << reply.message() << "\n";
+  } else if (json) {
+    std::cout << nlohmann::json{{"ok", reply.ok()}, {"message", reply.message()}}.dump() << "\n";
+  } else {
+    std::cout << (reply.ok() ? "ok: " : "refused: ") << reply.message() << "\n";
+  }
+  return reply.ok() ? 0 : 1;
+}

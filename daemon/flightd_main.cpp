@@ -1,0 +1,392 @@
+// flightd: the controller daemon. Loads the vehicle model and one controller plugin, runs the
+// control loop (control_loop.hpp) and serves flightctl's requests on the main thread.
+//
+// Subscriptions: flight/state_estimate (StateEstimate), flight/control_request (ControlRequest)
+// Publications:  flight/actuator_command (ActuatorCommand), flight/setpoint (Setpoint),
+//                flight/controller_status (ControllerStatus), flight/control_reply (ControlReply)
+#include <csignal>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "config.hpp"
+#include "control_loop.hpp"
+#include "flight/dds/participant.hpp"
+#include "flight/dds/topics.hpp"
+#include "flight/msg/ActuatorCommandPubSubTypes.h"
+#include "flight/msg/ControlReplyPubSubTypes.h"
+#include "flight/msg/ControlRequestPubSubTypes.h"
+#include "flight/msg/ControllerStatusPubSubTypes.h"
+#include "flight/msg/SetpointPubSubTypes.h"
+#include "flight/msg/StateEstimatePubSubTypes.h"
+#include "flight/rt/rt_thread.hpp"
+#include "plugin_loader.hpp"
+#include "status_json.hpp"
+
+namespace fm = flight::msg;
+using namespace flight::daemon;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+// Exit codes, so that systemd and scripts can tell a bad config from a bad plugin.
+constexpr int kExitConfig = 2;
+constexpr int kExitPlugin = 3;
+constexpr int kExitDds = 4;
+
+template <size_t N>
+void copy_text(std::array<char, N>& dst, const std::string& s) {
+  dst.fill('\0');
+  std::copy_n(s.begin(), std::min(s.size(), N - 1), dst.begin());
+}
+
+fm::FlightMode to_msg(Mode m) {
+  switch (m) {
+    case Mode::disarmed: return fm::MODE_DISARMED;
+    case Mode::armed_idle: return fm::MODE_ARMED_IDLE;
+    case Mode::position: return fm::MODE_POSITION;
+    case Mode::mission: return fm::MODE_MISSION;
+    case Mode::failsafe: return fm::MODE_FAILSAFE_DESCEND;
+  }
+  return fm::MODE_DISARMED;
+}
+
+void fill_timing(fm::LoopTiming& t, const flight::rt::LatencyHistogram& h) {
+  t.count(h.count());
+  t.p50_us(h.quantile_us(0.5));
+  t.p99_us(h.quantile_us(0.99));
+  t.p999_us(h.quantile_us(0.999));
+  t.max_us(h.max_us());
+}
+
+std::string read_file(const std::string& path, std::string& err) {
+  std::ifstream f(path);
+  if (!f) {
+    err = "cannot read '" + path + "'";
+    return {};
+  }
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Requests arrive on a DDS thread and are served one by one on the main thread.
+class RequestQueue {
+ public:
+  void push(const fm::ControlRequest& r) {
+    {
+      std::lock_guard<std::mutex> l(m_);
+      q_.push_back(r);
+    }
+    cv_.notify_one();
+  }
+  bool pop(fm::ControlRequest& out, std::chrono::milliseconds wait) {
+    std::unique_lock<std::mutex> l(m_);
+    if (!cv_.wait_for(l, wait, [&] { return !q_.empty(); })) return false;
+    out = q_.front();
+    q_.pop_front();
+    return true;
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<fm::ControlRequest> q_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flightd: real-time multirotor controller daemon"};
+  std::string config_path = "/etc/flight/flightd.yaml";
+  std::string model, controller, plugin_dir, params_file, mission;
+  bool lockstep = false, autostart = false, stay_up = false;
+  int domain = -1;
+  double rate = 0.0;
+  std::string log_level = "info";
+  app.add_option("-c,--config", config_path, "configuration file");
+  app.add_option("--model", model, "vehicle model file (overrides vehicle_model)");
+  app.add_option("--controller", controller, "plugin name or path (overrides plugin.name/path)");
+  app.add_option("--plugin-dir", plugin_dir, "directory plugins are loaded from (overrides plugin.dir)");
+  app.add_option("--params", params_file, "plugin parameters file (YAML, overrides plugin.params)");
+  app.add_option("--mission", mission, "mission file (overrides mission.file)");
+  app.add_flag("--autostart", autostart, "arm and fly the mission at the first valid estimate");
+  app.add_flag("--lockstep", lockstep, "run one cycle per simulator step (time_mode: lockstep)");
+  app.add_option("--rate", rate, "loop rate in Hz (overrides loop_rate_hz)");
+  app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides both)");
+  app.add_flag("--stay-up-on-plugin-error", stay_up, "run without a controller (disarmed) if the plugin cannot be loaded");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("flightd [%l] %v");
+
+  DaemonConfig cfg;
+  if (auto err = load_config(config_path, cfg); !err.empty()) {
+    spdlog::error("{}", err);
+    return kExitConfig;
+  }
+  if (!model.empty()) cfg.vehicle_model = model;
+  if (!controller.empty()) cfg.plugin = controller;
+  if (!plugin_dir.empty()) cfg.plugin_dir = plugin_dir;
+  if (!mission.empty()) cfg.mission = mission;
+  if (autostart) cfg.autostart = true;
+  if (lockstep) cfg.time_mode = TimeMode::lockstep;
+  if (rate > 0.0) cfg.loop_rate_hz = rate;
+  if (domain >= 0) cfg.domain_id = domain;
+  if (!params_file.empty()) {
+    std::string err;
+    cfg.plugin_params_yaml = read_file(params_file, err);
+    if (!err.empty()) {
+      spdlog::error("{}", err);
+      return kExitConfig;
+    }
+  }
+  if (auto err = validate(cfg); !err.empty()) {
+    spdlog::error("{}: {}", config_path, err);
+    return kExitConfig;
+  }
+  flight::model::VehicleModel vehicle;
+  if (auto err = flight::model::load_vehicle_model(cfg.vehicle_model, vehicle); !err.empty()) {
+    spdlog::error("{}", err);
+    return kExitConfig;
+  }
+  flight::mission::Mission autostart_mission;
+  if (!cfg.mission.empty()) {
+    if (auto err = flight::mission::Mission::load(cfg.mission, autostart_mission); !err.empty()) {
+      spdlog::error("{}", err);
+      return kExitConfig;
+    }
+  }
+
+  const double period = 1.0 / cfg.loop_rate_hz;
+  PluginPolicy policy{cfg.plugin_dir, cfg.require_root_owned_plugins};
+  const std::string plugin_path = resolve_plugin_path(cfg.plugin, cfg.plugin_dir);
+  std::string plugin_err;
+  auto plugin = load_plugin(plugin_path, policy, to_abi(vehicle), cfg.plugin_params_yaml, period, plugin_err);
+  if (!plugin) {
+    spdlog::error("{}", plugin_err);
+    if (!stay_up) return kExitPlugin;
+    spdlog::warn("running without a controller: arming is refused until one is loaded");
+  } else {
+    spdlog::info("controller '{}' {} loaded from {}", plugin->name(), plugin->entry().version, plugin_path);
+  }
+  const std::string controller_name = plugin ? plugin->name() : "";
+
+  std::string err;
+  const int dom = flight::dds::domain_id(cfg.domain_id);
+  auto participant = flight::dds::Participant::create(dom, "flightd", err);
+  if (!participant) {
+    spdlog::error("{}", err);
+    return kExitDds;
+  }
+  using flight::dds::QosKind;
+  namespace topic = flight::dds::topic;
+  const QosKind stream = cfg.time_mode == TimeMode::lockstep ? QosKind::lockstep : QosKind::sensor;
+  const QosKind command = cfg.time_mode == TimeMode::lockstep ? QosKind::lockstep : QosKind::command;
+  auto cmd_writer = participant->writer<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(topic::actuator_command, command, err);
+  auto sp_writer = participant->writer<fm::Setpoint, fm::SetpointPubSubType>(topic::setpoint, stream, err);
+  auto status_writer = participant->writer<fm::ControllerStatus, fm::ControllerStatusPubSubType>(topic::controller_status, QosKind::command, err);
+  auto reply_writer = participant->writer<fm::ControlReply, fm::ControlReplyPubSubType>(topic::control_reply, QosKind::command, err);
+  if (!cmd_writer || !sp_writer || !status_writer || !reply_writer) {
+    spdlog::error("{}", err);
+    return kExitDds;
+  }
+
+  uint32_t cmd_seq = 0, sp_seq = 0, status_seq = 0;
+  auto sink = [&](const PublishItem& it) {
+    fm::ActuatorCommand c;
+    c.stamp_ns(static_cast<uint64_t>(it.stamp_ns));
+    c.sample_stamp_ns(static_cast<uint64_t>(it.sample_stamp_ns));
+    c.seq(cmd_seq++);
+    c.step(it.step);
+    c.armed(it.out.armed);
+    c.count(static_cast<uint32_t>(it.out.armed ? it.out.count : vehicle.rotor_count));
+    for (int i = 0; i < flight::model::kMaxRotors; ++i) c.rotor_speed_radps()[i] = it.out.armed ? it.out.rotor_speed_radps[i] : 0.0;
+    cmd_writer->write(c);
+    fm::Setpoint sp;
+    sp.stamp_ns(static_cast<uint64_t>(it.stamp_ns));
+    sp.seq(sp_seq++);
+    sp.step(it.step);
+    sp.phase(it.out.reference.phase);
+    for (int i = 0; i < 3; ++i) {
+      sp.position_m()[i] = it.out.reference.position_m[i];
+      sp.velocity_mps()[i] = it.out.reference.velocity_mps[i];
+      sp.acceleration_mps2()[i] = it.out.reference.acceleration_mps2[i];
+    }
+    sp.yaw_rad(it.out.reference.yaw_rad);
+    sp_writer->write(sp);
+  };
+  auto make_status = [&](const LoopSnapshot& s) {
+    fm::ControllerStatus st;
+    st.stamp_ns(static_cast<uint64_t>(s.stamp_ns));
+    st.seq(status_seq++);
+    st.step(s.step);
+    st.armed(s.mode != Mode::disarmed);
+    st.mode(to_msg(s.mode));
+    copy_text(st.controller(), controller_name);
+    st.mission_phase(s.phase);
+    st.mission_complete(s.mission_complete);
+    st.cycles(s.core.cycles);
+    st.overruns(s.overruns);
+    st.estimate_rejected(s.core.estimate_rejected);
+    st.plugin_errors(s.core.plugin_errors);
+    fill_timing(st.wake_latency(), s.wake_latency);
+    fill_timing(st.cycle_time(), s.cycle_time);
+    fill_timing(st.input_age(), s.input_age);
+    copy_text(st.last_event(), s.event.text);
+    return st;
+  };
+  std::string last_logged_event;
+  auto status_sink = [&](const LoopSnapshot& s) {
+    auto st = make_status(s);
+    status_writer->write(st);
+    if (last_logged_event != s.event.text) {
+      last_logged_event = s.event.text;
+      spdlog::info("event: {}", last_logged_event);
+    }
+  };
+
+  ControlLoop loop(cfg, vehicle, std::move(plugin), sink, status_sink);
+  std::deque<flight::mission::Mission> missions;  // kept alive for the loop: it holds raw pointers
+
+  auto estimate_reader = participant->reader<fm::StateEstimate, fm::StateEstimatePubSubType>(
+      topic::state_estimate, stream,
+      [&](const fm::StateEstimate& m) {
+        Estimate e;
+        e.stamp_ns = static_cast<int64_t>(m.stamp_ns());
+        e.sample_stamp_ns = static_cast<int64_t>(m.sample_stamp_ns());
+        e.step = m.step();
+        e.flags = m.flags();
+        for (int i = 0; i < 3; ++i) {
+          e.position_m[i] = m.position_m()[i];
+          e.velocity_mps[i] = m.velocity_mps()[i];
+          e.angular_velocity_radps[i] = m.angular_velocity_radps()[i];
+        }
+        for (int i = 0; i < 4; ++i) e.attitude_q[i] = m.attitude_q()[i];
+        loop.on_estimate(e);
+      },
+      err);
+  RequestQueue requests;
+  auto request_reader = participant->reader<fm::ControlRequest, fm::ControlRequestPubSubType>(
+      topic::control_request, QosKind::command, [&](const fm::ControlRequest& r) { requests.push(r); }, err);
+  if (!estimate_reader || !request_reader) {
+    spdlog::error("{}", err);
+    return kExitDds;
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  if (cfg.autostart) loop.set_autostart(&autostart_mission);
+  loop.start();
+  spdlog::info("running at {} Hz in {} mode on DDS domain {}", cfg.loop_rate_hz,
+               cfg.time_mode == TimeMode::lockstep ? "lockstep" : "real-time", dom);
+
+  uint32_t reply_seq = 0;
+  auto reply = [&](const fm::ControlRequest& r, bool ok, const std::string& msg) {
+    fm::ControlReply rep;
+    rep.stamp_ns(static_cast<uint64_t>(flight::rt::monotonic_ns()));
+    rep.seq(reply_seq++);
+    rep.request_id(r.request_id());
+    rep.client_id(r.client_id());
+    rep.ok(ok);
+    rep.message(msg);
+    reply_writer->write(rep);
+  };
+  // After pushing an event, wait briefly for the loop to act on it and report what happened.
+  auto await_event = [&](uint64_t before_seq) {
+    for (int i = 0; i < 50; ++i) {
+      auto s = loop.snapshot();
+      if (s.event.seq != before_seq) return std::string(s.event.text);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return std::string("no answer from the control loop within 0.5 s (is an estimate arriving?)");
+  };
+
+  fm::ControlRequest r;
+  while (!g_stop.load()) {
+    if (!requests.pop(r, std::chrono::milliseconds(100))) continue;
+    const auto before = loop.snapshot();
+    CommandEvent ev;
+    switch (r.kind()) {
+      case fm::REQUEST_STATUS: {
+        auto j = status_to_json(make_status(before));
+        j["rt"] = loop.rt_message();
+        j["dropped_outputs"] = loop.dropped_outputs();
+        reply(r, true, j.dump());
+        break;
+      }
+      case fm::REQUEST_ARM:
+      case fm::REQUEST_DISARM:
+      case fm::REQUEST_LAND: {
+        ev.kind = r.kind() == fm::REQUEST_ARM ? CommandEvent::arm
+                  : r.kind() == fm::REQUEST_DISARM ? CommandEvent::disarm : CommandEvent::land;
+        if (!loop.push_command(ev)) {
+          reply(r, false, "control loop busy, try again");
+          break;
+        }
+        const auto what = await_event(before.event.seq);
+        const bool ok = what.rfind("refused") == std::string::npos && what.rfind("no answer", 0) != 0;
+        reply(r, ok, what);
+        break;
+      }
+      case fm::REQUEST_SETPOINT: {
+        bool finite = std::isfinite(r.yaw_rad());
+        for (double v : r.position_m()) finite = finite && std::isfinite(v);
+        if (!finite) {
+          reply(r, false, "setpoint refused: non-finite value");
+          break;
+        }
+        if (std::abs(r.position_m()[0]) > 1000 || std::abs(r.position_m()[1]) > 1000 || r.position_m()[2] < 0 ||
+            r.position_m()[2] > 500) {
+          reply(r, false, "setpoint refused: outside |x|,|y| <= 1000 m, 0 <= z <= 500 m");
+          break;
+        }
+        if (before.mode == Mode::disarmed || before.mode == Mode::failsafe) {
+          reply(r, false, std::string("setpoint refused: vehicle is ") + mode_name(before.mode));
+          break;
+        }
+        ev.kind = CommandEvent::setpoint;
+        ev.position_m = {r.position_m()[0], r.position_m()[1], r.position_m()[2]};
+        ev.yaw_rad = r.yaw_rad();
+        reply(r, loop.push_command(ev), "setpoint accepted");
+        break;
+      }
+      case fm::REQUEST_MISSION: {
+        flight::mission::Mission m;
+        if (auto e = flight::mission::Mission::load(r.argument(), m); !e.empty()) {
+          reply(r, false, "mission refused: " + e);
+          break;
+        }
+        missions.push_back(std::move(m));
+        ev.kind = CommandEvent::start_mission;
+        ev.mission = &missions.back();
+        if (!loop.push_command(ev)) {
+          reply(r, false, "control loop busy, try again");
+          break;
+        }
+        const auto what = await_event(before.event.seq);
+        reply(r, what.find("started") != std::string::npos, what);
+        break;
+      }
+    }
+  }
+  spdlog::info("stopping");
+  participant->close(estimate_reader);
+  loop.stop();
+  // Last word to the motors: stop.
+  fm::ActuatorCommand c;
+  c.stamp_ns(static_cast<uint64_t>(flight::rt::monotonic_ns()));
+  c.armed(false);
+  c.count(static_cast<uint32_t>(vehicle.rotor_count));
+  cmd_writer->write(c);
+  return 0;
+}
