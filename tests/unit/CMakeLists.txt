@@ -13,7 +13,7 @@ flight_add_test(papers_zn_test LABEL papers
   LIBS flight::control)
 
 flight_add_test(rt_test LABEL unit
-  SOURCES triple_buffer_test.cpp spsc_queue_test.cpp histogram_test.cpp
+  SOURCES triple_buffer_test.cpp spsc_queue_test.cpp histogram_test.cpp rt_thread_test.cpp
   LIBS flight::rt)
 
 flight_add_test(mission_test LABEL unit

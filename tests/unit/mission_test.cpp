@@ -3,6 +3,7 @@
 #include "flight/mission/mission.hpp"
 
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <ostream>
@@ -156,6 +157,7 @@ struct BadMission {
   const char* yaml;
   const char* must_mention;
 };
+
 void PrintTo(const BadMission& c, std::ostream* os) { *os << c.what; }
 
 

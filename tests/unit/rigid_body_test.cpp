@@ -105,6 +105,8 @@ TEST(RigidBody, RestsOnGroundBelowHoverThrust) {
   EXPECT_TRUE(p.landed());
   EXPECT_FALSE(p.crashed());
   EXPECT_EQ(p.state().position_m.z(), 0.0);
+  // The ground carries the weight, so the accelerometer reads +g, as at hover.
+  EXPECT_NEAR(p.specific_force().z(), m.gravity_mps2, 1e-12);
 }
 
 // Seed 001 eq. 10-12 linearised about hover: J dphi'' = 2 k_th L w dw, per rotor, with the signs of

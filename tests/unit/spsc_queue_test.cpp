@@ -36,7 +36,9 @@ TEST(SpscQueue, WrapsAround) {
   for (int round = 0; round < 1000; ++round) {
     const int fill = round % 5;  // 0..4 items in flight
     for (int k = 0; k < fill; ++k) ASSERT_TRUE(q.try_push(next_in++));
-    if (fill == 4) EXPECT_FALSE(q.try_push(12345));
+    if (fill == 4) {
+      EXPECT_FALSE(q.try_push(12345));
+    }
     uint32_t v = 0;
     while (q.try_pop(v)) EXPECT_EQ(v, next_out++);
   }

@@ -1,6 +1,7 @@
 // VehicleModel: hover speed, allocation matrix, and the model file parser.
 #include "flight/model/vehicle_model.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -109,6 +110,7 @@ struct BadCase {
   const char* yaml;
   const char* must_mention;  // the error has to name the offending key or value
 };
+
 void PrintTo(const BadCase& c, std::ostream* os) { *os << c.what; }
 
 
@@ -136,6 +138,9 @@ INSTANTIATE_TEST_SUITE_P(
         // Hover needs 429 rad/s with the defaults; 450 leaves less than the 10 % margin.
         BadCase{"max speed below hover", "rotor_speed_max_radps: 400\n", "rotor_speed_max_radps"},
         BadCase{"max speed without margin", "rotor_speed_max_radps: 450\n", "rotor_speed_max_radps"},
+        // validate() promises "speed limits that can hover": a floor above 429 rad/s always climbs.
+        BadCase{"min speed above hover", "rotor_speed_min_radps: 500\n", "rotor_speed_min_radps"},
+        BadCase{"min above max", "rotor_speed_min_radps: 950\n", "rotor_speed_min_radps"},
         BadCase{"invalid layout", "layout: h\n", "layout"},
         BadCase{"odd rotor count", "rotor_count: 5\n", "rotor_count"},
         BadCase{"two inertia values", "inertia_kgm2: [0.01, 0.01]\n", "inertia_kgm2"},

@@ -119,6 +119,8 @@ std::string validate(const VehicleModel& m) {
   if (!std::isfinite(m.rotor_speed_min_radps) || m.rotor_speed_min_radps < 0.0 ||
       !positive(m.rotor_speed_max_radps) || m.rotor_speed_max_radps <= m.rotor_speed_min_radps)
     return "need 0 <= rotor_speed_min_radps < rotor_speed_max_radps";
+  if (m.hover_rotor_speed() <= m.rotor_speed_min_radps)
+    return "rotor_speed_min_radps is not below the hover speed: the vehicle cannot hover";
   if (m.hover_rotor_speed() > 0.9 * m.rotor_speed_max_radps)
     return "rotor_speed_max_radps leaves less than 10 % margin above hover: the vehicle cannot be controlled";
   return {};

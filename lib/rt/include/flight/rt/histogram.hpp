@@ -35,7 +35,8 @@ class LatencyHistogram {
     uint64_t seen = 0;
     for (int b = 0; b < kBuckets; ++b) {
       seen += counts_[b];
-      if (seen >= target) return std::min(upper_us(b), max_us_);
+      // The last bucket also holds everything beyond 1 s: its only true upper bound is the max.
+      if (seen >= target) return b == kBuckets - 1 ? max_us_ : std::min(upper_us(b), max_us_);
     }
     return max_us_;
   }

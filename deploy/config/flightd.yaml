@@ -1,0 +1,20 @@
+# flightd configuration (installed as /etc/flight/flightd.yaml). Relative paths are relative to
+# this file. Command-line flags override single keys (flightd --help).
+vehicle_model: ../models/quadrotor.yaml
+loop_rate_hz: 500            # 10 .. 2000
+time_mode: realtime          # realtime | lockstep (the simulator owns time)
+status_rate_hz: 10           # ControllerStatus publication rate
+rt:
+  priority: 80               # SCHED_FIFO priority of the control thread only (1..99)
+  cpu: -1                    # pin the control thread to this CPU; -1: no pinning
+  lock_memory: true          # mlockall(MCL_CURRENT | MCL_FUTURE)
+plugin:
+  name: pid_cascade          # looked up as <dir>/<name>.so; or give path: /abs/file.so
+  dir: /usr/lib/flight/plugins
+  require_root_owned: false  # true on a deployed vehicle
+  params: {}                 # handed to the plugin's create(); see plugins/<name>/params.yaml
+failsafe:
+  estimate_timeout_s: 0.1    # no valid estimate for this long: failsafe
+  descent_s: 3.0             # blind descent time before the motors stop
+dds:
+  domain_id: 0               # FLIGHT_DOMAIN_ID in the environment overrides

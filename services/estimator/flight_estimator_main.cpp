@@ -1,0 +1,169 @@
+// flight-estimator: fuses ImuSample and MocapPose (by their stamps, pose_filter.hpp) into a
+// StateEstimate at IMU rate (= loop rate).
+//
+// Subscriptions: flight/imu_sample (ImuSample), flight/mocap_pose (MocapPose)
+// Publications:  flight/state_estimate (StateEstimate)
+//
+// Lockstep: the estimate for step k is published once both the IMU sample and the mocap message
+// of step k are in, so the answer never depends on which arrived first.
+#include <atomic>
+#include <csignal>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "flight/dds/lockstep.hpp"
+#include "flight/dds/participant.hpp"
+#include "flight/dds/topics.hpp"
+#include "flight/msg/ImuSamplePubSubTypes.h"
+#include "flight/msg/MocapPosePubSubTypes.h"
+#include "flight/msg/StateEstimatePubSubTypes.h"
+#include "pose_filter.hpp"
+
+namespace fm = flight::msg;
+using flight::estimator::PoseFilter;
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight-estimator: IMU + motion-capture state estimate"};
+  bool lockstep = false;
+  double mocap_timeout_s = 0.25, mocap_rate = 100.0, gravity = 9.81;
+  int domain = 0;
+  app.add_flag("--lockstep", lockstep, "wait for each step's IMU sample and mocap message");
+  app.add_option("--mocap-timeout", mocap_timeout_s, "estimate is invalid when the newest mocap sample is older, s");
+  app.add_option("--mocap-rate", mocap_rate, "nominal mocap rate, Hz (sets the per-sample gains)");
+  app.add_option("--gravity", gravity, "m/s^2");
+  app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_pattern("flight-estimator [%l] %v");
+  if (!(mocap_rate > 0.0) || !(mocap_timeout_s > 0.0)) {
+    spdlog::error("--mocap-rate and --mocap-timeout must be positive");
+    return 2;
+  }
+
+  flight::estimator::FilterGains gains;
+  gains.gravity = gravity;
+  gains.mocap_period_s = 1.0 / mocap_rate;
+  PoseFilter filter(gains);
+  std::mutex filter_m;  // IMU and mocap callbacks may run on different DDS threads
+
+  std::string err;
+  auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-estimator", err);
+  if (!participant) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  using flight::dds::QosKind;
+  namespace topic = flight::dds::topic;
+  const QosKind stream = lockstep ? QosKind::lockstep : QosKind::sensor;
+  auto writer = participant->writer<fm::StateEstimate, fm::StateEstimatePubSubType>(topic::state_estimate, stream, err);
+  if (!writer) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  uint32_t seq = 0;
+  auto publish = [&](uint64_t stamp, uint64_t step) {
+    const auto& s = filter.state();
+    fm::StateEstimate e;
+    e.stamp_ns(stamp);
+    e.sample_stamp_ns(static_cast<uint64_t>(s.stamp_ns));
+    e.mocap_sample_stamp_ns(static_cast<uint64_t>(filter.stats().last_mocap_sample_ns));
+    e.seq(seq++);
+    e.step(step);
+    const bool fresh = filter.initialised() &&
+                       static_cast<double>(static_cast<int64_t>(stamp) - filter.stats().last_mocap_sample_ns) * 1e-9 <= mocap_timeout_s;
+    e.flags((fresh ? fm::ESTIMATE_VALID : 0u) | (fresh ? fm::ESTIMATE_MOCAP_FRESH : 0u));
+    for (int i = 0; i < 3; ++i) {
+      e.position_m()[i] = s.p[i];
+      e.velocity_mps()[i] = s.v[i];
+      e.angular_velocity_radps()[i] = filter.angular_velocity()[i];
+    }
+    e.attitude_q({s.q.w(), s.q.x(), s.q.y(), s.q.z()});
+    writer->write(e);
+  };
+  auto apply_imu = [&](const fm::ImuSample& m) {
+    filter.imu(static_cast<int64_t>(m.sample_stamp_ns()),
+               Eigen::Vector3d(m.gyro_radps()[0], m.gyro_radps()[1], m.gyro_radps()[2]),
+               Eigen::Vector3d(m.accel_mps2()[0], m.accel_mps2()[1], m.accel_mps2()[2]));
+  };
+  auto apply_mocap = [&](const fm::MocapPose& m) {
+    if (!m.valid()) return;
+    const Eigen::Quaterniond q(m.attitude_q()[0], m.attitude_q()[1], m.attitude_q()[2], m.attitude_q()[3]);
+    filter.mocap(static_cast<int64_t>(m.sample_stamp_ns()),
+                 Eigen::Vector3d(m.position_m()[0], m.position_m()[1], m.position_m()[2]), q);
+  };
+
+  // Lockstep: a step is complete when both of its messages are in; whichever comes second runs it.
+  struct StepParts {
+    bool have_imu = false, have_mocap = false;
+    fm::ImuSample imu;
+    fm::MocapPose mocap;
+  };
+  std::map<uint64_t, StepParts> pending;
+  uint64_t next_step = 0;
+  auto try_complete = [&] {
+    while (true) {
+      auto it = pending.find(next_step);
+      if (it == pending.end() || !it->second.have_imu || !it->second.have_mocap) return;
+      apply_imu(it->second.imu);
+      apply_mocap(it->second.mocap);
+      publish(it->second.imu.stamp_ns(), next_step);
+      pending.erase(it);
+      ++next_step;
+    }
+  };
+
+  auto imu_r = participant->reader<fm::ImuSample, fm::ImuSamplePubSubType>(
+      topic::imu_sample, stream,
+      [&](const fm::ImuSample& m) {
+        std::lock_guard<std::mutex> l(filter_m);
+        if (lockstep) {
+          if (m.step() < next_step) return;
+          auto& p = pending[m.step()];
+          p.imu = m;
+          p.have_imu = true;
+          try_complete();
+        } else {
+          apply_imu(m);
+          publish(m.stamp_ns(), m.step());
+        }
+      },
+      err);
+  auto mocap_r = participant->reader<fm::MocapPose, fm::MocapPosePubSubType>(
+      topic::mocap_pose, stream,
+      [&](const fm::MocapPose& m) {
+        std::lock_guard<std::mutex> l(filter_m);
+        if (lockstep) {
+          if (m.step() < next_step) return;
+          auto& p = pending[m.step()];
+          p.mocap = m;
+          p.have_mocap = true;
+          try_complete();
+        } else {
+          apply_mocap(m);
+        }
+      },
+      err);
+  if (!imu_r || !mocap_r) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  spdlog::info("{} mode, mocap timeout {} s", lockstep ? "lockstep" : "real-time", mocap_timeout_s);
+  while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  participant->close(imu_r);
+  participant->close(mocap_r);
+  std::lock_guard<std::mutex> l(filter_m);
+  const auto& st = filter.stats();
+  spdlog::info("imu {}, mocap used {}, dropped (old {}, out of order {})", st.imu, st.mocap_used, st.mocap_dropped_old,
+               st.mocap_dropped_order);
+  return 0;
+}

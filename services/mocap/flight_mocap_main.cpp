@@ -1,0 +1,131 @@
+// flight-mocap: motion capture from the simulator's truth. Samples the pose at the camera rate,
+// adds Gaussian noise and delivers each sample after a fixed latency, stamped with both the time
+// it was seen (sample_stamp_ns) and the time it is delivered (stamp_ns).
+//
+// Subscriptions: flight/plant_truth (PlantTruth)
+// Publications:  flight/mocap_pose (MocapPose)
+//
+// Lockstep: one MocapPose per simulator step, `valid` false when no sample is delivered at that
+// step, so that the estimator can tell "no sample yet" from "not arrived yet".
+#include <atomic>
+#include <csignal>
+#include <deque>
+#include <random>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
+#include <spdlog/spdlog.h>
+
+#include "flight/dds/lockstep.hpp"
+#include "flight/dds/participant.hpp"
+#include "flight/dds/topics.hpp"
+#include "flight/msg/MocapPosePubSubTypes.h"
+#include "flight/msg/PlantTruthPubSubTypes.h"
+
+namespace fm = flight::msg;
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+struct Pending {
+  uint64_t sample_ns;
+  uint64_t deliver_ns;
+  std::array<double, 3> p;
+  std::array<double, 4> q;
+};
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight-mocap: motion capture from simulated truth"};
+  bool lockstep = false;
+  double rate_hz = 100.0, latency_s = 0.005, pos_noise = 0.001, att_noise = 0.001;
+  uint64_t seed = 2;
+  int domain = 0;
+  app.add_flag("--lockstep", lockstep, "publish one message per simulator step");
+  app.add_option("--rate", rate_hz, "camera rate, Hz");
+  app.add_option("--latency", latency_s, "fixed delivery latency, s");
+  app.add_option("--position-noise", pos_noise, "position noise std, m");
+  app.add_option("--attitude-noise", att_noise, "attitude noise std per axis, rad");
+  app.add_option("--seed", seed, "random seed of the noise");
+  app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_pattern("flight-mocap [%l] %v");
+  if (!(rate_hz > 0.0) || !(latency_s >= 0.0) || !(pos_noise >= 0.0) || !(att_noise >= 0.0)) {
+    spdlog::error("--rate must be positive; --latency and the noise levels must be >= 0");
+    return 2;
+  }
+
+  std::string err;
+  auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-mocap", err);
+  if (!participant) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  using flight::dds::QosKind;
+  const QosKind stream = lockstep ? QosKind::lockstep : QosKind::sensor;
+  auto writer = participant->writer<fm::MocapPose, fm::MocapPosePubSubType>(flight::dds::topic::mocap_pose, stream, err);
+  if (!writer) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> pn(0.0, pos_noise), an(0.0, att_noise);
+  const auto period_ns = static_cast<uint64_t>(1e9 / rate_hz);
+  const auto latency_ns = static_cast<uint64_t>(latency_s * 1e9);
+  uint64_t next_sample_ns = 0;
+  std::deque<Pending> in_flight;
+  uint32_t seq = 0;
+
+  // Runs on the DDS listener thread: one truth sample in, zero or one pose out.
+  auto on_truth = [&](const fm::PlantTruth& t) {
+    const uint64_t now = t.stamp_ns();
+    if (now >= next_sample_ns) {
+      next_sample_ns = (next_sample_ns == 0 ? now : next_sample_ns) + period_ns;
+      if (next_sample_ns <= now) next_sample_ns = now + period_ns;
+      Pending p{now, now + latency_ns, {}, {}};
+      for (int i = 0; i < 3; ++i) p.p[i] = t.position_m()[i] + pn(rng);
+      const Eigen::Quaterniond q(t.attitude_q()[0], t.attitude_q()[1], t.attitude_q()[2], t.attitude_q()[3]);
+      const Eigen::Vector3d e(an(rng), an(rng), an(rng));
+      const Eigen::Quaterniond noisy = (q * Eigen::Quaterniond(Eigen::AngleAxisd(e.norm(), e.norm() > 0 ? e.normalized() : Eigen::Vector3d::UnitZ()))).normalized();
+      p.q = {noisy.w(), noisy.x(), noisy.y(), noisy.z()};
+      in_flight.push_back(p);
+    }
+    bool sent = false;
+    while (!in_flight.empty() && in_flight.front().deliver_ns <= now) {
+      const Pending& p = in_flight.front();
+      fm::MocapPose m;
+      m.stamp_ns(now);
+      m.sample_stamp_ns(p.sample_ns);
+      m.seq(seq++);
+      m.step(t.step());
+      m.valid(true);
+      m.position_m(p.p);
+      m.attitude_q(p.q);
+      writer->write(m);
+      in_flight.pop_front();
+      sent = true;
+    }
+    if (lockstep && !sent) {
+      fm::MocapPose tick;
+      tick.stamp_ns(now);
+      tick.step(t.step());
+      tick.valid(false);
+      writer->write(tick);
+    }
+  };
+  auto reader = participant->reader<fm::PlantTruth, fm::PlantTruthPubSubType>(flight::dds::topic::plant_truth, stream,
+                                                                              on_truth, err);
+  if (!reader) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  spdlog::info("{} Hz, latency {} ms, noise {} mm / {} mrad", rate_hz, latency_s * 1e3, pos_noise * 1e3, att_noise * 1e3);
+  while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  participant->close(reader);
+  return 0;
+}

@@ -1,0 +1,216 @@
+// flight-sim: the simulated plant. Integrates the nonlinear multirotor (lib/model/rigid_body.hpp)
+// with RK4 at the physics rate and publishes what sensors and tools see at the step rate.
+//
+// Subscriptions: flight/actuator_command (ActuatorCommand)
+// Publications:  flight/imu_sample (ImuSample), flight/plant_truth (PlantTruth),
+//                flight/motor_feedback (MotorFeedback)
+//
+// Lockstep: the simulator owns time. It publishes step k (stamped k * step period), waits for the
+// ActuatorCommand that answers step k, then integrates to k + 1. Real time: it integrates on a
+// CLOCK_MONOTONIC timer with the newest command, and stops the rotors when commands stop coming
+// (what an ESC does on a command timeout).
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <mutex>
+#include <random>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "flight/dds/lockstep.hpp"
+#include "flight/dds/participant.hpp"
+#include "flight/dds/topics.hpp"
+#include "flight/dds/wait.hpp"
+#include "flight/model/rigid_body.hpp"
+#include "flight/msg/ActuatorCommandPubSubTypes.h"
+#include "flight/msg/ImuSamplePubSubTypes.h"
+#include "flight/msg/MotorFeedbackPubSubTypes.h"
+#include "flight/msg/PlantTruthPubSubTypes.h"
+#include "flight/rt/rt_thread.hpp"
+
+namespace fm = flight::msg;
+using flight::model::kMaxRotors;
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+struct Command {
+  bool armed = false;
+  std::array<double, kMaxRotors> rotor{};
+};
+
+Command from_msg(const fm::ActuatorCommand& m, int rotors) {
+  Command c;
+  c.armed = m.armed();
+  for (int i = 0; i < rotors && i < kMaxRotors; ++i) c.rotor[i] = m.armed() ? m.rotor_speed_radps()[i] : 0.0;
+  return c;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight-sim: simulated multirotor plant"};
+  std::string model_path;
+  bool lockstep = false;
+  double physics_hz = 1000.0, step_hz = 500.0, duration_s = 0.0, gyro_noise = 0.002, accel_noise = 0.02;
+  double command_timeout_s = 0.2, step_timeout_s = 10.0;
+  uint64_t seed = 1;
+  int domain = 0, wait_truth_readers = 1;
+  std::array<double, 3> start{0, 0, 0};
+  app.add_option("--model", model_path, "vehicle model file")->required();
+  app.add_flag("--lockstep", lockstep, "simulator owns time: wait for each step's command");
+  app.add_option("--physics-rate", physics_hz, "RK4 integration rate, Hz");
+  app.add_option("--step-rate", step_hz, "publication rate (one lockstep step), Hz; divides the physics rate");
+  app.add_option("--duration", duration_s, "stop after this much simulated time, s (0: run until stopped)");
+  app.add_option("--gyro-noise", gyro_noise, "gyro white noise std, rad/s");
+  app.add_option("--accel-noise", accel_noise, "accelerometer white noise std, m/s^2");
+  app.add_option("--seed", seed, "random seed of the sensor noise");
+  app.add_option("--start", start, "initial position x y z, m")->expected(3);
+  app.add_option("--command-timeout", command_timeout_s, "real time: stop rotors after this long without a command, s");
+  app.add_option("--step-timeout", step_timeout_s, "lockstep: give up when a step's command takes longer (wall), s");
+  app.add_option("--wait-truth-readers", wait_truth_readers, "lockstep: PlantTruth readers to wait for before step 0");
+  app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_pattern("flight-sim [%l] %v");
+
+  flight::model::VehicleModel vehicle;
+  if (auto err = flight::model::load_vehicle_model(model_path, vehicle); !err.empty()) {
+    spdlog::error("{}", err);
+    return 2;
+  }
+  const int substeps = static_cast<int>(std::lround(physics_hz / step_hz));
+  if (!(step_hz > 0) || substeps < 1 || std::abs(substeps * step_hz - physics_hz) > 1e-6 * physics_hz) {
+    spdlog::error("--physics-rate ({}) must be a whole multiple of --step-rate ({})", physics_hz, step_hz);
+    return 2;
+  }
+  const double h = 1.0 / physics_hz;
+  const auto step_ns = static_cast<int64_t>(std::llround(1e9 / step_hz));
+
+  std::string err;
+  auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-sim", err);
+  if (!participant) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  using flight::dds::QosKind;
+  namespace topic = flight::dds::topic;
+  const QosKind stream = lockstep ? QosKind::lockstep : QosKind::sensor;
+  const QosKind command = lockstep ? QosKind::lockstep : QosKind::command;
+  auto imu_w = participant->writer<fm::ImuSample, fm::ImuSamplePubSubType>(topic::imu_sample, stream, err);
+  auto truth_w = participant->writer<fm::PlantTruth, fm::PlantTruthPubSubType>(topic::plant_truth, stream, err);
+  auto motor_w = participant->writer<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(topic::motor_feedback, QosKind::sensor, err);
+  flight::dds::StepMailbox<Command> mailbox;
+  std::mutex latest_m;
+  Command latest;
+  int64_t latest_ns = 0;
+  auto cmd_r = participant->reader<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(
+      topic::actuator_command, command,
+      [&](const fm::ActuatorCommand& m) {
+        const Command c = from_msg(m, vehicle.rotor_count);
+        if (lockstep) {
+          mailbox.put(m.step(), c);
+        } else {
+          std::lock_guard<std::mutex> l(latest_m);
+          latest = c;
+          latest_ns = flight::rt::monotonic_ns();
+        }
+      },
+      err);
+  if (!imu_w || !truth_w || !motor_w || !cmd_r) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  flight::model::RigidBodyPlant plant(vehicle);
+  plant.state().position_m = {start[0], start[1], start[2]};
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gyro_n(0.0, gyro_noise), accel_n(0.0, accel_noise);
+
+  if (lockstep) {
+    spdlog::info("lockstep: waiting for the estimator, flightd and {} truth reader(s)", wait_truth_readers);
+    const bool ok = flight::dds::wait_until(
+        [&] { return imu_w->matched() >= 1 && truth_w->matched() >= wait_truth_readers && cmd_r->matched() >= 1; },
+        std::chrono::seconds(30), &g_stop);
+    if (!ok) {
+      spdlog::error("lockstep: the other processes did not appear within 30 s (imu readers {}, truth readers {}, command writers {})",
+                    imu_w->matched(), truth_w->matched(), cmd_r->matched());
+      return 5;
+    }
+  }
+  spdlog::info("{} at {} Hz (physics {} Hz), vehicle '{}', hover {:.1f} rad/s", lockstep ? "lockstep" : "real time",
+               step_hz, physics_hz, vehicle.name, vehicle.hover_rotor_speed());
+
+  const int64_t t0_wall = flight::rt::monotonic_ns();
+  Command cmd;
+  uint32_t seq = 0;
+  bool reported_crash = false;
+  for (uint64_t k = 0; !g_stop.load(); ++k) {
+    const int64_t t_ns = lockstep ? static_cast<int64_t>(k) * step_ns : t0_wall + static_cast<int64_t>(k) * step_ns;
+    if (duration_s > 0 && static_cast<double>(k) * (1.0 / step_hz) > duration_s) break;
+    const auto& s = plant.state();
+    fm::ImuSample imu;
+    imu.stamp_ns(static_cast<uint64_t>(t_ns));
+    imu.sample_stamp_ns(static_cast<uint64_t>(t_ns));
+    imu.seq(seq);
+    imu.step(k);
+    const Eigen::Vector3d f = plant.specific_force();
+    for (int i = 0; i < 3; ++i) {
+      imu.gyro_radps()[i] = s.omega_radps[i] + gyro_n(rng);
+      imu.accel_mps2()[i] = f[i] + accel_n(rng);
+    }
+    fm::PlantTruth truth;
+    truth.stamp_ns(static_cast<uint64_t>(t_ns));
+    truth.seq(seq);
+    truth.step(k);
+    truth.landed(plant.landed());
+    truth.crashed(plant.crashed());
+    for (int i = 0; i < 3; ++i) {
+      truth.position_m()[i] = s.position_m[i];
+      truth.velocity_mps()[i] = s.velocity_mps[i];
+      truth.angular_velocity_radps()[i] = s.omega_radps[i];
+      truth.acceleration_mps2()[i] = plant.acceleration()[i];
+    }
+    truth.attitude_q({s.attitude.w(), s.attitude.x(), s.attitude.y(), s.attitude.z()});
+    truth.rotor_count(static_cast<uint32_t>(vehicle.rotor_count));
+    fm::MotorFeedback fb;
+    fb.stamp_ns(static_cast<uint64_t>(t_ns));
+    fb.seq(seq);
+    fb.count(static_cast<uint32_t>(vehicle.rotor_count));
+    for (int i = 0; i < kMaxRotors; ++i) {
+      truth.rotor_speed_radps()[i] = s.rotor_radps[i];
+      fb.rotor_speed_radps()[i] = s.rotor_radps[i];
+    }
+    ++seq;
+    truth_w->write(truth);
+    imu_w->write(imu);
+    motor_w->write(fb);
+    if (plant.crashed() && !reported_crash) {
+      reported_crash = true;
+      spdlog::error("crash at t = {:.3f} s, position ({:.2f}, {:.2f}, {:.2f})", static_cast<double>(t_ns) * 1e-9,
+                    s.position_m.x(), s.position_m.y(), s.position_m.z());
+    }
+
+    if (lockstep) {
+      auto c = mailbox.take(k, std::chrono::milliseconds(static_cast<int64_t>(step_timeout_s * 1000)));
+      if (!c) {
+        if (g_stop.load()) break;
+        spdlog::error("lockstep: no ActuatorCommand for step {} within {} s: flightd or the estimator is not answering",
+                      k, step_timeout_s);
+        return 6;
+      }
+      cmd = *c;
+    } else {
+      flight::rt::sleep_until_ns(t_ns + step_ns);
+      std::lock_guard<std::mutex> l(latest_m);
+      cmd = latest;
+      if (flight::rt::monotonic_ns() - latest_ns > static_cast<int64_t>(command_timeout_s * 1e9)) cmd = Command{};
+    }
+    for (int i = 0; i < substeps; ++i) plant.step(h, cmd.rotor);
+  }
+  mailbox.close();
+  spdlog::info("stopped after {} steps", seq);
+  return 0;
+}

@@ -1,0 +1,137 @@
+#include "flight_plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace flight::sitl {
+
+namespace {
+
+struct Box {
+  double x, y, w, h;            // pixels
+  double x0, x1, y0, y1;        // data range
+  double px(double v) const { return x + (v - x0) / (x1 - x0) * w; }
+  double py(double v) const { return y + h - (v - y0) / (y1 - y0) * h; }
+};
+
+void range(double& lo, double& hi) {
+  if (hi - lo < 1e-3) {
+    lo -= 0.5;
+    hi += 0.5;
+  }
+  const double pad = 0.06 * (hi - lo);
+  lo -= pad;
+  hi += pad;
+}
+
+std::string polyline(const Box& b, const std::vector<std::pair<double, double>>& pts, const char* color, bool dashed) {
+  std::ostringstream o;
+  o << "<polyline fill='none' stroke='" << color << "' stroke-width='1.5'" << (dashed ? " stroke-dasharray='5,3'" : "")
+    << " points='";
+  // Thin to about one point per pixel column: a 50 s flight at 500 Hz is 25 000 samples.
+  const size_t stride = std::max<size_t>(1, pts.size() / static_cast<size_t>(std::max(1.0, b.w * 2)));
+  for (size_t i = 0; i < pts.size(); i += stride) o << b.px(pts[i].first) << ',' << b.py(pts[i].second) << ' ';
+  o << "'/>\n";
+  return o.str();
+}
+
+std::string axes(const Box& b, const std::string& xlabel, const std::string& ylabel) {
+  std::ostringstream o;
+  o << "<rect x='" << b.x << "' y='" << b.y << "' width='" << b.w << "' height='" << b.h
+    << "' fill='none' stroke='#444'/>\n";
+  for (int i = 0; i <= 4; ++i) {
+    const double vx = b.x0 + (b.x1 - b.x0) * i / 4, vy = b.y0 + (b.y1 - b.y0) * i / 4;
+    o << "<text x='" << b.px(vx) << "' y='" << b.y + b.h + 14 << "' font-size='10' text-anchor='middle'>"
+      << std::round(vx * 100) / 100 << "</text>\n";
+    o << "<text x='" << b.x - 4 << "' y='" << b.py(vy) + 3 << "' font-size='10' text-anchor='end'>"
+      << std::round(vy * 100) / 100 << "</text>\n";
+    o << "<line x1='" << b.x << "' x2='" << b.x + b.w << "' y1='" << b.py(vy) << "' y2='" << b.py(vy)
+      << "' stroke='#eee'/>\n";
+  }
+  o << "<text x='" << b.x + b.w / 2 << "' y='" << b.y + b.h + 28 << "' font-size='11' text-anchor='middle'>" << xlabel
+    << "</text>\n";
+  o << "<text x='" << b.x - 36 << "' y='" << b.y + b.h / 2 << "' font-size='11' text-anchor='middle' transform='rotate(-90 "
+    << b.x - 36 << ' ' << b.y + b.h / 2 << ")'>" << ylabel << "</text>\n";
+  return o.str();
+}
+
+}  // namespace
+
+std::string write_flight_plot(const std::string& path, const std::vector<Sample>& samples,
+                              const std::vector<PhaseMetrics>& phases, const std::string& title) {
+  std::ofstream f(path);
+  if (!f) return "cannot write plot '" + path + "'";
+  const double W = 1100, H = 760;
+  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n"
+    << "<text x='20' y='24' font-size='15'>" << title << "</text>\n"
+    << "<text x='20' y='42' font-size='11' fill='#555'>solid: flown (truth)   dashed: reference tracked by flightd</text>\n";
+  if (samples.empty()) return {};
+
+  // Top view.
+  double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9, tmin = samples.front().t_s, tmax = samples.back().t_s;
+  double zmin = 1e9, zmax = -1e9;
+  for (const auto& s : samples) {
+    for (const auto* p : {&s.position, &s.reference}) {
+      xmin = std::min(xmin, (*p)[0]);
+      xmax = std::max(xmax, (*p)[0]);
+      ymin = std::min(ymin, (*p)[1]);
+      ymax = std::max(ymax, (*p)[1]);
+      zmin = std::min(zmin, (*p)[2]);
+      zmax = std::max(zmax, (*p)[2]);
+    }
+  }
+  range(xmin, xmax);
+  range(ymin, ymax);
+  range(zmin, zmax);
+  const double span = std::max(xmax - xmin, ymax - ymin);
+  Box top{70, 70, 300, 300, xmin, xmin + span, ymin, ymin + span};
+  f << axes(top, "x (m)", "y (m)");
+  std::vector<std::pair<double, double>> fly, ref;
+  for (const auto& s : samples) {
+    fly.emplace_back(s.position[0], s.position[1]);
+    ref.emplace_back(s.reference[0], s.reference[1]);
+  }
+  f << polyline(top, ref, "#999", true) << polyline(top, fly, "#1f77b4", false);
+
+  // x, y, z against time.
+  const char* names[3] = {"x (m)", "y (m)", "z (m)"};
+  const char* colors[3] = {"#1f77b4", "#2ca02c", "#d62728"};
+  for (int k = 0; k < 3; ++k) {
+    double lo = k == 0 ? xmin : k == 1 ? ymin : zmin, hi = k == 0 ? xmax : k == 1 ? ymax : zmax;
+    Box b{470, 70 + k * 220.0, 600, 170, tmin, tmax, lo, hi};
+    f << axes(b, k == 2 ? "t (s)" : "", names[k]);
+    for (const auto& p : phases) {
+      if (p.samples == 0) continue;
+      f << "<line x1='" << b.px(p.start_s) << "' x2='" << b.px(p.start_s) << "' y1='" << b.y << "' y2='" << b.y + b.h
+        << "' stroke='#bbb' stroke-dasharray='2,2'/>\n";
+      if (k == 0)
+        f << "<text x='" << b.px(p.start_s) + 3 << "' y='" << b.y + 11 << "' font-size='10' fill='#666'>" << p.name
+          << "</text>\n";
+    }
+    std::vector<std::pair<double, double>> a, r;
+    for (const auto& s : samples) {
+      a.emplace_back(s.t_s, s.position[k]);
+      r.emplace_back(s.t_s, s.reference[k]);
+    }
+    f << polyline(b, r, "#999", true) << polyline(b, a, colors[k], false);
+  }
+  // Phase table under the top view.
+  double y = 430;
+  f << "<text x='20' y='" << y << "' font-size='12' font-weight='bold'>phase      rms (cm)   max (cm)   overshoot   settling</text>\n";
+  for (const auto& p : phases) {
+    y += 18;
+    std::ostringstream line;
+    line.setf(std::ios::fixed);
+    line.precision(1);
+    line << p.name << " : " << p.rms_m * 100 << " / " << p.max_m * 100;
+    if (p.is_step) line << "   " << p.overshoot_pct << " %   " << p.settling_s << " s";
+    f << "<text x='20' y='" << y << "' font-size='12'>" << line.str() << "</text>\n";
+  }
+  f << "</svg>\n";
+  return f ? std::string() : "error writing plot '" + path + "'";
+}
+
+}  // namespace flight::sitl

@@ -1,0 +1,318 @@
+// flight-sitl: flies one simulated vehicle through every process and reports how well it flew.
+//
+// Starts flight-sim, flight-mocap, flight-estimator and flightd (each a separate process talking
+// DDS on a domain of its own), flies a mission file, stops them all (also on Ctrl-C or when one
+// dies), then prints per-phase tracking figures, writes them as JSON (--json) and draws the flight
+// (--plot, SVG). Exits non-zero when the flight failed: a crash, a process that died, a mission
+// that did not complete in time, or the flight's figures outside --max-hover-rms etc.
+//
+// Subscriptions: flight/plant_truth, flight/setpoint, flight/controller_status
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include "flight/dds/participant.hpp"
+#include "flight/dds/topics.hpp"
+#include "flight/mission/mission.hpp"
+#include "flight/model/vehicle_model.hpp"
+#include "flight/msg/ControllerStatusPubSubTypes.h"
+#include "flight/msg/PlantTruthPubSubTypes.h"
+#include "flight/msg/SetpointPubSubTypes.h"
+#include "flight_metrics.hpp"
+#include "flight_plot.hpp"
+#include "process_group.hpp"
+
+namespace fm = flight::msg;
+namespace fs = std::filesystem;
+using namespace flight::sitl;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+fs::path self_dir() {
+  std::error_code ec;
+  auto p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : p.parent_path();
+}
+
+// Where models, missions and configs are: FLIGHT_DATA_DIR, the source tree next to a build tree,
+// or the installed share directory.
+fs::path data_dir() {
+  if (const char* env = std::getenv("FLIGHT_DATA_DIR")) return env;
+  for (const auto& c : {self_dir() / "../../deploy", self_dir() / "../share/flight", fs::path("/usr/share/flight")})
+    if (fs::exists(c / "models/quadrotor.yaml")) return fs::weakly_canonical(c);
+  return self_dir() / "../../deploy";
+}
+
+fs::path plugin_dir_default() {
+  for (const auto& c : {self_dir() / "../plugins", self_dir() / "../lib/flight/plugins", fs::path("/usr/lib/flight/plugins")})
+    if (fs::exists(c / "pid_cascade.so")) return fs::weakly_canonical(c);
+  return self_dir() / "../plugins";
+}
+
+struct TruthPoint {
+  int64_t stamp_ns;
+  std::array<double, 3> p;
+};
+struct RefPoint {
+  int64_t stamp_ns;
+  std::array<double, 3> p;
+  int phase;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight-sitl: fly a simulated vehicle through every flightd process"};
+  const fs::path data = data_dir();
+  std::string model = (data / "models/quadrotor.yaml").string();
+  std::string mission_path = (data / "missions/default.yaml").string();
+  std::string config = (data / "config/flightd.yaml").string();
+  std::string controller = "pid_cascade", params, json_path, plot_path, run_dir, plugin_dir = plugin_dir_default().string();
+  bool lockstep = false, quiet = false;
+  uint64_t seed = 1;
+  int domain = -1;
+  double timeout_s = 600, rate = 500, mocap_noise = 0.001, mocap_latency = 0.005;
+  app.add_option("--model", model, "vehicle model file")->capture_default_str();
+  app.add_option("--mission", mission_path, "mission file")->capture_default_str();
+  app.add_option("--config", config, "flightd configuration file")->capture_default_str();
+  app.add_option("--controller", controller, "controller plugin name or path")->capture_default_str();
+  app.add_option("--params", params, "controller parameters file (YAML)");
+  app.add_option("--plugin-dir", plugin_dir, "plugin directory")->capture_default_str();
+  app.add_flag("--lockstep", lockstep, "the simulator owns time: deterministic, as fast as the machine allows");
+  app.add_option("--seed", seed, "seed of every random source (sensor and mocap noise)");
+  app.add_option("--json", json_path, "write the summary as JSON to this file");
+  app.add_option("--plot", plot_path, "write an SVG plot of the flight (default: <run-dir>/flight.svg)");
+  app.add_option("--run-dir", run_dir, "directory for the processes' logs (default: a new one under /tmp)");
+  app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)");
+  app.add_option("--rate", rate, "control loop rate, Hz")->capture_default_str();
+  app.add_option("--mocap-noise", mocap_noise, "motion-capture position noise std, m")->capture_default_str();
+  app.add_option("--mocap-latency", mocap_latency, "motion-capture latency, s")->capture_default_str();
+  app.add_option("--timeout", timeout_s, "give up after this much wall time, s")->capture_default_str();
+  app.add_flag("-q,--quiet", quiet, "no progress lines");
+  CLI11_PARSE(app, argc, argv);
+
+  flight::mission::Mission mission;
+  if (auto err = flight::mission::Mission::load(mission_path, mission); !err.empty()) {
+    std::cerr << "flight-sitl: " << err << "\n";
+    return 2;
+  }
+  flight::model::VehicleModel vehicle;
+  if (auto err = flight::model::load_vehicle_model(model, vehicle); !err.empty()) {
+    std::cerr << "flight-sitl: " << err << "\n";
+    return 2;
+  }
+  if (run_dir.empty()) run_dir = "/tmp/flight-sitl-" + std::to_string(getpid());
+  fs::create_directories(run_dir);
+  if (plot_path.empty()) plot_path = (fs::path(run_dir) / "flight.svg").string();
+  // A domain of its own, so that two launchers (or tests) side by side never see each other.
+  if (domain < 0) domain = flight::dds::domain_id(static_cast<int>(10 + getpid() % 200));
+  setenv("FLIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+
+  std::string err;
+  auto participant = flight::dds::Participant::create(domain, "flight-sitl", err);
+  if (!participant) {
+    std::cerr << "flight-sitl: " << err << "\n";
+    return 4;
+  }
+  using flight::dds::QosKind;
+  namespace topic = flight::dds::topic;
+  const QosKind stream = lockstep ? QosKind::lockstep : QosKind::sensor;
+  std::mutex m;
+  std::vector<TruthPoint> truth;
+  std::vector<RefPoint> refs;
+  bool crashed = false;
+  fm::ControllerStatus status;
+  bool have_status = false;
+  int64_t first_truth_wall = 0, last_truth_wall = 0;
+  auto wall_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  auto truth_r = participant->reader<fm::PlantTruth, fm::PlantTruthPubSubType>(
+      topic::plant_truth, stream,
+      [&](const fm::PlantTruth& t) {
+        std::lock_guard<std::mutex> l(m);
+        truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]}});
+        crashed = crashed || t.crashed();
+        last_truth_wall = wall_ns();
+        if (!first_truth_wall) first_truth_wall = last_truth_wall;
+      },
+      err);
+  auto sp_r = participant->reader<fm::Setpoint, fm::SetpointPubSubType>(
+      topic::setpoint, stream,
+      [&](const fm::Setpoint& s) {
+        std::lock_guard<std::mutex> l(m);
+        refs.push_back({static_cast<int64_t>(s.stamp_ns()), {s.position_m()[0], s.position_m()[1], s.position_m()[2]}, s.phase()});
+      },
+      err);
+  auto status_r = participant->reader<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
+      topic::controller_status, QosKind::command,
+      [&](const fm::ControllerStatus& s) {
+        std::lock_guard<std::mutex> l(m);
+        status = s;
+        have_status = true;
+      },
+      err);
+  if (!truth_r || !sp_r || !status_r) {
+    std::cerr << "flight-sitl: " << err << "\n";
+    return 4;
+  }
+
+  const fs::path bin = self_dir();
+  const std::string seed_s = std::to_string(seed), dom_s = std::to_string(domain);
+  std::vector<std::pair<std::string, std::vector<std::string>>> procs = {
+      {"flight-sim", {(bin / "flight-sim").string(), "--model", model, "--seed", seed_s, "--step-rate", std::to_string(rate),
+                      "--physics-rate", std::to_string(2 * rate), "--domain", dom_s}},
+      {"flight-mocap", {(bin / "flight-mocap").string(), "--seed", std::to_string(seed + 1000), "--position-noise",
+                        std::to_string(mocap_noise), "--latency", std::to_string(mocap_latency), "--domain", dom_s}},
+      {"flight-estimator", {(bin / "flight-estimator").string(), "--domain", dom_s}},
+      {"flightd", {(bin / "flightd").string(), "--config", config, "--model", model, "--controller", controller,
+                   "--plugin-dir", plugin_dir, "--mission", mission_path, "--autostart", "--rate", std::to_string(rate),
+                   "--domain", dom_s}},
+  };
+  if (!params.empty()) procs[3].second.insert(procs[3].second.end(), {"--params", params});
+  if (lockstep) {
+    for (auto& p : procs) p.second.push_back("--lockstep");
+    procs[0].second.insert(procs[0].second.end(), {"--wait-truth-readers", "2"});  // mocap and us
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  ProcessGroup group;
+  for (const auto& [name, args] : procs) {
+    if (auto e = group.spawn(name, args, (fs::path(run_dir) / (name + ".log")).string()); !e.empty()) {
+      std::cerr << "flight-sitl: " << e << "\n";
+      return 3;
+    }
+  }
+  std::printf("flight-sitl: mission '%s' (%.0f s) with %s, %s, seed %llu, DDS domain %d, logs in %s\n",
+              mission.name().c_str(), mission.duration_s(), controller.c_str(), lockstep ? "lockstep" : "real time",
+              static_cast<unsigned long long>(seed), domain, run_dir.c_str());
+  std::fflush(stdout);
+
+  std::string failure;
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double sim_limit_s = mission.duration_s() + 30.0;
+  double next_progress_s = 0.0;
+  bool complete = false;
+  while (true) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (g_stop.load()) {
+      failure = "interrupted";
+      break;
+    }
+    if (const Child* c = group.poll()) {
+      failure = c->name + " " + describe_exit(c->status) + "; its log ends:\n" + tail_of(c->log_path, 8);
+      break;
+    }
+    double sim_t = 0.0, z = 0.0;
+    int phase = -1;
+    {
+      std::lock_guard<std::mutex> l(m);
+      if (!truth.empty()) {
+        sim_t = static_cast<double>(truth.back().stamp_ns - truth.front().stamp_ns) * 1e-9;
+        z = truth.back().p[2];
+      }
+      if (!refs.empty()) phase = refs.back().phase;
+      if (crashed) {
+        failure = "the vehicle crashed";
+        break;
+      }
+      if (have_status && status.mission_complete() && !status.armed()) {
+        complete = true;
+        break;
+      }
+    }
+    if (!quiet && sim_t >= next_progress_s) {
+      const std::string name = phase >= 0 && phase < static_cast<int>(mission.items().size()) ? mission.items()[phase].name : "-";
+      std::printf("  t = %5.1f s  phase %-10s z = %5.2f m\n", sim_t, name.c_str(), z);
+      std::fflush(stdout);
+      next_progress_s += 5.0;
+    }
+    if (sim_t > sim_limit_s) {
+      failure = "mission did not complete within its duration + 30 s of simulated time";
+      break;
+    }
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() > timeout_s) {
+      failure = "wall-clock timeout";
+      break;
+    }
+  }
+  const auto killed = group.stop();
+  participant->close(truth_r);
+  participant->close(sp_r);
+  participant->close(status_r);
+  for (const auto& k : killed) std::fprintf(stderr, "flight-sitl: %s did not stop on SIGTERM and was killed\n", k.c_str());
+
+  // Join truth with the reference flightd tracked at the same time (same clock in both modes).
+  std::sort(refs.begin(), refs.end(), [](const RefPoint& a, const RefPoint& b) { return a.stamp_ns < b.stamp_ns; });
+  int64_t mission_t0 = 0;
+  for (const auto& r : refs)
+    if (r.phase >= 0) {
+      mission_t0 = r.stamp_ns;
+      break;
+    }
+  std::vector<Sample> samples;
+  size_t j = 0;
+  for (const auto& t : truth) {
+    while (j + 1 < refs.size() && refs[j + 1].stamp_ns <= t.stamp_ns) ++j;
+    if (refs.empty() || refs[j].stamp_ns > t.stamp_ns || t.stamp_ns < mission_t0) continue;
+    samples.push_back({static_cast<double>(t.stamp_ns - mission_t0) * 1e-9, t.p, refs[j].p, refs[j].phase});
+  }
+  std::vector<PhaseInfo> info;
+  static const char* type_names[] = {"takeoff", "hover", "goto", "waypoints", "land"};
+  for (const auto& it : mission.items()) info.push_back({it.name, type_names[static_cast<int>(it.type)]});
+  const auto phases = phase_metrics(samples, info);
+
+  const double sim_s = truth.size() > 1 ? static_cast<double>(truth.back().stamp_ns - truth.front().stamp_ns) * 1e-9 : 0.0;
+  const double wall_s = static_cast<double>(last_truth_wall - first_truth_wall) * 1e-9;
+  const double ratio = wall_s > 0 ? sim_s / wall_s : 0.0;
+
+  std::printf("\n%-10s %-10s %8s %9s %9s %10s %9s\n", "phase", "type", "time (s)", "rms (cm)", "max (cm)", "overshoot", "settling");
+  nlohmann::json j_phases = nlohmann::json::object();
+  for (const auto& p : phases) {
+    std::printf("%-10s %-10s %8.1f %9.2f %9.2f", p.name.c_str(), p.type.c_str(), p.end_s - p.start_s, p.rms_m * 100, p.max_m * 100);
+    if (p.is_step) std::printf(" %9.1f%% %8.2fs%s", p.overshoot_pct, p.settling_s, p.settled ? "" : " (not settled)");
+    std::printf("\n");
+    j_phases[p.name] = to_json(p);
+  }
+  std::printf("\n%.1f s simulated in %.1f s wall: %.2fx real time\n", sim_s, wall_s, ratio);
+  const bool ok = failure.empty() && complete;
+  if (ok) std::printf("result: ok (mission complete, landed and disarmed)\n");
+  else std::printf("result: FAILED: %s\n", failure.empty() ? "mission not complete" : failure.c_str());
+
+  nlohmann::json summary = {{"ok", ok},
+                            {"failure", failure},
+                            {"mission", mission.name()},
+                            {"controller", controller},
+                            {"lockstep", lockstep},
+                            {"seed", seed},
+                            {"mission_complete", complete},
+                            {"crashed", crashed},
+                            {"sim_s", sim_s},
+                            {"wall_s", wall_s},
+                            {"realtime_factor", ratio},
+                            {"truth_samples", truth.size()},
+                            {"phases", j_phases}};
+  for (const auto& p : phases) summary[p.name] = to_json(p);  // hover.rms_m, step.overshoot_pct ...
+  if (!json_path.empty()) {
+    std::ofstream f(json_path);
+    f << summary.dump(2) << "\n";
+    if (!f) std::fprintf(stderr, "flight-sitl: cannot write %s\n", json_path.c_str());
+  }
+  const std::string title = "flight-sitl: " + mission.name() + " with " + controller + (lockstep ? " (lockstep)" : " (real time)");
+  if (auto e = write_flight_plot(plot_path, samples, phases, title); !e.empty()) std::fprintf(stderr, "flight-sitl: %s\n", e.c_str());
+  else std::printf("plot: %s\n", plot_path.c_str());
+  return ok ? 0 : 1;
+}

@@ -1,0 +1,92 @@
+#include "process_group.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <thread>
+
+extern char** environ;
+
+namespace flight::sitl {
+
+std::string ProcessGroup::spawn(const std::string& name, const std::vector<std::string>& argv,
+                                const std::string& log_path) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return "cannot start " + argv[0] + ": " + std::strerror(rc);
+  children_.push_back({name, pid, log_path});
+  return {};
+}
+
+const Child* ProcessGroup::poll() {
+  const Child* first = nullptr;
+  for (auto& c : children_) {
+    if (c.exited) continue;
+    int st = 0;
+    if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+      c.exited = true;
+      c.status = st;
+      if (!first) first = &c;
+    }
+  }
+  return first;
+}
+
+std::vector<std::string> ProcessGroup::stop(double grace_s) {
+  for (auto& c : children_)
+    if (!c.exited) kill(c.pid, SIGTERM);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    poll();
+    bool all = true;
+    for (auto& c : children_) all = all && c.exited;
+    if (all) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::vector<std::string> killed;
+  for (auto& c : children_) {
+    if (c.exited) continue;
+    kill(c.pid, SIGKILL);
+    waitpid(c.pid, &c.status, 0);
+    c.exited = true;
+    killed.push_back(c.name);
+  }
+  return killed;
+}
+
+std::string describe_exit(int st) {
+  if (WIFEXITED(st)) return "exited with code " + std::to_string(WEXITSTATUS(st));
+  if (WIFSIGNALED(st)) return std::string("killed by signal ") + strsignal(WTERMSIG(st));
+  return "ended";
+}
+
+std::string tail_of(const std::string& path, int lines) {
+  std::ifstream f(path);
+  std::deque<std::string> last;
+  std::string l;
+  while (std::getline(f, l)) {
+    last.push_back(l);
+    if (static_cast<int>(last.size()) > lines) last.pop_front();
+  }
+  std::string out;
+  for (const auto& x : last) out += "    " + x + "\n";
+  return out;
+}
+
+}  // namespace flight::sitl

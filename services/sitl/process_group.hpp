@@ -1,0 +1,36 @@
+#pragma once
+// The processes of one simulated vehicle: started with posix_spawn (each with its output in a
+// log file), watched, and stopped together: SIGTERM, then SIGKILL after a grace period.
+#include <string>
+#include <sys/types.h>
+#include <vector>
+
+namespace flight::sitl {
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  std::string log_path;
+  bool exited = false;
+  int status = 0;  // as from waitpid
+};
+
+class ProcessGroup {
+ public:
+  ~ProcessGroup() { stop(); }
+  // Returns an empty string on success.
+  std::string spawn(const std::string& name, const std::vector<std::string>& argv, const std::string& log_path);
+  // Reaps children that exited; returns the first one that exited since the last call, or nullptr.
+  const Child* poll();
+  // SIGTERM all, wait up to grace_s, then SIGKILL the rest. Returns the names of those killed.
+  std::vector<std::string> stop(double grace_s = 3.0);
+  [[nodiscard]] const std::vector<Child>& children() const { return children_; }
+
+ private:
+  std::vector<Child> children_;
+};
+
+std::string describe_exit(int status);
+std::string tail_of(const std::string& path, int lines);
+
+}  // namespace flight::sitl
