@@ -18,6 +18,14 @@ constexpr double kFailsafeThrustRatio = 0.85;  // of hover thrust, for the blind
 constexpr int kMaxPluginErrors = 5;             // consecutive unusable outputs: failsafe
 }  // namespace
 
+std::string check_setpoint(const std::array<double, 3>& p, double yaw) {
+  if (!std::isfinite(yaw) || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+    return "setpoint refused: non-finite value";
+  if (std::abs(p[0]) > 1000 || std::abs(p[1]) > 1000 || p[2] < 0 || p[2] > 500)
+    return "setpoint refused: outside |x|,|y| <= 1000 m, 0 <= z <= 500 m";
+  return {};
+}
+
 const char* mode_name(Mode m) {
   switch (m) {
     case Mode::disarmed: return "disarmed";

@@ -4,6 +4,7 @@
 // landing detection and the failsafe. Called only from the RT thread; nothing here allocates.
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "flight/mission/mission.hpp"
 #include "flight/model/mixer.hpp"
@@ -33,6 +34,10 @@ struct CommandEvent {
   double yaw_rad = 0.0;
   const mission::Mission* mission = nullptr;  // owned by the service thread, outlives the loop
 };
+
+// Checks a position setpoint from outside (flightctl): finite, and inside the flying volume
+// |x|, |y| <= 1000 m, 0 <= z <= 500 m. Empty string when acceptable, else why not.
+std::string check_setpoint(const std::array<double, 3>& position_m, double yaw_rad);
 
 enum class Mode : uint8_t { disarmed, armed_idle, position, mission, failsafe };
 const char* mode_name(Mode m);

@@ -339,15 +339,9 @@ int main(int argc, char** argv) {
         break;
       }
       case fm::REQUEST_SETPOINT: {
-        bool finite = std::isfinite(r.yaw_rad());
-        for (double v : r.position_m()) finite = finite && std::isfinite(v);
-        if (!finite) {
-          reply(r, false, "setpoint refused: non-finite value");
-          break;
-        }
-        if (std::abs(r.position_m()[0]) > 1000 || std::abs(r.position_m()[1]) > 1000 || r.position_m()[2] < 0 ||
-            r.position_m()[2] > 500) {
-          reply(r, false, "setpoint refused: outside |x|,|y| <= 1000 m, 0 <= z <= 500 m");
+        const std::array<double, 3> p{r.position_m()[0], r.position_m()[1], r.position_m()[2]};
+        if (auto why = check_setpoint(p, r.yaw_rad()); !why.empty()) {
+          reply(r, false, why);
           break;
         }
         if (before.mode == Mode::disarmed || before.mode == Mode::failsafe) {
@@ -355,7 +349,7 @@ int main(int argc, char** argv) {
           break;
         }
         ev.kind = CommandEvent::setpoint;
-        ev.position_m = {r.position_m()[0], r.position_m()[1], r.position_m()[2]};
+        ev.position_m = p;
         ev.yaw_rad = r.yaw_rad();
         reply(r, loop.push_command(ev), "setpoint accepted");
         break;

@@ -5,16 +5,17 @@ max_speed_mps:  {description: horizontal speed the position loop may ask for, un
 max_climb_mps:  {description: climb/descent rate clamp on the reference, unit: m/s, min: 0.1, max: 5, default: 1.5}
 speed_derivative_filter_s: {description: time constant of the filtered velocity difference used by the speed D term, unit: s, min: 0.001, max: 1, default: 0.05}
 position:
-  kp:   {description: position gain Kpp, unit: 1/s, min: 0, max: 10, default: 1.0}
+  kp:   {description: position gain Kpp, unit: 1/s, min: 0, max: 10, default: 0.9}
   ti_s: {description: integral time Tip (.inf = none), unit: s, min: 0.01, max: .inf, default: .inf}
   td_s: {description: derivative time Tdp, unit: s, min: 0, max: 5, default: 0.0}
 speed:
-  kcr:  {description: Ziegler-Nichols critical gain (sets kp, ti_s, td_s), unit: rad/(m/s), min: 0, max: 10, default: 0.4}
-  tcr:  {description: Ziegler-Nichols critical period, unit: s, min: 0, max: 60, default: 2.5}
+  # Seed 000's own speed loop: {kcr: 0.4, tcr: 2.5} gives Kps 0.24, Tis 1.25, Tds 0.3125.
+  kcr:  {description: Ziegler-Nichols critical gain (sets kp, ti_s, td_s), unit: rad/(m/s), min: 0, max: 10, default: none}
+  tcr:  {description: Ziegler-Nichols critical period, unit: s, min: 0, max: 60, default: none}
   zn_type: {description: Ziegler-Nichols row, values: [p, pi, pid], default: pid}
-  kp:   {description: speed gain Kps (overrides kcr), unit: rad/(m/s), min: 0, max: 5, default: 0.24}
-  ti_s: {description: integral time Tis, unit: s, min: 0.01, max: .inf, default: 1.25}
-  td_s: {description: derivative time Tds, unit: s, min: 0, max: 5, default: 0.3125}
+  kp:   {description: speed gain Kps (overrides kcr), unit: rad/(m/s), min: 0, max: 5, default: 0.45}
+  ti_s: {description: integral time Tis, unit: s, min: 0.01, max: .inf, default: 3.0}
+  td_s: {description: derivative time Tds, unit: s, min: 0, max: 5, default: 0.15}
 attitude:
   kp:     {description: attitude gain Kap (roll, pitch), unit: 1/s, min: 0.1, max: 50, default: 8.0}
   kp_yaw: {description: yaw angle gain, unit: 1/s, min: 0.1, max: 50, default: 3.0}

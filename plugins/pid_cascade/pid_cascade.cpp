@@ -13,8 +13,12 @@
 // command is turned into torque with the model's inertia, and the speed loop's output is a tilt
 // angle, which the physics turns into g * angle of horizontal acceleration (the role of STF(s)).
 //
-// The speed gains default to Ziegler-Nichols from the paper's Kcr = 0.4, Tcr = 2.5; `speed.kcr`
-// and `speed.tcr` re-tune them, explicit kp/ti_s/td_s override both.
+// Defaults are tuned for the default vehicle (seed 001's quadcopter) in lockstep simulation: no
+// overshoot on a 1 m step, settling in about 2 s. The paper's own speed loop, Ziegler-Nichols
+// from Kcr = 0.4, Tcr = 2.5 (Kps 0.24, Tis 1.25, Tds 0.3125), is `speed: {kcr: 0.4, tcr: 2.5}`;
+// with the paper's position gains too (params/seed000_ziegler_nichols.yaml) it flies this
+// airframe but overshoots a 1 m step by about 40 %: both integrators wind up during the
+// transient. Explicit kp/ti_s/td_s override kcr/tcr.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -73,15 +77,13 @@ class PidCascade final : public plugin::Controller {
     max_speed_ = positive(p, "max_speed_mps", 2.0);
     max_vz_ = positive(p, "max_climb_mps", 1.5);
 
-    PidGains pos{1.0, kInf, 0.0, kInf, max_speed_};
+    PidGains pos{0.9, kInf, 0.0, kInf, max_speed_};
     pos = pid_from(p ? p["position"] : YAML::Node(), pos);
     pos.output_limit = max_speed_;
     pos.integral_limit = 0.5 * max_speed_;
     pos_x_ = pos_y_ = Pid(pos);
 
-    // Default speed loop: Ziegler-Nichols from seed 000's Kcr = 0.4, Tcr = 2.5.
-    const auto zn = control::ziegler_nichols(0.4, 2.5);
-    PidGains spd{zn.kp, zn.ti_s, zn.td_s, kInf, max_tilt_};
+    PidGains spd{0.45, 3.0, 0.15, kInf, max_tilt_};
     spd = pid_from(p ? p["speed"] : YAML::Node(), spd);
     spd.output_limit = max_tilt_;
     spd.integral_limit = 0.5 * max_tilt_;

@@ -18,7 +18,8 @@ std::vector<PhaseMetrics> phase_metrics(const std::vector<Sample>& samples, cons
     out[i].name = phases[i].name;
     out[i].type = phases[i].type;
   }
-  std::vector<double> sq(phases.size(), 0.0);
+  std::vector<double> sq(phases.size(), 0.0), est_sq(phases.size(), 0.0);
+  std::vector<int> est_n(phases.size(), 0);
   std::vector<std::array<double, 3>> before(phases.size());  // reference just before the phase
   std::vector<bool> have_before(phases.size(), false);
   std::array<double, 3> last_ref{};
@@ -38,12 +39,18 @@ std::vector<PhaseMetrics> phase_metrics(const std::vector<Sample>& samples, cons
     const double e = dist(s.position, s.reference);
     sq[s.phase] += e * e;
     m.max_m = std::max(m.max_m, e);
+    if (s.has_estimate) {
+      const double ee = dist(s.estimate, s.position);
+      est_sq[s.phase] += ee * ee;
+      ++est_n[s.phase];
+    }
     m.end_s = s.t_s;
     ++m.samples;
   }
   for (size_t i = 0; i < out.size(); ++i) {
     auto& m = out[i];
     if (m.samples > 0) m.rms_m = std::sqrt(sq[i] / m.samples);
+    if (est_n[i] > 0) m.estimate_rms_m = std::sqrt(est_sq[i] / est_n[i]);
     if (m.type != "goto" || m.samples == 0 || !have_before[i]) continue;
     // Step response: progress along the direction from the previous reference to the target.
     std::array<double, 3> target{}, start = before[i];
@@ -77,7 +84,8 @@ std::vector<PhaseMetrics> phase_metrics(const std::vector<Sample>& samples, cons
 
 nlohmann::json to_json(const PhaseMetrics& m) {
   nlohmann::json j = {{"type", m.type}, {"start_s", m.start_s}, {"duration_s", m.end_s - m.start_s},
-                      {"rms_m", m.rms_m}, {"max_m", m.max_m}, {"samples", m.samples}};
+                      {"rms_m", m.rms_m}, {"max_m", m.max_m}, {"estimate_rms_m", m.estimate_rms_m},
+                      {"samples", m.samples}};
   if (m.is_step) {
     j["step_size_m"] = m.step_size_m;
     j["overshoot_pct"] = m.overshoot_pct;

@@ -15,6 +15,8 @@ struct Sample {
   std::array<double, 3> position;   // truth
   std::array<double, 3> reference;  // what flightd was tracking at that time
   int phase;                        // mission item index, -1 outside
+  std::array<double, 3> estimate;   // the state estimate flightd used
+  bool has_estimate;
 };
 
 struct PhaseMetrics {
@@ -23,6 +25,7 @@ struct PhaseMetrics {
   double start_s = 0, end_s = 0;
   int samples = 0;
   double rms_m = 0, max_m = 0;
+  double estimate_rms_m = 0;  // estimate against truth: how much of the error is the estimator's
   // Steps (goto items): along the step direction, relative to the step size.
   bool is_step = false;
   double step_size_m = 0, overshoot_pct = 0, settling_s = 0;

@@ -27,6 +27,7 @@
 #include "flight/msg/ControllerStatusPubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
 #include "flight/msg/SetpointPubSubTypes.h"
+#include "flight/msg/StateEstimatePubSubTypes.h"
 #include "flight_metrics.hpp"
 #include "flight_plot.hpp"
 #include "process_group.hpp"
@@ -156,6 +157,14 @@ int main(int argc, char** argv) {
         refs.push_back({static_cast<int64_t>(s.stamp_ns()), {s.position_m()[0], s.position_m()[1], s.position_m()[2]}, s.phase()});
       },
       err);
+  std::map<int64_t, std::array<double, 3>> estimates;  // by stamp: what flightd believed
+  auto est_r = participant->reader<fm::StateEstimate, fm::StateEstimatePubSubType>(
+      topic::state_estimate, stream,
+      [&](const fm::StateEstimate& e) {
+        std::lock_guard<std::mutex> l(m);
+        estimates[static_cast<int64_t>(e.stamp_ns())] = {e.position_m()[0], e.position_m()[1], e.position_m()[2]};
+      },
+      err);
   auto status_r = participant->reader<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
       topic::controller_status, QosKind::command,
       [&](const fm::ControllerStatus& s) {
@@ -164,7 +173,7 @@ int main(int argc, char** argv) {
         have_status = true;
       },
       err);
-  if (!truth_r || !sp_r || !status_r) {
+  if (!truth_r || !sp_r || !status_r || !est_r) {
     std::cerr << "flight-sitl: " << err << "\n";
     return 4;
   }
@@ -253,6 +262,7 @@ int main(int argc, char** argv) {
   participant->close(truth_r);
   participant->close(sp_r);
   participant->close(status_r);
+  participant->close(est_r);
   for (const auto& k : killed) std::fprintf(stderr, "flight-sitl: %s did not stop on SIGTERM and was killed\n", k.c_str());
 
   // Join truth with the reference flightd tracked at the same time (same clock in both modes).
@@ -268,7 +278,14 @@ int main(int argc, char** argv) {
   for (const auto& t : truth) {
     while (j + 1 < refs.size() && refs[j + 1].stamp_ns <= t.stamp_ns) ++j;
     if (refs.empty() || refs[j].stamp_ns > t.stamp_ns || t.stamp_ns < mission_t0) continue;
-    samples.push_back({static_cast<double>(t.stamp_ns - mission_t0) * 1e-9, t.p, refs[j].p, refs[j].phase});
+    Sample smp{static_cast<double>(t.stamp_ns - mission_t0) * 1e-9, t.p, refs[j].p, refs[j].phase, t.p, false};
+    // The newest estimate not after the truth sample (same stamp in lockstep).
+    auto e = estimates.upper_bound(t.stamp_ns);
+    if (e != estimates.begin()) {
+      smp.estimate = std::prev(e)->second;
+      smp.has_estimate = true;
+    }
+    samples.push_back(smp);
   }
   std::vector<PhaseInfo> info;
   static const char* type_names[] = {"takeoff", "hover", "goto", "waypoints", "land"};
@@ -279,11 +296,14 @@ int main(int argc, char** argv) {
   const double wall_s = static_cast<double>(last_truth_wall - first_truth_wall) * 1e-9;
   const double ratio = wall_s > 0 ? sim_s / wall_s : 0.0;
 
-  std::printf("\n%-10s %-10s %8s %9s %9s %10s %9s\n", "phase", "type", "time (s)", "rms (cm)", "max (cm)", "overshoot", "settling");
+  std::printf("\n%-10s %-10s %8s %9s %9s %10s %9s %13s\n", "phase", "type", "time (s)", "rms (cm)", "max (cm)", "overshoot",
+              "settling", "est rms (cm)");
   nlohmann::json j_phases = nlohmann::json::object();
   for (const auto& p : phases) {
     std::printf("%-10s %-10s %8.1f %9.2f %9.2f", p.name.c_str(), p.type.c_str(), p.end_s - p.start_s, p.rms_m * 100, p.max_m * 100);
-    if (p.is_step) std::printf(" %9.1f%% %8.2fs%s", p.overshoot_pct, p.settling_s, p.settled ? "" : " (not settled)");
+    if (p.is_step) std::printf(" %9.1f%% %8.2fs", p.overshoot_pct, p.settling_s);
+    else std::printf(" %10s %9s", "", "");
+    std::printf(" %13.2f%s", p.estimate_rms_m * 100, p.is_step && !p.settled ? "  (not settled)" : "");
     std::printf("\n");
     j_phases[p.name] = to_json(p);
   }
