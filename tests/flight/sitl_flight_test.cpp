@@ -1,0 +1,130 @@
+// The whole loop in lockstep, as separate processes over Fast DDS (flight-sitl starts flight-sim,
+// flight-mocap, flight-estimator and flightd): take off to 1 m, hover 10 s, a 1 m step, a square
+// of waypoints, land, with 1 mm mocap noise. Checks the foundation's figures, that the result is
+// the same on a loaded machine as on an idle one, and that a process that dies fails the flight.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+extern char** environ;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct FlightRun {
+  int exit_code = -1;
+  nlohmann::json summary;
+  std::string output;
+};
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+FlightRun fly(const std::string& tag, std::vector<std::string> extra) {
+  const fs::path dir = fs::temp_directory_path() / ("flight-sitl-test-" + std::to_string(getpid()) + "-" + tag);
+  fs::create_directories(dir);
+  std::vector<std::string> argv = {FLIGHT_SITL, "--lockstep", "--quiet", "--seed", "7", "--run-dir", dir.string(),
+                                   "--json", (dir / "summary.json").string(), "--timeout", "300"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  FlightRun r;
+  const pid_t pid = spawn(argv, (dir / "out.txt").string());
+  if (pid < 0) return r;
+  int st = 0;
+  waitpid(pid, &st, 0);
+  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.output = slurp((dir / "out.txt").string());
+  std::ifstream j(dir / "summary.json");
+  if (j) r.summary = nlohmann::json::parse(j, nullptr, false);
+  return r;
+}
+
+class LockstepFlight : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { idle_ = new FlightRun(fly("idle", {})); }
+  static void TearDownTestSuite() { delete idle_; }
+  static FlightRun* idle_;
+};
+FlightRun* LockstepFlight::idle_ = nullptr;
+
+}  // namespace
+
+TEST_F(LockstepFlight, DefaultMissionMeetsTheFoundationTargets) {
+  ASSERT_EQ(idle_->exit_code, 0) << idle_->output;
+  const auto& s = idle_->summary;
+  ASSERT_TRUE(s.is_object()) << idle_->output;
+  EXPECT_TRUE(s["ok"].get<bool>());
+  EXPECT_TRUE(s["mission_complete"].get<bool>());
+  EXPECT_FALSE(s["crashed"].get<bool>());
+  // Foundation issue: hover RMS below 2 cm, step overshoot below 15 % (seed 000's worst case),
+  // 5 % settling below 5 s.
+  EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02);
+  EXPECT_GT(s["hover"]["samples"].get<int>(), 4000);  // 10 s at 500 Hz: the phase really was flown
+  EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0);
+  EXPECT_TRUE(s["step"]["settled"].get<bool>());
+  EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0);
+  EXPECT_NEAR(s["step"]["step_size_m"].get<double>(), 1.0, 0.01);  // from where the hover held
+  // The square is flown: every corner reached within 10 cm at the end of its segment shows as a
+  // max error bounded by the 1 m jump plus a little.
+  EXPECT_LT(s["square"]["max_m"].get<double>(), 1.1);
+  EXPECT_GT(s["realtime_factor"].get<double>(), 1.0) << "lockstep should run faster than real time";
+}
+
+TEST_F(LockstepFlight, SameResultOnALoadedMachine) {
+  ASSERT_EQ(idle_->exit_code, 0) << idle_->output;
+  // Two CPU hogs on a two-core machine: every process of the flight competes for the CPU.
+  const fs::path log = fs::temp_directory_path() / ("stress-" + std::to_string(getpid()) + ".txt");
+  const pid_t stress = spawn({"stress-ng", "--cpu", "2", "--timeout", "240s", "--quiet"}, log.string());
+  ASSERT_GT(stress, 0) << "stress-ng is needed for this test (deploy/install-deps.sh installs it)";
+  usleep(300 * 1000);
+  int st = 0;
+  ASSERT_EQ(waitpid(stress, &st, WNOHANG), 0) << "stress-ng did not start: " << slurp(log.string());
+  const FlightRun loaded = fly("loaded", {});
+  kill(stress, SIGTERM);
+  waitpid(stress, &st, 0);
+  ASSERT_EQ(loaded.exit_code, 0) << loaded.output;
+  // Lockstep: simulated time, seeded noise, one cycle per step. The figures must be identical,
+  // not just close.
+  for (const char* phase : {"takeoff", "hover", "step", "square", "return", "land"}) {
+    EXPECT_EQ(loaded.summary[phase]["rms_m"], idle_->summary[phase]["rms_m"]) << phase;
+    EXPECT_EQ(loaded.summary[phase]["max_m"], idle_->summary[phase]["max_m"]) << phase;
+    EXPECT_EQ(loaded.summary[phase]["samples"], idle_->summary[phase]["samples"]) << phase;
+  }
+  EXPECT_EQ(loaded.summary["step"]["overshoot_pct"], idle_->summary["step"]["overshoot_pct"]);
+}
+
+TEST(LockstepFlightFaults, AProcessThatDiesFailsTheFlight) {
+  // flightd cannot load its controller and exits with code 3: the launcher must notice, stop the
+  // others and fail, not wait for a mission that never flies.
+  const FlightRun r = fly("dead", {"--controller", "/nonexistent/controller.so"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("flightd exited with code 3"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
+  ASSERT_TRUE(r.summary.is_object());
+  EXPECT_FALSE(r.summary["ok"].get<bool>());
+}
