@@ -1,1 +1,6 @@
-
+# Benchmarks are not ctest tests: they print tables. `cmake --build build --target bench_sitl_speed`
+add_custom_target(bench_sitl_speed
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sitl_speed.sh ${PROJECT_BINARY_DIR} 3
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade
+  USES_TERMINAL
+  COMMENT "lockstep flight speed relative to real time")

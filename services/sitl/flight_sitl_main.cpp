@@ -308,6 +308,18 @@ int main(int argc, char** argv) {
     j_phases[p.name] = to_json(p);
   }
   std::printf("\n%.1f s simulated in %.1f s wall: %.2fx real time\n", sim_s, wall_s, ratio);
+  nlohmann::json loop = nlohmann::json::object();
+  if (have_status) {
+    // flightd's own view of its loop (ControllerStatus): in real time, how late it woke.
+    const auto& w = status.wake_latency();
+    const auto& c = status.cycle_time();
+    std::printf("flightd: %llu cycles, %llu overruns; wake-up latency p50 %.0f us, p99 %.0f us, max %.0f us; cycle p99 %.0f us\n",
+                static_cast<unsigned long long>(status.cycles()), static_cast<unsigned long long>(status.overruns()),
+                w.p50_us(), w.p99_us(), w.max_us(), c.p99_us());
+    loop = {{"cycles", status.cycles()}, {"overruns", status.overruns()}, {"wake_p50_us", w.p50_us()},
+            {"wake_p99_us", w.p99_us()}, {"wake_max_us", w.max_us()}, {"cycle_p99_us", c.p99_us()},
+            {"estimate_rejected", status.estimate_rejected()}, {"plugin_errors", status.plugin_errors()}};
+  }
   const bool ok = failure.empty() && complete;
   if (ok) std::printf("result: ok (mission complete, landed and disarmed)\n");
   else std::printf("result: FAILED: %s\n", failure.empty() ? "mission not complete" : failure.c_str());
@@ -324,6 +336,7 @@ int main(int argc, char** argv) {
                             {"wall_s", wall_s},
                             {"realtime_factor", ratio},
                             {"truth_samples", truth.size()},
+                            {"flightd", loop},
                             {"phases", j_phases}};
   for (const auto& p : phases) summary[p.name] = to_json(p);  // hover.rms_m, step.overshoot_pct ...
   if (!json_path.empty()) {
