@@ -1,0 +1,150 @@
+// flightctl against a running real-time stack (flight-sim, flight-mocap, flight-estimator, flightd
+// as separate processes on a DDS domain of their own): status, refusals, arm, setpoint, land.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+extern char** environ;
+namespace fs = std::filesystem;
+
+namespace {
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+class FlightctlAgainstStack : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("flightctl-test-" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    setenv("FLIGHT_DOMAIN_ID", std::to_string(40 + getpid() % 50).c_str(), 1);
+    const std::string bin = FLIGHT_BIN_DIR, src = FLIGHT_SOURCE_DIR;
+    const std::string model = src + "/deploy/models/quadrotor.yaml";
+    start({bin + "/flight-sim", "--model", model}, "sim");
+    start({bin + "/flight-mocap"}, "mocap");
+    start({bin + "/flight-estimator"}, "estimator");
+    start({bin + "/flightd", "--config", src + "/deploy/config/flightd.yaml", "--plugin-dir", FLIGHT_PLUGIN_DIR}, "flightd");
+  }
+  void TearDown() override {
+    for (pid_t p : pids_) kill(p, SIGTERM);
+    for (pid_t p : pids_) {
+      int st = 0;
+      for (int i = 0; i < 100 && waitpid(p, &st, WNOHANG) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (waitpid(p, &st, WNOHANG) == 0) {
+        kill(p, SIGKILL);
+        waitpid(p, &st, 0);
+      }
+    }
+  }
+  void start(const std::vector<std::string>& argv, const std::string& name) {
+    const pid_t p = spawn(argv, (dir_ / (name + ".log")).string());
+    ASSERT_GT(p, 0) << "cannot start " << argv[0];
+    pids_.push_back(p);
+  }
+  Result ctl(std::vector<std::string> args) {
+    args.insert(args.begin(), FLIGHT_BIN_DIR "/flightctl");
+    const std::string out = (dir_ / "ctl.txt").string();
+    const pid_t p = spawn(args, out);
+    int st = 0;
+    waitpid(p, &st, 0);
+    std::ifstream f(out);
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, std::string(std::istreambuf_iterator<char>(f), {})};
+  }
+  nlohmann::json status() {
+    const auto r = ctl({"--json", "status"});
+    EXPECT_EQ(r.code, 0) << r.out;
+    return nlohmann::json::parse(r.out, nullptr, false);
+  }
+  std::string log(const std::string& name) {
+    std::ifstream f(dir_ / (name + ".log"));
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }
+  fs::path dir_;
+  std::vector<pid_t> pids_;
+};
+
+}  // namespace
+
+TEST_F(FlightctlAgainstStack, ArmSetpointLandDisarm) {
+  auto s = status();
+  ASSERT_TRUE(s.is_object()) << log("flightd");
+  EXPECT_EQ(s["mode"], "disarmed");
+  EXPECT_EQ(s["controller"], "pid_cascade");
+
+  auto r = ctl({"setpoint", "0", "0", "1"});
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("disarmed"), std::string::npos) << r.out;
+
+  // The estimate needs the first mocap sample; give the stack a moment, then arm.
+  for (int i = 0; i < 20 && (r = ctl({"arm"})).code != 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  ASSERT_EQ(r.code, 0) << r.out << log("flightd");
+  EXPECT_NE(r.out.find("armed"), std::string::npos);
+
+  r = ctl({"setpoint", "0", "0", "nan"});
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("non-finite"), std::string::npos) << r.out;
+  r = ctl({"setpoint", "0", "0", "900"});
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("outside"), std::string::npos) << r.out;
+
+  r = ctl({"setpoint", "0", "0", "1"});
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  s = status();
+  EXPECT_EQ(s["mode"], "position");
+  EXPECT_TRUE(s["armed"].get<bool>());
+  EXPECT_GT(s["cycles"].get<uint64_t>(), 1500u);  // > 3 s at 500 Hz
+  EXPECT_GT(s["wake_latency"]["count"].get<uint64_t>(), 1500u);
+  EXPECT_EQ(s["plugin_errors"].get<uint64_t>(), 0u);
+
+  r = ctl({"land"});
+  ASSERT_EQ(r.code, 0) << r.out;
+  // 1 m at 0.4 m/s, then 0.5 s on the ground: disarmed within ~4 s.
+  bool disarmed = false;
+  for (int i = 0; i < 40 && !disarmed; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    disarmed = status()["mode"] == "disarmed";
+  }
+  EXPECT_TRUE(disarmed) << status().dump(2);
+  EXPECT_NE(status()["last_event"].get<std::string>().find("landed"), std::string::npos);
+}
+
+TEST(Flightctl, NoDaemonIsAClearError) {
+  setenv("FLIGHT_DOMAIN_ID", std::to_string(100 + getpid() % 50).c_str(), 1);
+  const std::string out = (fs::temp_directory_path() / ("flightctl-none-" + std::to_string(getpid()))).string();
+  const pid_t p = spawn({FLIGHT_BIN_DIR "/flightctl", "--timeout", "1", "status"}, out);
+  int st = 0;
+  waitpid(p, &st, 0);
+  std::ifstream f(out);
+  const std::string text(std::istreambuf_iterator<char>(f), {});
+  EXPECT_EQ(WEXITSTATUS(st), 2);
+  EXPECT_NE(text.find("no flightd answers"), std::string::npos) << text;
+}
