@@ -204,7 +204,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
   ++counters_.cycles;
   CycleOutput o;
   if (fresh) {
-    if (plausible(*fresh) && (fresh->flags & 1u)) {
+    if (plausible(*fresh) && (fresh->flags & kEstimateValid)) {
       est_ = *fresh;
       have_estimate_ = true;
       last_good_ns_ = now_ns;

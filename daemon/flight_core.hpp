@@ -15,6 +15,9 @@ namespace flight::daemon {
 
 class LoadedPlugin;
 
+// StateEstimate.flags bit that says the estimate may be used (flight::msg::ESTIMATE_VALID).
+inline constexpr uint32_t kEstimateValid = 1;
+
 // A state estimate as the loop sees it (a plain copy of flight::msg::StateEstimate).
 struct Estimate {
   int64_t stamp_ns = 0;

@@ -32,6 +32,7 @@
 
 namespace fm = flight::msg;
 using namespace flight::daemon;
+static_assert(fm::ESTIMATE_VALID == kEstimateValid, "flight_core.hpp mirrors the IDL flag");
 
 namespace {
 
