@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   const uint64_t request_id = (static_cast<uint64_t>(rd()) << 32) | rd();
   using flight::dds::QosKind;
   auto reader = participant->reader<fm::ControlReply, fm::ControlReplyPubSubType>(
-      flight::dds::topic::control_reply, QosKind::command,
+      flight::dds::topic::control_reply, QosKind::request,
       [&](const fm::ControlReply& r) {
         if (r.client_id() != client || r.request_id() != request_id) return;
         std::lock_guard<std::mutex> l(m);
@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
       },
       err);
   auto writer = participant->writer<fm::ControlRequest, fm::ControlRequestPubSubType>(
-      flight::dds::topic::control_request, QosKind::command, err);
+      flight::dds::topic::control_request, QosKind::request, err);
   if (!reader || !writer) {
     std::cerr << "flightctl: " << err << "\n";
     return 2;

@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
   auto cmd_writer = participant->writer<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(topic::actuator_command, command, err);
   auto sp_writer = participant->writer<fm::Setpoint, fm::SetpointPubSubType>(topic::setpoint, stream, err);
   auto status_writer = participant->writer<fm::ControllerStatus, fm::ControllerStatusPubSubType>(topic::controller_status, QosKind::command, err);
-  auto reply_writer = participant->writer<fm::ControlReply, fm::ControlReplyPubSubType>(topic::control_reply, QosKind::command, err);
+  auto reply_writer = participant->writer<fm::ControlReply, fm::ControlReplyPubSubType>(topic::control_reply, QosKind::request, err);
   if (!cmd_writer || !sp_writer || !status_writer || !reply_writer) {
     spdlog::error("{}", err);
     return kExitDds;
@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
       err);
   RequestQueue requests;
   auto request_reader = participant->reader<fm::ControlRequest, fm::ControlRequestPubSubType>(
-      topic::control_request, QosKind::command, [&](const fm::ControlRequest& r) { requests.push(r); }, err);
+      topic::control_request, QosKind::request, [&](const fm::ControlRequest& r) { requests.push(r); }, err);
   if (!estimate_reader || !request_reader) {
     spdlog::error("{}", err);
     return kExitDds;

@@ -16,3 +16,5 @@ function(flight_add_test name)
 endfunction()
 
 add_subdirectory(unit)
+add_subdirectory(flight)
+add_subdirectory(integration)

@@ -20,6 +20,12 @@ void apply(Qos& q, QosKind k) {
       q.history().kind = KEEP_LAST_HISTORY_QOS;
       q.history().depth = 32;
       break;
+    case QosKind::request:
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 16;
+      break;
     case QosKind::lockstep:
       q.reliability().kind = RELIABLE_RELIABILITY_QOS;
       q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;

@@ -1,0 +1,13 @@
+# Integration tests: several processes talking over Fast DDS on a domain of their own.
+
+# The far end of dds_roundtrip_test: echoes every IDL type back (see dds_echo.cpp).
+add_executable(flight-test-dds-echo dds_echo.cpp)
+target_link_libraries(flight-test-dds-echo PRIVATE flight::dds flight::idl flight_warnings)
+
+# Messages: a round trip of every IDL type through Fast DDS between two processes.
+flight_add_test(dds_roundtrip_test LABEL integration
+  SOURCES dds_roundtrip_test.cpp
+  LIBS flight::dds flight::idl)
+add_dependencies(dds_roundtrip_test flight-test-dds-echo)
+target_compile_definitions(dds_roundtrip_test PRIVATE
+  FLIGHT_DDS_ECHO_PATH="$<TARGET_FILE:flight-test-dds-echo>")
