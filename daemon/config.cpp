@@ -26,6 +26,8 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
     return "cannot read config '" + path + "'";
   } catch (const YAML::Exception& e) {
     return path + ": not valid YAML: " + e.what();
+  } catch (const std::exception& e) {  // e.g. a directory: the stream fails with ios_failure
+    return "cannot read config '" + path + "': " + e.what();
   }
   if (!root.IsMap()) return path + ": the config must be a YAML mapping";
   static const std::set<std::string> known = {"vehicle_model", "loop_rate_hz", "time_mode", "rt", "plugin",

@@ -204,15 +204,20 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
   ++counters_.cycles;
   CycleOutput o;
   if (fresh) {
-    if (plausible(*fresh) && (fresh->flags & kEstimateValid)) {
+    // Freshness is judged by the estimate's own stamp, not by its arrival: an estimator that keeps
+    // republishing an old state must not keep the vehicle flying on it.
+    const bool newer = !have_estimate_ || fresh->stamp_ns > est_.stamp_ns;
+    const bool recent = seconds(now_ns - fresh->stamp_ns) <= cfg_.estimate_timeout_s &&
+                        seconds(fresh->stamp_ns - now_ns) <= cfg_.estimate_timeout_s;
+    if (plausible(*fresh) && (fresh->flags & kEstimateValid) && newer && recent) {
       est_ = *fresh;
       have_estimate_ = true;
-      last_good_ns_ = now_ns;
+      last_good_ns_ = fresh->stamp_ns;
       o.used_estimate = true;
     } else {
       ++counters_.estimate_rejected;
       if (counters_.estimate_rejected == 1 || (counters_.estimate_rejected & 1023) == 0)
-        event("estimate rejected (non-finite, not valid or implausible), %llu so far",
+        event("estimate rejected (non-finite, not valid, implausible, stale or repeated), %llu so far",
               static_cast<unsigned long long>(counters_.estimate_rejected));
     }
   }
@@ -280,7 +285,9 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
   out.struct_size = sizeof(out);
   const int32_t rc = plugin_->step(in, out);
   last_step_ns_ = now_ns;
-  bool finite = out.count > 0 && out.count <= FLIGHT_PLUGIN_MAX_OUTPUTS;
+  // The output must have exactly the values its kind needs, all finite: to_rotors reads that many.
+  const uint32_t expected = output_kind_ == FLIGHT_OUTPUT_THRUST_TORQUE ? 4u : static_cast<uint32_t>(vehicle_.rotor_count);
+  bool finite = out.count == expected;
   for (uint32_t i = 0; finite && i < out.count; ++i) finite = std::isfinite(out.values[i]);
   if (rc == FLIGHT_PLUGIN_ERROR || !finite) {
     ++counters_.plugin_errors;

@@ -70,13 +70,15 @@ void fill_timing(fm::LoopTiming& t, const flight::rt::LatencyHistogram& h) {
 }
 
 std::string read_file(const std::string& path, std::string& err) {
+  std::error_code ec;
   std::ifstream f(path);
-  if (!f) {
-    err = "cannot read '" + path + "'";
+  if (!std::filesystem::is_regular_file(path, ec) || !f) {
+    err = "cannot read '" + path + "': not a readable file";
     return {};
   }
   std::stringstream ss;
   ss << f.rdbuf();
+  if (f.bad()) err = "cannot read '" + path + "'";
   return ss.str();
 }
 

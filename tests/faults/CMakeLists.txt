@@ -1,0 +1,26 @@
+# Fault tests (label `faults`): hostile plugins, bad estimates, lying controllers, bad configs.
+# The hostile plugins are built into the build tree only (see plugins/CMakeLists.txt).
+set(FLIGHT_FAULT_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/plugins")
+add_subdirectory(plugins)
+
+flight_add_test(fault_plugin_loader_test LABEL faults
+  SOURCES plugin_loader_test.cpp
+  LIBS flight_daemon_core)
+
+flight_add_test(fault_flight_core_test LABEL faults
+  SOURCES flight_core_faults_test.cpp
+  LIBS flight_daemon_core flight::model)
+
+flight_add_test(fault_flightd_process_test LABEL faults
+  SOURCES flightd_process_test.cpp
+  TIMEOUT 120)
+
+foreach(t fault_plugin_loader_test fault_flight_core_test fault_flightd_process_test)
+  target_compile_definitions(${t} PRIVATE
+    FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"
+    FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so")
+  add_dependencies(${t} flight_fault_plugins flight_plugin_pid_cascade)
+endforeach()
+
+target_compile_definitions(fault_flightd_process_test PRIVATE FLIGHTD_BIN="$<TARGET_FILE:flightd>")
+add_dependencies(fault_flightd_process_test flightd)

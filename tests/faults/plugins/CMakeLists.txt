@@ -1,0 +1,26 @@
+# Hostile and broken controller plugins for the fault tests. They are built like real plugins
+# (MODULE, no lib prefix, -z defs) but land in ${FLIGHT_FAULT_PLUGIN_DIR} in the build tree, never in
+# the real plugin directory, and are never installed.
+add_custom_target(flight_fault_plugins)
+
+function(flight_add_fault_plugin name)
+  cmake_parse_arguments(ARG "NO_VERSION_SCRIPT" "" "SOURCES;LIBS" ${ARGN})
+  set(target flight_fault_plugin_${name})
+  add_library(${target} MODULE ${ARG_SOURCES})
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${name}
+    LIBRARY_OUTPUT_DIRECTORY ${FLIGHT_FAULT_PLUGIN_DIR}
+    C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_link_libraries(${target} PRIVATE flight::plugin_api flight_warnings ${ARG_LIBS})
+  target_link_options(${target} PRIVATE -Wl,-z,defs)
+  if(NOT ARG_NO_VERSION_SCRIPT)
+    target_link_options(${target} PRIVATE -Wl,--version-script=${PROJECT_SOURCE_DIR}/plugins/plugin.version)
+  endif()
+  add_dependencies(flight_fault_plugins ${target})
+endfunction()
+
+flight_add_fault_plugin(bad_abi SOURCES bad_abi.c)
+flight_add_fault_plugin(no_entry SOURCES no_entry.c NO_VERSION_SCRIPT)
+flight_add_fault_plugin(create_fails SOURCES create_fails.c)
+flight_add_fault_plugin(incomplete SOURCES incomplete.c)
+flight_add_fault_plugin(nan_output SOURCES nan_output.c)
+flight_add_fault_plugin(throws SOURCES throws.cpp LIBS Eigen3::Eigen yaml-cpp)
