@@ -4,7 +4,6 @@
 // the same on a loaded machine as on an idle one, and that a process that dies fails the flight.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <fcntl.h>
 #include <unistd.h>
@@ -16,7 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
-extern char** environ;
+#include "child_process.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -27,24 +27,9 @@ struct FlightRun {
   std::string output;
 };
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
-}
+using flight::test::spawn;
+using flight::test::slurp;
 
-std::string slurp(const std::string& p) {
-  std::ifstream f(p);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
 
 FlightRun fly(const std::string& tag, std::vector<std::string> extra) {
   const fs::path dir = fs::temp_directory_path() / ("flight-sitl-test-" + std::to_string(getpid()) + "-" + tag);
