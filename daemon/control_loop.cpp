@@ -61,6 +61,17 @@ void ControlLoop::on_estimate(const Estimate& e) {
 
 bool ControlLoop::push_command(const CommandEvent& ev) { return commands_.try_push(ev); }
 
+// Set once by the RT thread before its loop starts (the mutex is never taken inside the loop).
+void ControlLoop::set_rt_message(const std::string& m) {
+  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  rt_message_ = m;
+}
+
+std::string ControlLoop::rt_message() {
+  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  return rt_message_;
+}
+
 LoopSnapshot ControlLoop::snapshot() {
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   return latest_snapshot_;
@@ -98,12 +109,12 @@ void ControlLoop::rt_main() {
     rt::prefault_stack();
     msg += f.message;
     if (!a.ok) msg += "; " + a.message;
-    rt_message_ = msg;
+    set_rt_message(msg);
     if (f.ok) spdlog::info("control thread: {}", msg);
     else spdlog::warn("control thread: {}", msg);
     run_realtime();
   } else {
-    rt_message_ = "lockstep: driven by the simulator's steps";
+    set_rt_message("lockstep: driven by the simulator's steps");
     run_lockstep();
   }
 }

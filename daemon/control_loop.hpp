@@ -62,7 +62,8 @@ class ControlLoop {
   void set_autostart(const mission::Mission* m) { core_.set_autostart(m); }
   void start();
   void stop();
-  [[nodiscard]] const std::string& rt_message() const { return rt_message_; }
+  // What the RT thread got of its real-time setup (SCHED_FIFO, mlockall, affinity).
+  std::string rt_message();
   [[nodiscard]] bool running() const { return running_.load(); }
   [[nodiscard]] uint64_t dropped_outputs() const { return dropped_outputs_.load(); }
 
@@ -72,6 +73,7 @@ class ControlLoop {
   void run_lockstep();
   void cycle(int64_t now_ns, const Estimate* fresh);
   void publisher_main();
+  void set_rt_message(const std::string& m);
 
   DaemonConfig cfg_;
   std::unique_ptr<LoadedPlugin> plugin_;
@@ -88,7 +90,7 @@ class ControlLoop {
   sem_t outbox_ready_{};
   rt::TripleBuffer<LoopSnapshot> snapshots_;
   LoopSnapshot stats_;  // RT thread's own
-  std::mutex snapshot_mutex_;  // guards latest_snapshot_, between publisher and service threads
+  std::mutex snapshot_mutex_;  // guards latest_snapshot_ and rt_message_; never taken in the loop
   LoopSnapshot latest_snapshot_;
 
   uint64_t published_event_seq_ = 0;
