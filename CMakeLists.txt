@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 include(GNUInstallDirs)
+include(cmake/FlightOptionalDirs.cmake)
 # Plugins live in one root-owned directory; flightd refuses files outside it (see daemon/plugin_loader.cpp).
 set(FLIGHT_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/flight/plugins")
 # During development every binary and plugin lands in build/bin and build/plugins.
