@@ -1,0 +1,1 @@
+flight_add_plugin(state_feedback_observer state_feedback_observer.cpp)
