@@ -16,6 +16,7 @@
 #include <map>
 #include <mutex>
 #include <thread>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
   std::string model = (data / "models/quadrotor.yaml").string();
   std::string mission_path = (data / "missions/default.yaml").string();
   std::string config = (data / "config/flightd.yaml").string();
-  std::string controller = "pid_cascade", params, json_path, plot_path, run_dir, plugin_dir = plugin_dir_default().string();
+  std::string controller = "pid_cascade", params, json_path, plot_path, run_dir, record_path, plugin_dir = plugin_dir_default().string();
   bool lockstep = false, quiet = false;
   uint64_t seed = 1;
   int domain = -1;
@@ -102,6 +103,7 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-latency", mocap_latency, "motion-capture latency, s")->capture_default_str();
   app.add_option("--timeout", timeout_s, "give up after this much wall time, s")->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "no progress lines");
+  app.add_option("--record", record_path, "record every topic (PlantTruth included) to this MCAP file with flight-recorder");
   CLI11_PARSE(app, argc, argv);
 
   flight::mission::Mission mission;
@@ -193,11 +195,27 @@ int main(int argc, char** argv) {
   if (!params.empty()) procs[3].second.insert(procs[3].second.end(), {"--params", params});
   if (lockstep) {
     for (auto& p : procs) p.second.push_back("--lockstep");
-    procs[0].second.insert(procs[0].second.end(), {"--wait-truth-readers", "2"});  // mocap and us
+    // mocap and us, and the recorder: in lockstep the sim waits until all have matched
+    procs[0].second.insert(procs[0].second.end(), {"--wait-truth-readers", record_path.empty() ? "2" : "3"});
   }
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // The recorder has a group of its own: it starts first and stops last, so that it holds
+  // everything the others published.
+  ProcessGroup recorder;
+  if (!record_path.empty()) {
+    std::vector<std::string> rargs = {(bin / "flight-recorder").string(), "record", "--out", record_path, "--domain", dom_s,
+                                      "--model", model, "--controller", controller};
+    if (!params.empty()) rargs.insert(rargs.end(), {"--params", params});
+    if (lockstep) rargs.push_back("--lockstep");
+    if (auto e = recorder.spawn("flight-recorder", rargs, (fs::path(run_dir) / "flight-recorder.log").string()); !e.empty()) {
+      std::cerr << "flight-sitl: " << e << "\n";
+      return 3;
+    }
+    // In real time nothing waits for it; give discovery a moment so that take-off is recorded.
+    if (!lockstep) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
   ProcessGroup group;
   for (const auto& [name, args] : procs) {
     if (auto e = group.spawn(name, args, (fs::path(run_dir) / (name + ".log")).string()); !e.empty()) {
@@ -222,6 +240,10 @@ int main(int argc, char** argv) {
       break;
     }
     if (const Child* c = group.poll()) {
+      failure = c->name + " " + describe_exit(c->status) + "; its log ends:\n" + tail_of(c->log_path, 8);
+      break;
+    }
+    if (const Child* c = recorder.poll()) {
       failure = c->name + " " + describe_exit(c->status) + "; its log ends:\n" + tail_of(c->log_path, 8);
       break;
     }
@@ -258,7 +280,16 @@ int main(int argc, char** argv) {
       break;
     }
   }
-  const auto killed = group.stop();
+  auto killed = group.stop();
+  if (!record_path.empty()) {
+    // Reliable samples still in flight from the processes that just stopped.
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const auto rk = recorder.stop(10.0);
+    killed.insert(killed.end(), rk.begin(), rk.end());
+    for (const auto& c : recorder.children())
+      if (c.exited && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) && failure.empty())
+        failure = "flight-recorder " + describe_exit(c.status) + "; its log ends:\n" + tail_of(c.log_path, 8);
+  }
   participant->close(truth_r);
   participant->close(sp_r);
   participant->close(status_r);

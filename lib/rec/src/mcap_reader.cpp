@@ -1,0 +1,267 @@
+#include "flight/rec/mcap_reader.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include <zstd.h>
+
+namespace flight::rec {
+
+namespace {
+constexpr size_t kFooterRecord = 1 + 8 + 20;
+constexpr uint64_t kMaxChunk = 1ull << 31;  // refuse absurd sizes before allocating
+
+std::string at(uint64_t offset) { return "record at offset " + std::to_string(offset) + ": "; }
+}  // namespace
+
+void McapReader::clear() {
+  *this = McapReader();
+}
+
+std::string McapReader::open(const std::string& path, const ReadOptions& opts) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return path + ": cannot open";
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (f.bad()) return path + ": read error";
+  auto e = parse(bytes, opts);
+  return e.empty() ? e : path + ": " + e;
+}
+
+std::string McapReader::add_schema(In& in) {
+  Schema s;
+  s.id = in.u16();
+  s.name = in.str();
+  s.encoding = in.str();
+  s.data = in.str();
+  if (!in.ok) return "schema record is cut short";
+  if (s.id == 0) return "schema id 0 is reserved";
+  auto it = schemas_.find(s.id);
+  if (it != schemas_.end() && (it->second.name != s.name || it->second.data != s.data))
+    return "schema " + std::to_string(s.id) + " defined twice, differently";
+  schemas_[s.id] = std::move(s);
+  return {};
+}
+
+std::string McapReader::add_channel(In& in) {
+  Channel c;
+  c.id = in.u16();
+  c.schema_id = in.u16();
+  c.topic = in.str();
+  c.message_encoding = in.str();
+  c.metadata = in.map();
+  if (!in.ok) return "channel record is cut short";
+  if (c.schema_id != 0 && !schemas_.count(c.schema_id))
+    return "channel " + std::to_string(c.id) + " names unknown schema " + std::to_string(c.schema_id);
+  auto it = channels_.find(c.id);
+  if (it != channels_.end() && (it->second.topic != c.topic || it->second.schema_id != c.schema_id))
+    return "channel " + std::to_string(c.id) + " defined twice, differently";
+  channels_[c.id] = std::move(c);
+  return {};
+}
+
+std::string McapReader::add_message(In& in, std::vector<Message>& out) {
+  Message m;
+  m.channel_id = in.u16();
+  m.sequence = in.u32();
+  m.log_time = in.u64();
+  m.publish_time = in.u64();
+  if (!in.ok) return "message record is cut short";
+  if (!channels_.count(m.channel_id)) return "message on unknown channel " + std::to_string(m.channel_id);
+  m.data.assign(in.p + in.pos, in.p + in.n);
+  in.pos = in.n;
+  out.push_back(std::move(m));
+  return {};
+}
+
+std::string McapReader::read_chunk(In& in, uint64_t offset, uint64_t length) {
+  ChunkInfo ci;
+  ci.offset = offset;
+  ci.length = length;
+  ci.start = in.u64();
+  ci.end = in.u64();
+  ci.uncompressed = in.u64();
+  const uint32_t crc = in.u32();
+  ci.compression = in.str();
+  ci.compressed = in.u64();
+  if (!in.ok || ci.compressed > in.left()) return "chunk header is cut short or its records length runs past the record";
+  if (ci.uncompressed > kMaxChunk) return "chunk claims " + std::to_string(ci.uncompressed) + " uncompressed bytes";
+  const uint8_t* body = in.p + in.pos;
+  std::vector<uint8_t> raw;
+  if (ci.compression.empty()) {
+    if (ci.compressed != ci.uncompressed) return "uncompressed chunk whose sizes disagree";
+    raw.assign(body, body + ci.compressed);
+  } else if (ci.compression == "zstd") {
+    raw.resize(ci.uncompressed);
+    const size_t n = ZSTD_decompress(raw.data(), raw.size(), body, ci.compressed);
+    if (ZSTD_isError(n)) return std::string("chunk does not decompress: ") + ZSTD_getErrorName(n);
+    if (n != ci.uncompressed) return "chunk decompresses to a size other than it claims";
+  } else {
+    return "chunk compression '" + ci.compression + "' is not supported (zstd or none)";
+  }
+  if (crc != 0 && crc32(raw.data(), raw.size()) != crc) return "chunk CRC mismatch";
+  std::vector<Message> msgs;
+  In r(raw.data(), raw.size());
+  while (r.left() > 0) {
+    const uint8_t op = r.u8();
+    const uint64_t len = r.u64();
+    if (!r.ok || len > r.left()) return "a record inside the chunk runs past the chunk's end";
+    In body_in(raw.data() + r.pos, static_cast<size_t>(len));
+    r.pos += static_cast<size_t>(len);
+    std::string e;
+    switch (static_cast<Op>(op)) {
+      case Op::schema: e = add_schema(body_in); break;
+      case Op::channel: e = add_channel(body_in); break;
+      case Op::message: e = add_message(body_in, msgs); break;
+      default: e = "record opcode " + std::to_string(op) + " may not appear inside a chunk";
+    }
+    if (!e.empty()) return "in chunk: " + e;
+  }
+  ci.messages = msgs.size();
+  for (auto& m : msgs) messages_.push_back(std::move(m));
+  chunks_.push_back(ci);
+  return {};
+}
+
+std::string McapReader::read_data(const std::vector<uint8_t>& f, size_t end, bool tolerant, size_t& data_end_at) {
+  size_t pos = sizeof kMagic;
+  bool first = true;
+  data_end_at = 0;
+  auto stop = [&](const std::string& why) -> std::string {
+    if (!tolerant) return why;
+    warning_ = why + "; kept everything before offset " + std::to_string(pos);
+    return {};
+  };
+  while (pos < end) {
+    if (end - pos < 9) return stop(at(pos) + "cut short (no room for opcode and length)");
+    In h(f.data() + pos, end - pos);
+    const uint8_t op = h.u8();
+    const uint64_t len = h.u64();
+    if (len > end - pos - 9) return stop(at(pos) + "length " + std::to_string(len) + " runs past the end of the file");
+    In in(f.data() + pos + 9, static_cast<size_t>(len));
+    const size_t next = pos + 9 + static_cast<size_t>(len);
+    if (first && static_cast<Op>(op) != Op::header) return "the first record is not a Header";
+    first = false;
+    std::string e;
+    switch (static_cast<Op>(op)) {
+      case Op::header:
+        profile_ = in.str();
+        library_ = in.str();
+        if (!in.ok) e = "header record is cut short";
+        break;
+      case Op::schema: e = add_schema(in); break;
+      case Op::channel: e = add_channel(in); break;
+      case Op::message: e = add_message(in, messages_); break;
+      case Op::chunk: e = read_chunk(in, pos, 9 + len); break;
+      case Op::metadata: {
+        Metadata m;
+        m.name = in.str();
+        m.values = in.map();
+        if (!in.ok) e = "metadata record is cut short";
+        else metadata_.push_back(std::move(m));
+        break;
+      }
+      case Op::data_end: {
+        const uint32_t crc = in.u32();
+        if (!in.ok) e = "data end record is cut short";
+        else if (crc != 0 && crc32(f.data(), pos) != crc) e = "data section CRC mismatch";
+        if (e.empty()) {
+          data_end_at = next;
+          return {};
+        }
+        break;
+      }
+      case Op::footer: e = "footer inside the data section"; break;
+      default: break;  // message indexes, attachments: not needed to read messages
+    }
+    if (!e.empty()) return stop(at(pos) + e);
+    pos = next;
+  }
+  return tolerant ? stop("no data end record (the file was cut off)") : "no data end record";
+}
+
+std::string McapReader::read_summary(const std::vector<uint8_t>& f, uint64_t summary_start, size_t footer_at) {
+  size_t pos = static_cast<size_t>(summary_start);
+  size_t index_chunks = 0;
+  uint64_t stat_messages = UINT64_MAX;
+  while (pos < footer_at) {
+    if (footer_at - pos < 9) return "summary: " + at(pos) + "cut short";
+    In h(f.data() + pos, footer_at - pos);
+    const uint8_t op = h.u8();
+    const uint64_t len = h.u64();
+    if (len > footer_at - pos - 9) return "summary: " + at(pos) + "length runs past the footer";
+    In in(f.data() + pos + 9, static_cast<size_t>(len));
+    std::string e;
+    switch (static_cast<Op>(op)) {
+      case Op::schema: e = add_schema(in); break;
+      case Op::channel: e = add_channel(in); break;
+      case Op::statistics:
+        stat_messages = in.u64();
+        if (!in.ok) e = "statistics record is cut short";
+        break;
+      case Op::chunk_index: {
+        ChunkInfo ci;
+        ci.start = in.u64();
+        ci.end = in.u64();
+        ci.offset = in.u64();
+        ci.length = in.u64();
+        if (const uint32_t ml = in.u32(); in.need(ml)) in.pos += ml;  // message index offsets
+        in.u64();
+        ci.compression = in.str();
+        ci.compressed = in.u64();
+        ci.uncompressed = in.u64();
+        if (!in.ok) {
+          e = "chunk index record is cut short";
+          break;
+        }
+        if (index_chunks >= chunks_.size() || chunks_[index_chunks].offset != ci.offset ||
+            chunks_[index_chunks].length != ci.length || chunks_[index_chunks].compressed != ci.compressed)
+          e = "chunk index entry " + std::to_string(index_chunks) + " does not match the chunk at offset " +
+              std::to_string(ci.offset);
+        ++index_chunks;
+        break;
+      }
+      default: break;
+    }
+    if (!e.empty()) return "summary: " + at(pos) + e;
+    pos += 9 + static_cast<size_t>(len);
+  }
+  if (index_chunks != 0 && index_chunks != chunks_.size())
+    return "summary indexes " + std::to_string(index_chunks) + " chunks, the file holds " + std::to_string(chunks_.size());
+  if (stat_messages != UINT64_MAX && stat_messages != messages_.size())
+    return "statistics count " + std::to_string(stat_messages) + " messages, the file holds " + std::to_string(messages_.size());
+  return {};
+}
+
+std::string McapReader::parse(const std::vector<uint8_t>& f, const ReadOptions& opts) {
+  clear();
+  if (f.size() < sizeof kMagic || std::memcmp(f.data(), kMagic, sizeof kMagic) != 0) return "not an MCAP file (wrong magic)";
+  const bool tail_magic = f.size() >= 2 * sizeof kMagic + kFooterRecord &&
+                          std::memcmp(f.data() + f.size() - sizeof kMagic, kMagic, sizeof kMagic) == 0;
+  if (!tail_magic) {
+    if (!opts.allow_truncated) return "truncated: no footer at the end (cut off by a crash? `flight-recorder recover` repairs it)";
+    size_t data_end = 0;
+    return read_data(f, f.size(), true, data_end);
+  }
+  const size_t footer_at = f.size() - sizeof kMagic - kFooterRecord;
+  In ft(f.data() + footer_at, kFooterRecord);
+  const uint8_t op = ft.u8();
+  const uint64_t len = ft.u64();
+  const uint64_t summary_start = ft.u64();
+  const uint64_t summary_offset_start = ft.u64();
+  const uint32_t summary_crc = ft.u32();
+  if (static_cast<Op>(op) != Op::footer || len != 20) return "bad footer record";
+  if (summary_start > footer_at || summary_offset_start > footer_at) return "footer points past itself";
+  size_t data_end = 0;
+  if (auto e = read_data(f, footer_at, false, data_end); !e.empty()) return e;
+  if (summary_start != 0) {
+    if (summary_start < data_end) return "summary starts inside the data section";
+    if (summary_crc != 0 && crc32(f.data() + summary_start, footer_at + 1 + 8 + 16 - summary_start) != summary_crc)
+      return "summary CRC mismatch";
+    if (auto e = read_summary(f, summary_start, footer_at); !e.empty()) return e;
+    has_summary_ = true;
+  }
+  return {};
+}
+
+}  // namespace flight::rec

@@ -1,0 +1,257 @@
+// flight-recorder: records flight topics into MCAP (CDR payloads, OMG IDL schemas), and reads
+// recordings back: info, export --csv, recover.
+//
+// Subscriptions: every topic of topic_table.cpp matching --topics (default flight/*)
+// Threads: DDS listener threads serialize each sample and push it to a bounded queue; one writer
+// thread owns the file. Exit codes: 0 ok, 1 bad or unreadable recording, 2 config, 4 DDS, 5 disk.
+#include <fnmatch.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "flight/dds/participant.hpp"
+#include "flight/rec/mcap_writer.hpp"
+#include "idl_texts.hpp"
+#include "recording_tools.hpp"
+#include "sample_queue.hpp"
+#include "topic_table.hpp"
+
+using namespace flight::recorder;
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+bool read_text(const std::string& path, std::string& out) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
+  out.assign(std::istreambuf_iterator<char>(f), {});
+  return !f.bad();
+}
+
+struct RecordArgs {
+  std::string out, compression = "zstd", model, controller, params;
+  std::vector<std::string> topics{"flight/*"}, metadata;
+  int domain = 0;
+  bool lockstep = false;
+  double chunk_seconds = 1.0;
+  size_t queue = 65536;
+};
+
+int record(const RecordArgs& a) {
+  if (!(a.chunk_seconds > 0.0) || a.chunk_seconds > 3600.0) {
+    spdlog::error("--chunk-seconds must be in (0, 3600]");
+    return 2;
+  }
+  if (a.compression != "zstd" && a.compression != "none") {
+    spdlog::error("--compression must be zstd or none, not '{}'", a.compression);
+    return 2;
+  }
+  flight::rec::StringMap user;
+  for (const auto& kv : a.metadata) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      spdlog::error("--metadata wants KEY=VALUE, got '{}'", kv);
+      return 2;
+    }
+    user[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  std::vector<const TopicType*> selected;
+  for (const auto& t : topic_table())
+    for (const auto& pat : a.topics)
+      if (fnmatch(pat.c_str(), t.topic.c_str(), 0) == 0) {
+        selected.push_back(&t);
+        break;
+      }
+  if (selected.empty()) {
+    spdlog::error("--topics matches no known topic");
+    return 2;
+  }
+  flight::rec::StringMap vehicle, controller;
+  if (!a.model.empty()) {
+    std::string text;
+    if (!read_text(a.model, text)) {
+      spdlog::error("cannot read model file {}", a.model);
+      return 2;
+    }
+    vehicle = {{"path", a.model}, {"text", text}};
+  }
+  if (!a.controller.empty()) controller["name"] = a.controller;
+  if (!a.params.empty()) {
+    std::string text;
+    if (!read_text(a.params, text)) {
+      spdlog::error("cannot read params file {}", a.params);
+      return 2;
+    }
+    controller["params_path"] = a.params;
+    controller["params"] = text;
+  }
+
+  flight::rec::WriterOptions opts;
+  opts.compression = a.compression == "zstd" ? flight::rec::Compression::zstd : flight::rec::Compression::none;
+  opts.chunk_duration_ns = static_cast<uint64_t>(a.chunk_seconds * 1e9);
+  opts.library = std::string("flight-recorder ") + FLIGHT_VERSION;
+  flight::rec::McapWriter w;
+  if (auto e = w.open(a.out, opts); !e.empty()) {
+    spdlog::error("{}", e);
+    return 5;
+  }
+  std::map<std::string, uint16_t> schema_ids;
+  std::vector<uint16_t> channel_of(selected.size());
+  for (size_t i = 0; i < selected.size(); ++i) {
+    const auto* t = selected[i];
+    if (!schema_ids.count(t->type)) {
+      const auto it = idl_texts().find(t->type);
+      schema_ids[t->type] = w.add_schema(t->schema_name, "omgidl", it == idl_texts().end() ? "" : it->second);
+    }
+    channel_of[i] = w.add_channel(schema_ids[t->type], t->topic, "cdr",
+                                  {{"qos", a.lockstep ? "lockstep" : "realtime"}});
+  }
+  const int domain = flight::dds::domain_id(a.domain);
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  w.add_metadata("flight", {{"software_version", FLIGHT_VERSION},
+                            {"recorder", "flight-recorder"},
+                            {"time_mode", a.lockstep ? "lockstep" : "realtime"},
+                            {"log_time", "CLOCK_MONOTONIC at receipt, ns"},
+                            {"publish_time", "the message's stamp_ns (simulated time in lockstep)"},
+                            {"dds_domain", std::to_string(domain)}});
+  if (!vehicle.empty()) w.add_metadata("vehicle_model", vehicle);
+  if (!controller.empty()) w.add_metadata("controller", controller);
+  if (!user.empty()) w.add_metadata("user", user);
+  if (!w.error().empty()) {
+    spdlog::error("{}", w.error());
+    return 5;
+  }
+
+  std::string err;
+  auto participant = flight::dds::Participant::create(domain, "flight-recorder", err);
+  if (!participant) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  SampleQueue queue(a.queue);
+  std::vector<std::unique_ptr<Subscription>> subs;
+  for (size_t i = 0; i < selected.size(); ++i) {
+    const uint16_t ch = channel_of[i];
+    auto s = selected[i]->subscribe(*participant, a.lockstep ? selected[i]->lockstep_qos : selected[i]->realtime_qos,
+                                    [&queue, ch](uint64_t stamp, const uint8_t* d, size_t n) { queue.push(ch, stamp, d, n); },
+                                    err);
+    if (!s) {
+      spdlog::error("{}", err);
+      return 4;
+    }
+    subs.push_back(std::move(s));
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::atomic<bool> writer_done{false}, disk_failed{false};
+  std::string disk_error;
+  std::thread writer([&] {
+    std::vector<Sample> batch;
+    while (true) {
+      const bool last = writer_done.load();
+      batch.clear();
+      queue.pop_all(batch, std::chrono::milliseconds(100));
+      for (const auto& s : batch) {
+        if (!w.write(s.channel, s.log_ns, s.publish_ns, s.data.data(), s.data.size()).empty()) break;
+      }
+      w.tick(SampleQueue::now_ns());
+      if (!w.error().empty()) {
+        disk_error = w.error();
+        disk_failed = true;
+        g_stop = true;
+        return;
+      }
+      if (last && batch.empty()) return;
+    }
+  });
+  spdlog::info("recording {} topics to {} ({}, {} s chunks)", selected.size(), a.out, a.compression, a.chunk_seconds);
+  while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // No callback may run once the queue's owner goes: close the readers, then drain.
+  for (auto& s : subs) s->close();
+  writer_done = true;
+  writer.join();
+  const auto e = disk_failed ? disk_error : w.close();
+  const auto& st = w.stats();
+  if (!e.empty()) {
+    spdlog::error("{} ({} messages written before it)", e, st.messages);
+    return 5;
+  }
+  spdlog::info("{}: {} messages, {} chunks, {} bytes, {} dropped", a.out, st.messages, st.chunks, st.bytes, queue.dropped());
+  return queue.dropped() ? 6 : 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_pattern("flight-recorder [%l] %v");
+  // `flight-recorder --out f.mcap` means `flight-recorder record --out f.mcap`.
+  std::vector<std::string> args(argv, argv + argc);
+  if (args.size() == 1 || (args[1].rfind("-", 0) == 0 && args[1] != "-h" && args[1] != "--help"))
+    args.insert(args.begin() + 1, "record");
+  std::vector<char*> av;
+  for (auto& s : args) av.push_back(s.data());
+
+  CLI::App app{"flight-recorder: record flight topics to MCAP, and read recordings"};
+  app.require_subcommand(1);
+  RecordArgs ra;
+  auto* rec = app.add_subcommand("record", "record topics until SIGINT/SIGTERM (the default subcommand)");
+  rec->add_option("--out,-o", ra.out, "MCAP file to write")->required();
+  rec->add_option("--domain", ra.domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  rec->add_flag("--lockstep", ra.lockstep, "subscribe with the lockstep QoS (reliable, transient-local)");
+  rec->add_option("--topics", ra.topics, "topic names or glob patterns")->capture_default_str();
+  rec->add_option("--chunk-seconds", ra.chunk_seconds, "longest span of one chunk: at most this much is lost on a crash")
+      ->capture_default_str();
+  rec->add_option("--compression", ra.compression, "zstd or none")->capture_default_str();
+  rec->add_option("--metadata", ra.metadata, "KEY=VALUE stored in the 'user' metadata record");
+  rec->add_option("--model", ra.model, "vehicle model file, stored in the recording");
+  rec->add_option("--controller", ra.controller, "controller name, stored in the recording");
+  rec->add_option("--params", ra.params, "controller parameters file, stored in the recording");
+  rec->add_option("--queue", ra.queue, "samples held for the writer thread before dropping")->capture_default_str();
+  std::string in, out, dir;
+  auto* rcv = app.add_subcommand("recover", "rewrite a cut-off recording into a complete one");
+  rcv->add_option("IN", in)->required();
+  rcv->add_option("OUT", out)->required();
+  auto* inf = app.add_subcommand("info", "topics, counts, rates, duration, gaps");
+  inf->add_option("FILE", in)->required();
+  auto* exp = app.add_subcommand("export", "one CSV per topic");
+  exp->add_option("FILE", in)->required();
+  exp->add_option("--csv", dir, "output directory")->required();
+  try {
+    app.parse(static_cast<int>(av.size()), av.data());
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  if (*rec) return record(ra);
+  std::string report, e;
+  if (*rcv) {
+    RecoverReport rr;
+    e = recover(in, out, rr);
+    if (e.empty()) {
+      std::printf("%s: kept %llu complete chunks, %llu messages\n", out.c_str(), static_cast<unsigned long long>(rr.chunks),
+                  static_cast<unsigned long long>(rr.messages));
+      if (!rr.warning.empty()) std::printf("stopped at: %s\n", rr.warning.c_str());
+    }
+  } else if (*inf) {
+    e = info(in, report);
+  } else if (*exp) {
+    e = export_csv(in, dir, report);
+  }
+  if (!e.empty()) {
+    std::fprintf(stderr, "flight-recorder: %s\n", e.c_str());
+    return 1;
+  }
+  std::fputs(report.c_str(), stdout);
+  return 0;
+}

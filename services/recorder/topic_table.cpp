@@ -1,0 +1,198 @@
+#include "topic_table.hpp"
+
+#include <array>
+#include <cstdio>
+#include <cstring>
+#include <type_traits>
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "flight/dds/topics.hpp"
+#include "flight/msg/ActuatorCommandPubSubTypes.h"
+#include "flight/msg/ControlReplyPubSubTypes.h"
+#include "flight/msg/ControlRequestPubSubTypes.h"
+#include "flight/msg/ControllerStatusPubSubTypes.h"
+#include "flight/msg/ImuSamplePubSubTypes.h"
+#include "flight/msg/MocapPosePubSubTypes.h"
+#include "flight/msg/MotorFeedbackPubSubTypes.h"
+#include "flight/msg/PlantTruthPubSubTypes.h"
+#include "flight/msg/SetpointPubSubTypes.h"
+#include "flight/msg/StateEstimatePubSubTypes.h"
+
+namespace flight::recorder {
+
+namespace fm = flight::msg;
+using dds::QosKind;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+namespace {
+
+// Column writers: scalars as they are, fixed arrays as name_0, name_1 ..., char arrays as one
+// NUL-terminated string, nested structs as name.field.
+struct Row {
+  Columns& c;
+  void put(const std::string& name, std::string v) {
+    c.names.push_back(name);
+    c.values.push_back(std::move(v));
+  }
+  void field(const std::string& name, bool v) { put(name, v ? "true" : "false"); }
+  void field(const std::string& name, double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    put(name, b);
+  }
+  template <typename V>
+    requires(std::is_integral_v<V> || std::is_enum_v<V>)
+  void field(const std::string& name, V v) {
+    if constexpr (std::is_enum_v<V>) put(name, std::to_string(static_cast<int64_t>(v)));
+    else if constexpr (std::is_signed_v<V>) put(name, std::to_string(static_cast<int64_t>(v)));
+    else put(name, std::to_string(static_cast<uint64_t>(v)));
+  }
+  void field(const std::string& name, const std::string& v) { put(name, v); }
+  template <size_t N>
+  void field(const std::string& name, const std::array<char, N>& v) {
+    put(name, std::string(v.data(), strnlen(v.data(), N)));
+  }
+  template <typename V, size_t N>
+  void field(const std::string& name, const std::array<V, N>& v) {
+    for (size_t i = 0; i < N; ++i) field(name + "_" + std::to_string(i), v[i]);
+  }
+  void field(const std::string& name, const fm::LoopTiming& t) {
+    field(name + ".count", t.count());
+    field(name + ".p50_us", t.p50_us());
+    field(name + ".p99_us", t.p99_us());
+    field(name + ".p999_us", t.p999_us());
+    field(name + ".max_us", t.max_us());
+  }
+};
+
+#define F(x) r.field(#x, m.x())
+void columns(const fm::ImuSample& m, Row r) { F(stamp_ns); F(sample_stamp_ns); F(seq); F(step); F(gyro_radps); F(accel_mps2); }
+void columns(const fm::MocapPose& m, Row r) {
+  F(stamp_ns); F(sample_stamp_ns); F(seq); F(step); F(valid); F(position_m); F(attitude_q);
+}
+void columns(const fm::StateEstimate& m, Row r) {
+  F(stamp_ns); F(sample_stamp_ns); F(mocap_sample_stamp_ns); F(seq); F(step); F(flags); F(position_m); F(velocity_mps);
+  F(attitude_q); F(angular_velocity_radps);
+}
+void columns(const fm::Setpoint& m, Row r) {
+  F(stamp_ns); F(seq); F(step); F(phase); F(position_m); F(velocity_mps); F(acceleration_mps2); F(yaw_rad);
+}
+void columns(const fm::PlantTruth& m, Row r) {
+  F(stamp_ns); F(seq); F(step); F(landed); F(crashed); F(position_m); F(velocity_mps); F(attitude_q);
+  F(angular_velocity_radps); F(acceleration_mps2); F(rotor_count); F(rotor_speed_radps);
+}
+void columns(const fm::ActuatorCommand& m, Row r) {
+  F(stamp_ns); F(sample_stamp_ns); F(seq); F(step); F(armed); F(count); F(rotor_speed_radps);
+}
+void columns(const fm::MotorFeedback& m, Row r) {
+  F(stamp_ns); F(seq); F(count); F(rotor_speed_radps); F(voltage_v); F(current_a); F(error_count);
+}
+void columns(const fm::ControlRequest& m, Row r) {
+  F(stamp_ns); F(seq); F(request_id); F(client_id); F(kind); F(position_m); F(yaw_rad); F(argument);
+}
+void columns(const fm::ControlReply& m, Row r) { F(stamp_ns); F(seq); F(request_id); F(client_id); F(ok); F(message); }
+template <typename M>
+  requires std::is_same_v<M, fm::ControllerStatus>
+void columns(const M& m, Row r) {
+  F(stamp_ns); F(seq); F(step); F(armed); F(mode); F(controller); F(mission_phase); F(mission_complete); F(cycles);
+  F(overruns); F(estimate_rejected); F(plugin_errors); F(wake_latency); F(cycle_time); F(input_age);
+  // Fields added to the IDL later, present only in builds that have them.
+  if constexpr (requires { m.sensor_to_actuator(); }) F(sensor_to_actuator);
+  if constexpr (requires { m.mocap_transport(); }) F(mocap_transport);
+  F(last_event);
+}
+#undef F
+
+template <typename T, typename PubSub>
+class TypedSubscription : public Subscription {
+ public:
+  TypedSubscription(dds::Participant& p, std::unique_ptr<dds::Reader<T>> r) : p_(p), r_(std::move(r)) {}
+  ~TypedSubscription() override { close(); }
+  void close() override { p_.close(r_); }
+  [[nodiscard]] int matched() const override { return r_ ? r_->matched() : 0; }
+
+ private:
+  dds::Participant& p_;
+  std::unique_ptr<dds::Reader<T>> r_;
+};
+
+template <typename T, typename PubSub>
+TopicType make(const char* topic, const char* type, QosKind realtime, QosKind lockstep) {
+  TopicType t;
+  t.topic = topic;
+  t.type = type;
+  t.schema_name = std::string("flight::msg::") + type;
+  t.realtime_qos = realtime;
+  t.lockstep_qos = lockstep;
+  t.subscribe = [topic_name = t.topic](dds::Participant& p, QosKind kind, RawSink sink,
+                                       std::string& err) -> std::unique_ptr<Subscription> {
+    // Each reader's callback runs on one listener thread at a time; the type object and the
+    // payload buffer are that callback's own.
+    auto ps = std::make_shared<PubSub>();
+    auto payload = std::make_shared<SerializedPayload_t>(ps->m_typeSize);
+    auto r = p.reader<T, PubSub>(
+        topic_name, kind,
+        [ps, payload, sink = std::move(sink)](const T& s) {
+          auto* data = const_cast<T*>(&s);
+          const uint32_t need = ps->getSerializedSizeProvider(data)();
+          if (payload->max_size < need) payload->reserve(need);
+          payload->length = 0;
+          payload->pos = 0;
+          if (ps->serialize(data, payload.get())) sink(s.stamp_ns(), payload->data, payload->length);
+        },
+        err);
+    if (!r) return nullptr;
+    return std::make_unique<TypedSubscription<T, PubSub>>(p, std::move(r));
+  };
+  t.decode = [](const uint8_t* data, size_t size, Columns& out) {
+    if (size < 4 || size > UINT32_MAX) return false;
+    PubSub ps;
+    SerializedPayload_t payload(static_cast<uint32_t>(size));
+    std::memcpy(payload.data, data, size);
+    payload.length = static_cast<uint32_t>(size);
+    T m;
+    try {
+      if (!ps.deserialize(&payload, &m)) return false;
+    } catch (...) {
+      return false;  // Fast CDR throws on a payload shorter than the type
+    }
+    columns(m, Row{out});
+    return true;
+  };
+  return t;
+}
+
+}  // namespace
+
+const std::vector<TopicType>& topic_table() {
+  namespace topic = flight::dds::topic;
+  // QoS per topic mirrors the writers in flightd, flight-sim, flight-mocap and flight-estimator.
+  static const std::vector<TopicType> table = {
+      make<fm::ImuSample, fm::ImuSamplePubSubType>(topic::imu_sample, "ImuSample", QosKind::sensor, QosKind::lockstep),
+      make<fm::MocapPose, fm::MocapPosePubSubType>(topic::mocap_pose, "MocapPose", QosKind::sensor, QosKind::lockstep),
+      make<fm::StateEstimate, fm::StateEstimatePubSubType>(topic::state_estimate, "StateEstimate", QosKind::sensor,
+                                                           QosKind::lockstep),
+      make<fm::Setpoint, fm::SetpointPubSubType>(topic::setpoint, "Setpoint", QosKind::sensor, QosKind::lockstep),
+      make<fm::PlantTruth, fm::PlantTruthPubSubType>(topic::plant_truth, "PlantTruth", QosKind::sensor, QosKind::lockstep),
+      make<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(topic::actuator_command, "ActuatorCommand",
+                                                               QosKind::command, QosKind::lockstep),
+      make<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(topic::motor_feedback, "MotorFeedback", QosKind::sensor,
+                                                           QosKind::sensor),
+      make<fm::ControlRequest, fm::ControlRequestPubSubType>(topic::control_request, "ControlRequest", QosKind::request,
+                                                             QosKind::request),
+      make<fm::ControlReply, fm::ControlReplyPubSubType>(topic::control_reply, "ControlReply", QosKind::request,
+                                                         QosKind::request),
+      make<fm::ControllerStatus, fm::ControllerStatusPubSubType>(topic::controller_status, "ControllerStatus",
+                                                                 QosKind::command, QosKind::command),
+  };
+  return table;
+}
+
+const TopicType* find_topic(const std::string& topic) {
+  for (const auto& t : topic_table())
+    if (t.topic == topic) return &t;
+  return nullptr;
+}
+
+}  // namespace flight::recorder

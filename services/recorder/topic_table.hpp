@@ -1,0 +1,43 @@
+#pragma once
+// Every topic the recorder knows: its IDL type, the QoS its writers use in each time mode (a
+// reader must not ask for more than the writer offers, or it never matches), how to subscribe to
+// it as raw CDR, and how to decode a payload into named CSV columns.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flight/dds/participant.hpp"
+
+namespace flight::recorder {
+
+// Called on a DDS listener thread with the sample's stamp_ns and its CDR payload (encapsulation
+// header included: the bytes Fast DDS puts on the wire).
+using RawSink = std::function<void(uint64_t stamp_ns, const uint8_t* data, size_t size)>;
+
+class Subscription {
+ public:
+  virtual ~Subscription() = default;
+  virtual void close() = 0;
+  [[nodiscard]] virtual int matched() const = 0;
+};
+
+struct Columns {
+  std::vector<std::string> names, values;
+};
+
+struct TopicType {
+  std::string topic;        // flight/imu_sample
+  std::string type;         // ImuSample (the IDL file's name)
+  std::string schema_name;  // flight::msg::ImuSample
+  dds::QosKind realtime_qos, lockstep_qos;
+  std::function<std::unique_ptr<Subscription>(dds::Participant&, dds::QosKind, RawSink, std::string& err)> subscribe;
+  // Deserializes with the generated type; false when the payload does not decode.
+  std::function<bool(const uint8_t* data, size_t size, Columns& out)> decode;
+};
+
+const std::vector<TopicType>& topic_table();
+const TopicType* find_topic(const std::string& topic);
+
+}  // namespace flight::recorder
