@@ -9,7 +9,7 @@ namespace flight::control {
 // Bryson's rule settings (eq. 13-14). Defaults: the paper's choices, alpha = 0 on the velocities
 // and rates, the largest alpha on the angles; the maxima are ours (the paper prints none).
 struct HoverLqrSettings {
-  double max_position_m = 0.25, max_angle_rad = 0.1, max_velocity_mps = 1.0, max_rate_radps = 1.0;
+  double max_position_m = 1.0, max_angle_rad = 1.0, max_velocity_mps = 1.0, max_rate_radps = 1.0;
   double weight_position = 1.0, weight_altitude = 1.0, weight_angle = 2.0, weight_yaw = 2.0;
   double weight_velocity = 0.0, weight_rate = 0.0;
   double max_input = 0.0;  // per input; 0: w_max^2 - w_hover^2 (the squared-speed headroom)

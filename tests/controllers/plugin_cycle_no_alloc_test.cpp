@@ -1,0 +1,117 @@
+// Every controller plugin in the build's plugin directory flies FlightCore::cycle (mission
+// reference, plugin step, mixing, failsafe checks) for a 60 s mission without one allocation on
+// the cycle's thread after warm-up, at 500 Hz and at seed 001's 35 ms. malloc and operator new
+// are interposed, so allocations inside a plugin, in C or C++, are counted too.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "flight/mission/mission.hpp"
+#include "flight_core.hpp"
+#include "plugin_loader.hpp"
+
+extern "C" void* __libc_malloc(size_t);
+extern "C" void* __libc_calloc(size_t, size_t);
+extern "C" void* __libc_realloc(void*, size_t);
+
+namespace {
+thread_local bool g_counting = false;
+thread_local long g_allocations = 0;
+}  // namespace
+
+extern "C" void* malloc(size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(size_t a, size_t b) {
+  if (g_counting) ++g_allocations;
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_realloc(p, n);
+}
+void* operator new(size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = __libc_malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+
+using namespace flight::daemon;
+
+namespace {
+
+std::vector<std::string> plugins_in_build() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(FLIGHT_PLUGIN_BUILD_DIR))
+    if (e.is_regular_file() && e.path().extension() == ".so") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+long allocations_over_mission(const std::string& path, double period_s, std::string& failure) {
+  flight::model::VehicleModel vehicle;
+  std::string err;
+  auto plugin = load_plugin(path, PluginPolicy{}, to_abi(vehicle), "", period_s, err);
+  if (!plugin) {
+    failure = err;
+    return -1;
+  }
+  flight::mission::Mission mission;
+  failure = flight::mission::Mission::load(FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml", mission);
+  if (!failure.empty()) return -1;
+  FlightCore core(vehicle, CoreConfig{});
+  core.set_plugin(plugin.get());
+  core.set_autostart(&mission);
+  Estimate e;
+  e.flags = kEstimateValid;
+  const auto period = static_cast<int64_t>(period_s * 1e9);
+  const int cycles = static_cast<int>(60.0 / period_s);
+  long total = 0;
+  for (int k = 0; k < cycles; ++k) {
+    e.stamp_ns = k * period;
+    e.step = static_cast<uint64_t>(k);
+    g_allocations = 0;
+    g_counting = k >= 10;
+    const CycleOutput o = core.cycle(e.stamp_ns, &e);
+    g_counting = false;
+    total += g_allocations;
+    // A vehicle that follows the reference exactly, so every phase of the mission runs.
+    e.position_m = o.reference.position_m;
+  }
+  if (!core.mission_complete()) failure = std::string("mission not complete: ") + core.last_event().text;
+  return total;
+}
+
+}  // namespace
+
+TEST(PluginCycleNoAlloc, CounterSeesAnAllocation) {
+  g_allocations = 0;
+  g_counting = true;
+  int* volatile p = new int(3);
+  void* volatile q = std::malloc(16);
+  g_counting = false;
+  delete p;
+  std::free(q);
+  EXPECT_EQ(g_allocations, 2);
+}
+
+TEST(PluginCycleNoAlloc, EveryPluginInTheBuild) {
+  const auto plugins = plugins_in_build();
+  // The three of this tree at least: a plugin missing from the directory would pass silently.
+  ASSERT_GE(plugins.size(), 3u);
+  for (const auto& path : plugins) {
+    for (double period : {0.002, 0.035}) {
+      std::string failure;
+      const long n = allocations_over_mission(path, period, failure);
+      EXPECT_EQ(failure, "") << path << " at " << period << " s";
+      EXPECT_EQ(n, 0) << path << " at " << period << " s";
+    }
+  }
+}

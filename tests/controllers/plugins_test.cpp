@@ -1,0 +1,155 @@
+// The lqr and state_feedback_observer plugins through the C ABI: defaults create at the rates
+// flightd accepts (10..2000 Hz, and seed 001's 35 ms), bad params fail create() with a reason,
+// and at hover on the reference the output is the hover thrust and no torque.
+#include <gtest/gtest.h>
+#include <dlfcn.h>
+
+#include <cmath>
+#include <string>
+
+#include "flight/model/vehicle_model.hpp"
+#include "flight/plugin_api.h"
+
+namespace {
+
+struct Plugin {
+  void* handle = nullptr;
+  const flight_plugin_entry_t* entry = nullptr;
+  explicit Plugin(const std::string& name) {
+    handle = dlopen((std::string(FLIGHT_PLUGIN_BUILD_DIR) + "/" + name + ".so").c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (handle) entry = static_cast<const flight_plugin_entry_t*>(dlsym(handle, FLIGHT_PLUGIN_ENTRY_SYMBOL));
+  }
+  ~Plugin() {
+    if (handle) dlclose(handle);
+  }
+  Plugin(const Plugin&) = delete;
+  Plugin& operator=(const Plugin&) = delete;
+};
+
+flight_vehicle vehicle() {
+  const flight::model::VehicleModel m;
+  flight_vehicle v{};
+  v.struct_size = sizeof(v);
+  v.rotor_count = static_cast<uint32_t>(m.rotor_count);
+  v.mass_kg = m.mass_kg;
+  v.gravity_mps2 = m.gravity_mps2;
+  v.arm_length_m = m.arm_length_m;
+  for (int i = 0; i < 3; ++i) v.inertia_kgm2[i] = m.inertia_kgm2[i];
+  v.k_thrust = m.k_thrust;
+  v.k_drag = m.k_drag;
+  v.motor_time_constant_s = m.motor_time_constant_s;
+  v.rotor_speed_min_radps = 100.0;
+  v.rotor_speed_max_radps = m.rotor_speed_max_radps;
+  v.layout = 0;
+  return v;
+}
+
+flight_plugin_input hover_input(double dt) {
+  flight_plugin_input in{};
+  in.struct_size = sizeof(in);
+  in.flags = FLIGHT_INPUT_ARMED;
+  in.dt_s = dt;
+  in.position_m[2] = in.ref_position_m[2] = 1.0;
+  in.attitude_q[0] = 1.0;
+  return in;
+}
+
+class Plugins : public ::testing::TestWithParam<const char*> {};
+
+}  // namespace
+
+TEST_P(Plugins, LoadsWithTheCurrentAbi) {
+  Plugin p(GetParam());
+  ASSERT_NE(p.entry, nullptr) << dlerror();
+  EXPECT_EQ(p.entry->abi_major, FLIGHT_PLUGIN_ABI_MAJOR);
+  EXPECT_STREQ(p.entry->name, GetParam());
+  EXPECT_EQ(p.entry->output_kind, FLIGHT_OUTPUT_THRUST_TORQUE);
+}
+
+TEST_P(Plugins, HoverOnTheReferenceGivesHoverThrustAndNoTorque) {
+  Plugin p(GetParam());
+  ASSERT_NE(p.entry, nullptr);
+  const flight_vehicle v = vehicle();
+  for (double rate : {10.0, 28.57, 500.0, 2000.0}) {
+    char err[256] = "";
+    flight_plugin_instance* inst = p.entry->create(&v, "", 1.0 / rate, err, sizeof err);
+    ASSERT_NE(inst, nullptr) << err << " at " << rate << " Hz";
+    const flight_plugin_input in = hover_input(1.0 / rate);
+    flight_plugin_output out{};
+    out.struct_size = sizeof(out);
+    for (int k = 0; k < 50; ++k) ASSERT_EQ(p.entry->step(inst, &in, &out), FLIGHT_PLUGIN_OK);
+    ASSERT_EQ(out.count, 4u);
+    EXPECT_NEAR(out.values[0], v.mass_kg * v.gravity_mps2, 1e-6) << rate;
+    for (int i = 1; i < 4; ++i) EXPECT_NEAR(out.values[i], 0.0, 1e-9) << rate;
+    p.entry->destroy(inst);
+  }
+}
+
+TEST_P(Plugins, PushesBackTowardTheReference) {
+  // 10 cm east of the reference, level: the first response is a tilt toward -x, i.e. a negative
+  // pitch torque (FLU: positive pitch tilts the thrust toward +x).
+  Plugin p(GetParam());
+  ASSERT_NE(p.entry, nullptr);
+  const flight_vehicle v = vehicle();
+  char err[256] = "";
+  flight_plugin_instance* inst = p.entry->create(&v, "", 0.002, err, sizeof err);
+  ASSERT_NE(inst, nullptr) << err;
+  flight_plugin_input in = hover_input(0.002);
+  in.position_m[0] = 0.1;
+  in.position_m[1] = -0.1;  // and 10 cm south: a roll that tilts toward +y, i.e. negative roll
+  flight_plugin_output out{};
+  out.struct_size = sizeof(out);
+  p.entry->step(inst, &in, &out);
+  EXPECT_LT(out.values[2], 0.0);
+  EXPECT_LT(out.values[1], 0.0);
+  in.position_m[0] = in.position_m[1] = 0.0;
+  in.position_m[2] = 0.9;  // 10 cm low: more thrust
+  p.entry->reset(inst);
+  p.entry->step(inst, &in, &out);
+  EXPECT_GT(out.values[0], v.mass_kg * v.gravity_mps2);
+  p.entry->destroy(inst);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, Plugins, ::testing::Values("lqr", "state_feedback_observer"));
+
+TEST(PluginParams, BadParamsFailCreateWithAReason) {
+  const flight_vehicle v = vehicle();
+  struct Case {
+    const char* plugin;
+    const char* params;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"lqr", "max: {position_m: -1}", "position_m"},
+      {"lqr", "weight: {angle: nope}", "angle"},
+      {"lqr", "weight: {position: 0, altitude: 0, angle: 0, yaw: 0}", "LQR design failed"},
+      {"state_feedback_observer", "attitude: {poles: [1, 2, 3, 4, 5, 6, 7, 8, 9]}", "left half plane"},
+      {"state_feedback_observer", "attitude: {poles: [-1, -2]}", "9 poles"},
+      {"state_feedback_observer", "position: {c_xdot: 0.1}", "wrong sign"},
+      {"state_feedback_observer", "attitude: {observer_poles: [[-20, 5], -25, -30]}", "conjugate"},
+  };
+  for (const auto& c : cases) {
+    Plugin p(c.plugin);
+    ASSERT_NE(p.entry, nullptr);
+    char err[256] = "";
+    flight_plugin_instance* inst = p.entry->create(&v, c.params, 0.002, err, sizeof err);
+    EXPECT_EQ(inst, nullptr) << c.plugin << ": " << c.params;
+    if (inst) p.entry->destroy(inst);
+    EXPECT_NE(std::string(err).find(c.says), std::string::npos) << c.params << " -> " << err;
+  }
+}
+
+TEST(PluginParams, ComplexPolesAndMeasuredRatesAreAccepted) {
+  Plugin p("state_feedback_observer");
+  ASSERT_NE(p.entry, nullptr);
+  const flight_vehicle v = vehicle();
+  char err[256] = "";
+  flight_plugin_instance* inst = p.entry->create(
+      &v, "attitude: {observer_poles: [[-20, 5], [-20, -5], -30], use_measured_rates: true}", 0.035, err, sizeof err);
+  ASSERT_NE(inst, nullptr) << err;
+  p.entry->destroy(inst);
+  Plugin l("lqr");
+  inst = l.entry->create(&v, "integral: {enabled: true}\nweight: {velocity: 0.5}", 0.002, err, sizeof err);
+  ASSERT_NE(inst, nullptr) << err;
+  l.entry->destroy(inst);
+}

@@ -1,0 +1,91 @@
+// lqr and state_feedback_observer fly the default mission (take off, hover 10 s, 1 m step,
+// square, return, land) in lockstep through flight-sitl: every process, over Fast DDS, with 1 mm
+// mocap noise, as tests/flight/sitl_flight_test.cpp does for pid_cascade.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "child_process.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct FlightRun {
+  int exit_code = -1;
+  nlohmann::json summary;
+  std::string output;
+};
+
+FlightRun fly(const std::string& tag, std::vector<std::string> extra) {
+  const fs::path dir = fs::temp_directory_path() / ("flight-ctl-test-" + std::to_string(getpid()) + "-" + tag);
+  fs::create_directories(dir);
+  std::vector<std::string> argv = {FLIGHT_SITL, "--lockstep", "--quiet", "--seed", "7", "--run-dir", dir.string(),
+                                   "--json", (dir / "summary.json").string(), "--timeout", "300"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  FlightRun r;
+  const pid_t pid = flight::test::spawn(argv, (dir / "out.txt").string());
+  if (pid < 0) return r;
+  int st = 0;
+  waitpid(pid, &st, 0);
+  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.output = flight::test::slurp((dir / "out.txt").string());
+  std::ifstream j(dir / "summary.json");
+  if (j) r.summary = nlohmann::json::parse(j, nullptr, false);
+  return r;
+}
+
+void expect_mission_flown(const FlightRun& r) {
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_TRUE(r.summary["ok"].get<bool>()) << r.output;
+  EXPECT_TRUE(r.summary["mission_complete"].get<bool>()) << r.output;
+  EXPECT_FALSE(r.summary["crashed"].get<bool>()) << r.output;
+  EXPECT_NEAR(r.summary["step"]["step_size_m"].get<double>(), 1.0, 0.02) << r.output;
+}
+
+}  // namespace
+
+TEST(ControllerFlight, LqrMeetsTheTargets) {
+  const FlightRun r = fly("lqr", {"--controller", "lqr"});
+  expect_mission_flown(r);
+  const auto& s = r.summary;
+  EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
+  EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
+  EXPECT_TRUE(s["step"]["settled"].get<bool>()) << r.output;
+  EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0) << r.output;
+  EXPECT_LT(s["square"]["max_m"].get<double>(), 1.1) << r.output;
+}
+
+TEST(ControllerFlight, StateFeedbackObserverWithThePapersGains) {
+  const FlightRun r = fly("sfo", {"--controller", "state_feedback_observer"});
+  expect_mission_flown(r);
+  const auto& s = r.summary;
+  EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
+  EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
+  EXPECT_TRUE(s["step"]["settled"].get<bool>()) << r.output;
+  // Not under 5 s with the paper's gains: C_xdot = 0.1 gives the velocity loop g * 0.1 = 0.98
+  // rad/s and C_x = 0.5 the position loop, so x follows s^2 + 0.98 s + 0.49, poles -0.49 +- 0.49j,
+  // whose 5 % settling is about 3 / 0.49 = 6 s. The bandwidth-ratio design below meets 5 s.
+  EXPECT_LT(s["step"]["settling_s"].get<double>(), 6.5) << r.output;
+}
+
+TEST(ControllerFlight, StateFeedbackObserverDesignedForTheStatedBandwidthRatios) {
+  // The paper's rule (each outer loop three times slower than the one inside) from the attitude
+  // poles at about 6 rad/s: params/bandwidth_ratio_3.yaml.
+  const FlightRun r = fly("sfo-bw", {"--controller", "state_feedback_observer", "--params",
+                                     FLIGHT_SOURCE_DIR "/plugins/state_feedback_observer/params/bandwidth_ratio_3.yaml"});
+  expect_mission_flown(r);
+  const auto& s = r.summary;
+  EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
+  EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
+  EXPECT_TRUE(s["step"]["settled"].get<bool>()) << r.output;
+  EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0) << r.output;
+}
