@@ -89,3 +89,25 @@ TEST(ControllerFlight, StateFeedbackObserverDesignedForTheStatedBandwidthRatios)
   EXPECT_TRUE(s["step"]["settled"].get<bool>()) << r.output;
   EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0) << r.output;
 }
+
+TEST(ControllerFlight, StateFeedbackObserverAtThePapers35msPeriod) {
+  // Seed 001 flies at 35 ms (28.57 Hz, inside flightd's 10..2000 Hz): every dynamic part is
+  // re-discretised by Tustin at that period in create().
+  const FlightRun r = fly("sfo-35ms", {"--controller", "state_feedback_observer", "--rate", "28.57", "--params",
+                                       FLIGHT_SOURCE_DIR "/plugins/state_feedback_observer/params/seed001_35ms.yaml"});
+  expect_mission_flown(r);
+  const auto& s = r.summary;
+  EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
+  EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
+  EXPECT_TRUE(s["step"]["settled"].get<bool>()) << r.output;
+  EXPECT_LT(s["step"]["settling_s"].get<double>(), 6.5) << r.output;  // the paper's gains: see above
+}
+
+TEST(ControllerFlight, LqrAt35ms) {
+  const FlightRun r = fly("lqr-35ms", {"--controller", "lqr", "--rate", "28.57"});
+  expect_mission_flown(r);
+  const auto& s = r.summary;
+  EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
+  EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
+  EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0) << r.output;
+}
