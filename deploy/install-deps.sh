@@ -10,10 +10,14 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  libceres-dev libzstd-dev liblz4-dev libsystemd-dev
+  libceres-dev libzstd-dev liblz4-dev libsystemd-dev zlib1g-dev
   # measurement
   rt-tests stress-ng procps
 )
+# The recorder's external-reader test runs node with @mcap/core (npm installs it into the build
+# tree). Only when missing: a node installed another way already brings its own npm.
+command -v node > /dev/null || packages+=(nodejs)
+command -v npm > /dev/null || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

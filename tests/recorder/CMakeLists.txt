@@ -1,0 +1,21 @@
+# flight::rec and flight-recorder: the MCAP writer/reader in-process, the recorder beside a
+# lockstep flight, and an external reader (node, @mcap/core) checking our files.
+flight_add_test(mcap_test LABEL unit
+  SOURCES mcap_test.cpp
+  LIBS flight_recorder_core)
+
+flight_add_test(recorder_flight_test LABEL integration TIMEOUT 300
+  SOURCES recorder_flight_test.cpp
+  LIBS flight_recorder_core nlohmann_json::nlohmann_json)
+add_dependencies(recorder_flight_test flight-recorder flight-sitl flight-sim flight-mocap flight-estimator flightd
+  flight_plugin_pid_cascade)
+
+find_program(FLIGHT_NODE node)
+find_program(FLIGHT_NPM npm)
+if(FLIGHT_NODE AND FLIGHT_NPM)
+  add_test(NAME recorder_external_reader
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external_reader_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(recorder_external_reader PROPERTIES LABELS integration TIMEOUT 600)
+else()
+  message(STATUS "node/npm not found: recorder_external_reader test skipped (deploy/install-deps.sh installs them)")
+endif()

@@ -1,0 +1,241 @@
+// The MCAP writer and reader in one process: round trip, crash-cut files, malformed files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <unistd.h>
+
+#include "flight/msg/ImuSamplePubSubTypes.h"
+#include "flight/rec/mcap_reader.hpp"
+#include "flight/rec/mcap_writer.hpp"
+#include "recording_tools.hpp"
+#include "topic_table.hpp"
+
+using namespace flight::rec;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tmp(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("flight-mcap-test-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+std::vector<uint8_t> slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+void spit(const std::string& p, const std::vector<uint8_t>& b) {
+  std::ofstream f(p, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+std::vector<uint8_t> payload(uint32_t i) {
+  std::vector<uint8_t> d(8 + i % 13);
+  for (size_t k = 0; k < d.size(); ++k) d[k] = static_cast<uint8_t>(i * 7 + k);
+  return d;
+}
+
+// 3 channels, n messages 10 ms apart: 1 s chunks hold 100 messages each.
+std::string write_file(const std::string& path, Compression c, uint32_t n, std::vector<ChunkInfo>* chunks = nullptr) {
+  McapWriter w;
+  WriterOptions o;
+  o.compression = c;
+  if (auto e = w.open(path, o); !e.empty()) return e;
+  const uint16_t s = w.add_schema("flight::msg::Test", "omgidl", "module flight { module msg { struct Test { octet b; }; }; };");
+  uint16_t ch[3];
+  for (int k = 0; k < 3; ++k) ch[k] = w.add_channel(s, "flight/test" + std::to_string(k), "cdr", {{"k", std::to_string(k)}});
+  w.add_metadata("flight", {{"software_version", "test"}});
+  for (uint32_t i = 0; i < n; ++i) {
+    const auto d = payload(i);
+    w.write(ch[i % 3], 1'000'000'000ull + i * 10'000'000ull, i, d.data(), d.size());
+  }
+  (void)chunks;
+  return w.close();
+}
+
+}  // namespace
+
+class RoundTrip : public ::testing::TestWithParam<Compression> {};
+
+TEST_P(RoundTrip, EveryMessageComesBackInOrder) {
+  const auto path = tmp("rt.mcap");
+  ASSERT_EQ(write_file(path, GetParam(), 1000), "");
+  McapReader r;
+  ASSERT_EQ(r.open(path), "");
+  EXPECT_TRUE(r.has_summary());
+  EXPECT_TRUE(r.warning().empty());
+  ASSERT_EQ(r.schemas().size(), 1u);
+  EXPECT_EQ(r.schemas().begin()->second.encoding, "omgidl");
+  ASSERT_EQ(r.channels().size(), 3u);
+  EXPECT_EQ(r.channels().at(2).topic, "flight/test2");
+  EXPECT_EQ(r.channels().at(2).metadata.at("k"), "2");
+  ASSERT_EQ(r.metadata().size(), 1u);
+  EXPECT_EQ(r.metadata()[0].values.at("software_version"), "test");
+  EXPECT_EQ(r.chunks().size(), 10u);  // 10 s of messages in 1 s chunks
+  for (const auto& c : r.chunks()) EXPECT_EQ(c.compression, GetParam() == Compression::zstd ? "zstd" : "");
+  ASSERT_EQ(r.messages().size(), 1000u);
+  for (uint32_t i = 0; i < 1000; ++i) {
+    const auto& m = r.messages()[i];
+    EXPECT_EQ(m.channel_id, i % 3);
+    EXPECT_EQ(m.sequence, i / 3);
+    EXPECT_EQ(m.publish_time, i);
+    EXPECT_EQ(m.log_time, 1'000'000'000ull + i * 10'000'000ull);
+    EXPECT_EQ(m.data, payload(i));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Compressions, RoundTrip, ::testing::Values(Compression::zstd, Compression::none));
+
+TEST(McapWriter, UnwritablePathIsAClearError) {
+  McapWriter w;
+  const auto e = w.open("/nonexistent-dir/x.mcap", {});
+  EXPECT_NE(e.find("cannot open for writing"), std::string::npos) << e;
+}
+
+TEST(McapWriter, TickClosesAQuietChunk) {
+  const auto path = tmp("tick.mcap");
+  McapWriter w;
+  ASSERT_EQ(w.open(path, {}), "");
+  const uint16_t ch = w.add_channel(0, "t", "cdr");
+  const uint8_t b[4] = {1, 2, 3, 4};
+  w.write(ch, 100, 0, b, 4);
+  w.tick(200);
+  EXPECT_EQ(w.stats().chunks, 0u);
+  w.tick(100 + 1'000'000'000ull);
+  EXPECT_EQ(w.stats().chunks, 1u);  // on disk although no further message came
+  ASSERT_EQ(w.close(), "");
+}
+
+TEST(McapReader, CutFileKeepsEveryCompleteChunk) {
+  const auto path = tmp("cut.mcap");
+  ASSERT_EQ(write_file(path, Compression::zstd, 1000), "");
+  McapReader full;
+  ASSERT_EQ(full.open(path), "");
+  const auto bytes = slurp(path);
+  // Cut in the middle of chunk 6 (index 5): chunks 0..4 are whole.
+  const auto& c5 = full.chunks()[5];
+  std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<long>(c5.offset + c5.length / 2));
+  spit(tmp("cut-part.mcap"), cut);
+  McapReader strict;
+  const auto e = strict.open(tmp("cut-part.mcap"));
+  EXPECT_NE(e.find("truncated"), std::string::npos) << e;
+  McapReader tolerant;
+  ASSERT_EQ(tolerant.open(tmp("cut-part.mcap"), {.allow_truncated = true}), "");
+  EXPECT_FALSE(tolerant.has_summary());
+  EXPECT_FALSE(tolerant.warning().empty());
+  EXPECT_EQ(tolerant.chunks().size(), 5u);
+  EXPECT_EQ(tolerant.messages().size(), 500u);
+  EXPECT_EQ(tolerant.channels().size(), 3u);  // written before the first chunk
+
+  flight::recorder::RecoverReport rep;
+  ASSERT_EQ(flight::recorder::recover(tmp("cut-part.mcap"), tmp("recovered.mcap"), rep), "");
+  EXPECT_EQ(rep.chunks, 5u);
+  McapReader rec;
+  ASSERT_EQ(rec.open(tmp("recovered.mcap")), "");
+  EXPECT_TRUE(rec.has_summary());
+  EXPECT_EQ(rec.chunks().size(), 5u);
+  ASSERT_EQ(rec.messages().size(), 500u);
+  for (size_t i = 0; i < 500; ++i) EXPECT_EQ(rec.messages()[i].data, full.messages()[i].data);
+  EXPECT_EQ(rec.metadata().size(), 1u);
+}
+
+class Malformed : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_EQ(write_file(tmp("good.mcap"), Compression::zstd, 300), "");
+    good = slurp(tmp("good.mcap"));
+    McapReader r;
+    ASSERT_EQ(r.open(tmp("good.mcap")), "");
+    first_chunk = r.chunks()[0];
+  }
+  std::string refuse(const std::vector<uint8_t>& b, bool tolerant = false) {
+    McapReader r;
+    auto e = r.parse(b, {.allow_truncated = tolerant});
+    EXPECT_FALSE(e.empty());
+    return e;
+  }
+  std::vector<uint8_t> good;
+  ChunkInfo first_chunk;
+};
+
+TEST_F(Malformed, WrongMagic) {
+  auto b = good;
+  b[1] = 'X';
+  EXPECT_NE(refuse(b).find("wrong magic"), std::string::npos);
+  EXPECT_NE(refuse({}).find("wrong magic"), std::string::npos);
+  EXPECT_NE(refuse({0x89, 'M'}).find("wrong magic"), std::string::npos);
+}
+
+TEST_F(Malformed, Truncated) {
+  for (size_t n : {size_t{8}, size_t{12}, good.size() / 2, good.size() - 1}) {
+    std::vector<uint8_t> b(good.begin(), good.begin() + static_cast<long>(n));
+    EXPECT_NE(refuse(b).find("truncated"), std::string::npos) << n;
+  }
+}
+
+TEST_F(Malformed, BadChunkCrc) {
+  auto b = good;
+  // The chunk's CRC field: opcode, length, start, end, uncompressed size.
+  b[first_chunk.offset + 9 + 24] ^= 0xFF;
+  const auto e = refuse(b);
+  EXPECT_NE(e.find("CRC"), std::string::npos) << e;
+}
+
+TEST_F(Malformed, BadSummaryCrc) {
+  auto b = good;
+  b[b.size() - 8 - 4] ^= 0x01;
+  EXPECT_NE(refuse(b).find("summary CRC"), std::string::npos);
+}
+
+TEST_F(Malformed, BadRecordLength) {
+  auto b = good;
+  // The Header's length, made to run past the end of the file.
+  b[8 + 1 + 7] = 0x7F;
+  auto e = refuse(b);
+  EXPECT_NE(e.find("runs past"), std::string::npos) << e;
+  e = refuse(b, true);
+  EXPECT_NE(e.find("runs past"), std::string::npos) << e;
+  // A chunk's length too short for its records.
+  b = good;
+  b[first_chunk.offset + 1] = static_cast<uint8_t>(b[first_chunk.offset + 1] - 40);
+  e = refuse(b);
+  EXPECT_FALSE(e.empty());
+}
+
+TEST_F(Malformed, EverySingleByteFlipIsRefusedOrReadWithoutCrashing) {
+  // Not every byte is covered by a CRC (the data-end CRC covers the data section; lengths and
+  // the summary are checked): what matters is that no input crashes the reader.
+  for (size_t i = 0; i < good.size(); i += 7) {
+    auto b = good;
+    b[i] ^= 0x5A;
+    McapReader r;
+    (void)r.parse(b);
+    McapReader t;
+    (void)t.parse(b, {.allow_truncated = true});
+  }
+}
+
+TEST(TopicTable, DecodesAGeneratedSample) {
+  flight::msg::ImuSample s;
+  s.stamp_ns(42);
+  s.seq(7);
+  s.gyro_radps({0.5, -1.0, 2.0});
+  flight::msg::ImuSamplePubSubType ps;
+  eprosima::fastrtps::rtps::SerializedPayload_t p(ps.getSerializedSizeProvider(&s)());
+  ASSERT_TRUE(ps.serialize(&s, &p));
+  const auto* t = flight::recorder::find_topic("flight/imu_sample");
+  ASSERT_NE(t, nullptr);
+  flight::recorder::Columns c;
+  ASSERT_TRUE(t->decode(p.data, p.length, c));
+  ASSERT_EQ(c.names.size(), c.values.size());
+  EXPECT_EQ(c.names[0], "stamp_ns");
+  EXPECT_EQ(c.values[0], "42");
+  EXPECT_EQ(c.names[4], "gyro_radps_0");
+  EXPECT_EQ(c.values[5], "-1");
+  flight::recorder::Columns bad;
+  EXPECT_FALSE(t->decode(p.data, 6, bad));  // cut short: refused, not a crash
+}

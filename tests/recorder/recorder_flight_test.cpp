@@ -1,0 +1,192 @@
+// flight-recorder beside a lockstep flight: everything published is in the file, in order; a
+// recorder killed with SIGKILL leaves a file whose complete chunks `recover` keeps.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "child_process.hpp"
+#include "flight/rec/mcap_reader.hpp"
+#include "recording_tools.hpp"
+#include "topic_table.hpp"
+
+namespace fs = std::filesystem;
+using flight::rec::McapReader;
+
+namespace {
+
+const std::string kBin = std::string(FLIGHT_BINARY_DIR) + "/bin/";
+const std::string kMission = std::string(FLIGHT_SOURCE_DIR) + "/tests/recorder/short_mission.yaml";
+
+std::string work_dir(const std::string& name) {
+  const auto d = fs::temp_directory_path() / ("flight-recorder-test-" + std::to_string(getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+int wait_exit(pid_t pid, double timeout_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int st = 0;
+  while (waitpid(pid, &st, WNOHANG) == 0) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &st, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+std::map<std::string, std::vector<flight::recorder::Columns>> decode_all(const McapReader& r) {
+  std::map<std::string, std::vector<flight::recorder::Columns>> out;
+  for (const auto& m : r.messages()) {
+    const auto& topic = r.channels().at(m.channel_id).topic;
+    const auto* t = flight::recorder::find_topic(topic);
+    if (!t) continue;
+    flight::recorder::Columns c;
+    EXPECT_TRUE(t->decode(m.data.data(), m.data.size(), c)) << topic;
+    out[topic].push_back(std::move(c));
+  }
+  return out;
+}
+
+std::string column(const flight::recorder::Columns& c, const std::string& name) {
+  for (size_t i = 0; i < c.names.size(); ++i)
+    if (c.names[i] == name) return c.values[i];
+  return {};
+}
+
+// Complete Chunk records in a possibly cut-off file, counted by walking record lengths.
+size_t complete_chunks(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  const std::vector<uint8_t> b{std::istreambuf_iterator<char>(f), {}};
+  size_t n = 0, at = 8;
+  while (at + 9 <= b.size()) {
+    uint64_t len = 0;
+    for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(b[at + 1 + static_cast<size_t>(i)]) << (8 * i);
+    if (len > b.size() - at - 9) break;
+    if (b[at] == 0x06) ++n;
+    at += 9 + len;
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST(RecorderFlight, LockstepFlightIsRecordedCompletelyAndInOrder) {
+  const auto dir = work_dir("lockstep");
+  const auto file = dir + "/flight.mcap";
+  const pid_t sitl = flight::test::spawn({kBin + "flight-sitl", "--lockstep", "-q", "--mission", kMission, "--record", file,
+                                          "--json", dir + "/summary.json", "--run-dir", dir + "/run"},
+                                         dir + "/sitl.log");
+  ASSERT_GT(sitl, 0);
+  ASSERT_EQ(wait_exit(sitl, 240), 0) << flight::test::slurp(dir + "/sitl.log") << flight::test::slurp(dir + "/run/flight-recorder.log");
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  EXPECT_TRUE(r.has_summary());
+  const auto topics = decode_all(r);
+  // Every type the flight publishes is in the file.
+  for (const char* t : {"flight/imu_sample", "flight/mocap_pose", "flight/state_estimate", "flight/setpoint", "flight/plant_truth",
+                        "flight/actuator_command", "flight/motor_feedback", "flight/controller_status"})
+    EXPECT_GT(topics.count(t) ? topics.at(t).size() : 0u, 0u) << t;
+  // flight-sitl counted the PlantTruth samples it received; the recorder must hold the same.
+  ASSERT_TRUE(topics.count("flight/plant_truth"));
+  EXPECT_EQ(topics.at("flight/plant_truth").size(), summary["truth_samples"].get<size_t>());
+  // Lockstep streams: one message per step, none lost, in step order.
+  for (const char* t : {"flight/imu_sample", "flight/mocap_pose", "flight/state_estimate", "flight/plant_truth"}) {
+    const auto& rows = topics.at(t);
+    for (size_t i = 1; i < rows.size(); ++i)
+      ASSERT_EQ(std::stoull(column(rows[i], "step")), std::stoull(column(rows[i - 1], "step")) + 1) << t << " row " << i;
+  }
+  // seq counts every message its writer sent: no gap within the recording.
+  // (mocap numbers its samples, not its per-step messages; motor feedback and status are
+  // best-effort or volatile even in lockstep.)
+  for (const char* t : {"flight/imu_sample", "flight/state_estimate", "flight/setpoint", "flight/plant_truth",
+                        "flight/actuator_command"}) {
+    const auto& rows = topics.at(t);
+    // flightd's last ActuatorCommand is the motors-off command of its shutdown, numbered apart.
+    const size_t n = std::string(t) == "flight/actuator_command" && rows.size() > 1 ? rows.size() - 1 : rows.size();
+    for (size_t i = 1; i < n; ++i)
+      ASSERT_EQ(std::stoull(column(rows[i], "seq")), std::stoull(column(rows[i - 1], "seq")) + 1) << t << " row " << i;
+  }
+  bool has_model = false;
+  for (const auto& m : r.metadata()) has_model = has_model || (m.name == "vehicle_model" && !m.values.at("text").empty());
+  EXPECT_TRUE(has_model);
+}
+
+TEST(RecorderFlight, SigkillMidFlightThenRecoverKeepsEveryCompleteChunk) {
+  const auto dir = work_dir("sigkill");
+  const auto file = dir + "/cut.mcap";
+  const std::string domain = std::to_string(150 + getpid() % 50);
+  setenv("FLIGHT_DOMAIN_ID", domain.c_str(), 1);
+  const pid_t rec = flight::test::spawn({kBin + "flight-recorder", "record", "--out", file, "--lockstep", "--chunk-seconds", "0.25",
+                                         "--domain", domain},
+                                        dir + "/recorder.log");
+  ASSERT_GT(rec, 0);
+  const pid_t sitl = flight::test::spawn({kBin + "flight-sitl", "--lockstep", "-q", "--mission", kMission, "--domain", domain,
+                                          "--run-dir", dir + "/run"},
+                                         dir + "/sitl.log");
+  ASSERT_GT(sitl, 0);
+  // Kill once a few chunks are on disk, mid-flight.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (complete_chunks(file) < 4 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  kill(rec, SIGKILL);
+  EXPECT_EQ(wait_exit(rec, 10), 128 + SIGKILL);
+  kill(sitl, SIGTERM);
+  wait_exit(sitl, 30);
+  unsetenv("FLIGHT_DOMAIN_ID");
+
+  const size_t on_disk = complete_chunks(file);
+  ASSERT_GE(on_disk, 4u) << flight::test::slurp(dir + "/recorder.log");
+  McapReader cut;
+  EXPECT_NE(cut.open(file), "");  // no footer: refused without allow_truncated
+  ASSERT_EQ(cut.open(file, {.allow_truncated = true}), "");
+  EXPECT_EQ(cut.chunks().size(), on_disk);
+
+  const pid_t rcv = flight::test::spawn({kBin + "flight-recorder", "recover", file, dir + "/recovered.mcap"}, dir + "/recover.log");
+  ASSERT_EQ(wait_exit(rcv, 60), 0) << flight::test::slurp(dir + "/recover.log");
+  McapReader r;
+  ASSERT_EQ(r.open(dir + "/recovered.mcap"), "");
+  EXPECT_TRUE(r.has_summary());
+  EXPECT_EQ(r.chunks().size(), on_disk);
+  ASSERT_EQ(r.messages().size(), cut.messages().size());
+  for (size_t i = 0; i < r.messages().size(); ++i) ASSERT_EQ(r.messages()[i].data, cut.messages()[i].data) << i;
+  const auto topics = decode_all(r);
+  EXPECT_GT(topics.count("flight/plant_truth") ? topics.at("flight/plant_truth").size() : 0u, 0u);
+}
+
+TEST(RecorderFlight, UnwritablePathIsAClearErrorAndNonZeroExit) {
+  const auto dir = work_dir("unwritable");
+  const pid_t rec = flight::test::spawn({kBin + "flight-recorder", "--out", "/nonexistent-dir/x.mcap"}, dir + "/recorder.log");
+  EXPECT_EQ(wait_exit(rec, 30), 5);
+  EXPECT_NE(flight::test::slurp(dir + "/recorder.log").find("cannot open for writing"), std::string::npos);
+}
+
+TEST(RecorderFlight, MalformedFileGivesAMessageNotACrash) {
+  const auto dir = work_dir("malformed");
+  {
+    std::ofstream f(dir + "/bad.mcap");
+    f << "not an mcap file at all";
+  }
+  for (const char* cmd : {"info", "recover"}) {
+    std::vector<std::string> argv = {kBin + "flight-recorder", cmd, dir + "/bad.mcap"};
+    if (std::string(cmd) == "recover") argv.push_back(dir + "/out.mcap");
+    const pid_t p = flight::test::spawn(argv, dir + "/out.log");
+    EXPECT_EQ(wait_exit(p, 30), 1) << cmd;
+    EXPECT_NE(flight::test::slurp(dir + "/out.log").find("wrong magic"), std::string::npos) << cmd;
+  }
+}
