@@ -4,3 +4,9 @@ add_custom_target(bench_sitl_speed
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade
   USES_TERMINAL
   COMMENT "lockstep flight speed relative to real time")
+
+# Loop jitter against cyclictest, idle and under load (issue: real-time loop you can prove).
+add_subdirectory(rt)
+add_custom_target(bench_rt
+  COMMAND $<TARGET_FILE:flight-bench-rt> --json ${PROJECT_BINARY_DIR}/rt-bench.json --plot ${PROJECT_BINARY_DIR}/rt-bench.svg
+  DEPENDS flight-bench-rt USES_TERMINAL COMMENT "flightd wake-up latency vs cyclictest")

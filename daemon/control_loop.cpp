@@ -103,6 +103,7 @@ void ControlLoop::rt_main() {
     if (cfg_.lock_memory) {
       const auto m = rt::lock_memory();
       msg += m.message + "; ";
+      if (m.ok) rt::prefault_heap();
     }
     const auto a = rt::set_thread_affinity(cfg_.rt_cpu);
     const auto f = rt::configure_sched_fifo(cfg_.rt_priority);
@@ -122,7 +123,10 @@ void ControlLoop::rt_main() {
 void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   const int64_t t0 = rt::monotonic_ns();
   CommandEvent ev;
-  while (commands_.try_pop(ev)) core_.apply(ev, now_ns);
+  while (commands_.try_pop(ev)) {
+    if (ev.kind == CommandEvent::reset_stats) reset_stats();
+    else core_.apply(ev, now_ns);
+  }
 
   PublishItem item;
   item.out = core_.cycle(now_ns, fresh);
@@ -139,7 +143,14 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   sem_post(&outbox_ready_);
 
   if (fresh) stats_.input_age.record(now_ns - fresh->stamp_ns);
-  stats_.cycle_time.record(rt::monotonic_ns() - t0);
+  const int64_t t1 = rt::monotonic_ns();
+  stats_.cycle_time.record(t1 - t0);
+  if (fresh && cfg_.time_mode == TimeMode::realtime && fresh->mocap_sample_stamp_ns > last_mocap_stamp_ns_) {
+    // The first command computed from a new mocap sample: the sensor-to-actuator latency.
+    last_mocap_stamp_ns_ = fresh->mocap_sample_stamp_ns;
+    stats_.sensor_to_actuator.record(t1 - fresh->mocap_sample_stamp_ns);
+    stats_.mocap_transport.record(fresh->received_ns - fresh->mocap_sample_stamp_ns);
+  }
   stats_.stamp_ns = now_ns;
   stats_.step = item.step;
   stats_.mode = core_.mode();
@@ -154,6 +165,15 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
     published_event_seq_ = stats_.event.seq;
     published_mode_ = stats_.mode;
   }
+}
+
+void ControlLoop::reset_stats() {
+  stats_.wake_latency.reset();
+  stats_.cycle_time.reset();
+  stats_.input_age.reset();
+  stats_.sensor_to_actuator.reset();
+  stats_.mocap_transport.reset();
+  stats_.overruns = 0;
 }
 
 void ControlLoop::run_realtime() {

@@ -34,6 +34,9 @@ struct LoopSnapshot {
   CoreCounters core;
   EventText event;
   rt::LatencyHistogram wake_latency, cycle_time, input_age;
+  // Real time only (lockstep stamps are simulated time): from the instant the camera saw the
+  // vehicle to the command computed from it, and the part of that spent reaching flightd.
+  rt::LatencyHistogram sensor_to_actuator, mocap_transport;
 };
 
 // A cycle's result on its way to the publisher thread.
@@ -72,6 +75,7 @@ class ControlLoop {
   void run_realtime();
   void run_lockstep();
   void cycle(int64_t now_ns, const Estimate* fresh);
+  void reset_stats();
   void publisher_main();
   void set_rt_message(const std::string& m);
 
@@ -93,6 +97,7 @@ class ControlLoop {
   std::mutex snapshot_mutex_;  // guards latest_snapshot_ and rt_message_; never taken in the loop
   LoopSnapshot latest_snapshot_;
 
+  int64_t last_mocap_stamp_ns_ = 0;  // RT thread: count each mocap sample once
   uint64_t published_event_seq_ = 0;
   Mode published_mode_ = Mode::disarmed;
 

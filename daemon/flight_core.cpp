@@ -128,6 +128,7 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
       landing_ = false;
       mode_ = Mode::position;
       break;
+    case CommandEvent::reset_stats: break;  // the loop's statistics, not the core's state
     case CommandEvent::land:
       if (mode_ == Mode::disarmed || mode_ == Mode::failsafe) return;
       hold_ = est_.position_m;

@@ -22,6 +22,8 @@ inline constexpr uint32_t kEstimateValid = 1;
 struct Estimate {
   int64_t stamp_ns = 0;
   int64_t sample_stamp_ns = 0;
+  int64_t mocap_sample_stamp_ns = 0;  // newest mocap pose the estimate contains (0: none)
+  int64_t received_ns = 0;            // CLOCK_MONOTONIC when flightd's listener got it
   uint64_t step = 0;
   uint32_t flags = 0;
   std::array<double, 3> position_m{};
@@ -32,7 +34,7 @@ struct Estimate {
 
 // Requests from the service thread, already checked there (finite, in range, mission loaded).
 struct CommandEvent {
-  enum Kind : uint8_t { arm, disarm, setpoint, start_mission, land } kind = arm;
+  enum Kind : uint8_t { arm, disarm, setpoint, start_mission, land, reset_stats } kind = arm;
   std::array<double, 3> position_m{};
   double yaw_rad = 0.0;
   const mission::Mission* mission = nullptr;  // owned by the service thread, outlives the loop

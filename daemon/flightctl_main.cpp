@@ -1,6 +1,7 @@
 // flightctl: command-line client of flightd. Sends one ControlRequest, waits for the matching
 // ControlReply and prints it (text, or --json for scripts). Exit 0 when flightd said ok, 1 when it
 // refused, 2 when it could not be reached.
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
@@ -40,6 +41,31 @@ void print_status_text(const nlohmann::json& j) {
             << "last event  " << j.value("last_event", "") << "\n";
 }
 
+// One line per timing, then (with --hist) each histogram as bars on a log scale of latency.
+void print_stats_text(const nlohmann::json& j, bool hist) {
+  std::printf("cycles %llu, overruns %llu, estimates rejected %llu, plugin errors %llu, dropped outputs %llu\n",
+              static_cast<unsigned long long>(j.value("cycles", 0ULL)), static_cast<unsigned long long>(j.value("overruns", 0ULL)),
+              static_cast<unsigned long long>(j.value("estimate_rejected", 0ULL)),
+              static_cast<unsigned long long>(j.value("plugin_errors", 0ULL)),
+              static_cast<unsigned long long>(j.value("dropped_outputs", 0ULL)));
+  std::printf("%-20s %10s %10s %10s %10s %10s\n", "(us)", "p50", "p99", "p99.9", "max", "count");
+  const auto& hs = j["histograms"];
+  for (const auto& [name, h] : hs.items())
+    std::printf("%-20s %10.1f %10.1f %10.1f %10.1f %10llu\n", name.c_str(), h.value("p50_us", 0.0), h.value("p99_us", 0.0),
+                h.value("p999_us", 0.0), h.value("max_us", 0.0), static_cast<unsigned long long>(h.value("count", 0ULL)));
+  if (!hist) return;
+  for (const auto& [name, h] : hs.items()) {
+    std::printf("\n%s\n", name.c_str());
+    unsigned long long peak = 1;
+    for (const auto& b : h["buckets"]) peak = std::max(peak, b[1].get<unsigned long long>());
+    for (const auto& b : h["buckets"]) {
+      const auto n = b[1].get<unsigned long long>();
+      const int bar = static_cast<int>(50.0 * static_cast<double>(n) / static_cast<double>(peak) + 0.5);
+      std::printf("  <= %9.1f us %10llu %s\n", b[0].get<double>(), n, std::string(static_cast<size_t>(std::max(bar, 1)), '#').c_str());
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -62,6 +88,10 @@ int main(int argc, char** argv) {
   double yaw = 0.0;
   setpoint->add_option("position", pos, "x y z")->expected(3)->required();
   setpoint->add_option("--yaw", yaw, "yaw in rad");
+  auto* stats = app.add_subcommand("stats", "loop timing: wake-up latency, cycle time, input age, sensor to actuator");
+  bool hist = false, reset = false;
+  stats->add_flag("--hist", hist, "print every histogram");
+  stats->add_flag("--reset", reset, "clear the histograms after reading them (starts a new window)");
   auto* mission = app.add_subcommand("mission", "fly a mission file");
   std::string mission_file;
   mission->add_option("file", mission_file, "mission YAML (path as flightd sees it)")->required();
@@ -75,6 +105,10 @@ int main(int argc, char** argv) {
     req.kind(fm::REQUEST_SETPOINT);
     req.position_m({pos[0], pos[1], pos[2]});
     req.yaw_rad(yaw);
+  }
+  if (stats->parsed()) {
+    req.kind(fm::REQUEST_STATS);
+    if (reset) req.argument("reset");
   }
   if (mission->parsed()) {
     req.kind(fm::REQUEST_MISSION);
@@ -129,7 +163,12 @@ int main(int argc, char** argv) {
     std::cerr << "flightctl: flightd did not reply within " << timeout_s << " s\n";
     return 2;
   }
-  if (req.kind() == fm::REQUEST_STATUS) {
+  if (req.kind() == fm::REQUEST_STATS) {
+    auto j = nlohmann::json::parse(reply.message(), nullptr, false);
+    if (j.is_discarded()) std::cout << reply.message() << "\n";
+    else if (json) std::cout << j.dump(2) << "\n";
+    else print_stats_text(j, hist);
+  } else if (req.kind() == fm::REQUEST_STATUS) {
     auto j = nlohmann::json::parse(reply.message(), nullptr, false);
     if (json) std::cout << (j.is_discarded() ? nlohmann::json{{"ok", reply.ok()}, {"message", reply.message()}} : j).dump(2) << "\n";
     else if (!j.is_discarded()) print_status_text(j);

@@ -245,6 +245,8 @@ int main(int argc, char** argv) {
     fill_timing(st.wake_latency(), s.wake_latency);
     fill_timing(st.cycle_time(), s.cycle_time);
     fill_timing(st.input_age(), s.input_age);
+    fill_timing(st.sensor_to_actuator(), s.sensor_to_actuator);
+    fill_timing(st.mocap_transport(), s.mocap_transport);
     copy_text(st.last_event(), s.event.text);
     return st;
   };
@@ -267,6 +269,8 @@ int main(int argc, char** argv) {
         Estimate e;
         e.stamp_ns = static_cast<int64_t>(m.stamp_ns());
         e.sample_stamp_ns = static_cast<int64_t>(m.sample_stamp_ns());
+        e.mocap_sample_stamp_ns = static_cast<int64_t>(m.mocap_sample_stamp_ns());
+        e.received_ns = flight::rt::monotonic_ns();
         e.step = m.step();
         e.flags = m.flags();
         for (int i = 0; i < 3; ++i) {
@@ -324,6 +328,23 @@ int main(int argc, char** argv) {
         auto j = status_to_json(make_status(before));
         j["rt"] = loop.rt_message();
         j["dropped_outputs"] = loop.dropped_outputs();
+        reply(r, true, j.dump());
+        break;
+      }
+      case fm::REQUEST_STATS: {
+        // Full histograms for `flightctl stats --hist`; "reset" starts a new measuring window.
+        nlohmann::json j = status_to_json(make_status(before));
+        j["histograms"] = {{"wake_latency", histogram_to_json(before.wake_latency)},
+                           {"cycle_time", histogram_to_json(before.cycle_time)},
+                           {"input_age", histogram_to_json(before.input_age)},
+                           {"sensor_to_actuator", histogram_to_json(before.sensor_to_actuator)},
+                           {"mocap_transport", histogram_to_json(before.mocap_transport)}};
+        j["rt"] = loop.rt_message();
+        j["dropped_outputs"] = loop.dropped_outputs();
+        if (r.argument() == "reset") {
+          ev.kind = CommandEvent::reset_stats;
+          j["reset"] = loop.push_command(ev);
+        }
         reply(r, true, j.dump());
         break;
       }

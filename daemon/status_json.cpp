@@ -25,6 +25,14 @@ nlohmann::json timing(const flight::msg::LoopTiming& t) {
 }
 }  // namespace
 
+nlohmann::json histogram_to_json(const flight::rt::LatencyHistogram& h) {
+  nlohmann::json buckets = nlohmann::json::array();
+  for (int b = 0; b < flight::rt::LatencyHistogram::kBuckets; ++b)
+    if (h.counts()[b] > 0) buckets.push_back({flight::rt::LatencyHistogram::upper_us(b), h.counts()[b]});
+  return {{"count", h.count()}, {"p50_us", h.quantile_us(0.5)}, {"p99_us", h.quantile_us(0.99)},
+          {"p999_us", h.quantile_us(0.999)}, {"max_us", h.max_us()}, {"buckets", buckets}};
+}
+
 nlohmann::json status_to_json(const flight::msg::ControllerStatus& s) {
   return {{"stamp_ns", s.stamp_ns()},
           {"step", s.step()},
@@ -40,6 +48,8 @@ nlohmann::json status_to_json(const flight::msg::ControllerStatus& s) {
           {"wake_latency", timing(s.wake_latency())},
           {"cycle_time", timing(s.cycle_time())},
           {"input_age", timing(s.input_age())},
+          {"sensor_to_actuator", timing(s.sensor_to_actuator())},
+          {"mocap_transport", timing(s.mocap_transport())},
           {"last_event", text(s.last_event())}};
 }
 

@@ -4,8 +4,10 @@
 // Subscriptions: flight/imu_sample (ImuSample), flight/mocap_pose (MocapPose)
 // Publications:  flight/state_estimate (StateEstimate)
 //
-// Lockstep: the estimate for step k is published once both the IMU sample and the mocap message
-// of step k are in, so the answer never depends on which arrived first.
+// Real time: published on every IMU sample and on every mocap sample, stamped when published
+// (sample_stamp_ns is the time of the state). Lockstep: the estimate for step k is published
+// once both the IMU sample and the mocap message of step k are in, so the answer never depends
+// on which arrived first, and stamped with the step's simulated time.
 #include <atomic>
 #include <csignal>
 #include <map>
@@ -21,6 +23,7 @@
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MocapPosePubSubTypes.h"
 #include "flight/msg/StateEstimatePubSubTypes.h"
+#include "flight/rt/rt_thread.hpp"
 #include "pose_filter.hpp"
 
 namespace fm = flight::msg;
@@ -132,7 +135,7 @@ int main(int argc, char** argv) {
           try_complete();
         } else {
           apply_imu(m);
-          publish(m.stamp_ns(), m.step());
+          publish(static_cast<uint64_t>(flight::rt::monotonic_ns()), m.step());
         }
       },
       err);
@@ -146,8 +149,11 @@ int main(int argc, char** argv) {
           p.mocap = m;
           p.have_mocap = true;
           try_complete();
-        } else {
+        } else if (m.valid()) {
+          // Publish on new information too: waiting for the next IMU sample would add up to one
+          // IMU period to every mocap sample's way to the controller.
           apply_mocap(m);
+          publish(static_cast<uint64_t>(flight::rt::monotonic_ns()), m.step());
         }
       },
       err);

@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "flight/dds/domain_lease.hpp"
 #include "flight/dds/participant.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/mission/mission.hpp"
@@ -119,8 +120,14 @@ int main(int argc, char** argv) {
   if (run_dir.empty()) run_dir = "/tmp/flight-sitl-" + std::to_string(getpid());
   fs::create_directories(run_dir);
   if (plot_path.empty()) plot_path = (fs::path(run_dir) / "flight.svg").string();
-  // A domain of its own, so that two launchers (or tests) side by side never see each other.
-  if (domain < 0) domain = flight::dds::domain_id(static_cast<int>(10 + getpid() % 200));
+  // A domain of its own, so that two launchers (or tests) side by side never see each other:
+  // FLIGHT_DOMAIN_ID if set, else the first free id of 10..39 on this host.
+  flight::dds::DomainLease lease(10, 39);
+  if (domain < 0) domain = flight::dds::domain_id(lease.domain());
+  if (domain < 0) {
+    std::cerr << "flight-sitl: every DDS domain id of 10..39 is in use on this host; pass --domain\n";
+    return 4;
+  }
   setenv("FLIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
 
   std::string err;

@@ -127,7 +127,7 @@ TEST_F(FlightctlAgainstStack, ArmSetpointLandDisarm) {
 }
 
 TEST(Flightctl, NoDaemonIsAClearError) {
-  setenv("FLIGHT_DOMAIN_ID", std::to_string(100 + getpid() % 50).c_str(), 1);
+  setenv("FLIGHT_DOMAIN_ID", std::to_string(210 + getpid() % 20).c_str(), 1);  // a range no test runs a flightd in
   const std::string out = (fs::temp_directory_path() / ("flightctl-none-" + std::to_string(getpid()))).string();
   const pid_t p = spawn({FLIGHT_BIN_DIR "/flightctl", "--timeout", "1", "status"}, out);
   int st = 0;

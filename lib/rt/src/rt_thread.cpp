@@ -5,7 +5,10 @@
 #include <ctime>
 #include <pthread.h>
 #include <sched.h>
+#include <malloc.h>
 #include <sys/mman.h>
+
+#include <cstdlib>
 
 namespace flight::rt {
 
@@ -39,6 +42,15 @@ void prefault_stack(size_t bytes) {
   // Touch the stack now so that the first cycles do not take page faults.
   volatile unsigned char* buf = static_cast<volatile unsigned char*>(__builtin_alloca(bytes));
   for (size_t i = 0; i < bytes; i += 4096) buf[i] = 0;
+}
+
+void prefault_heap(size_t bytes) {
+  mallopt(M_TRIM_THRESHOLD, -1);
+  mallopt(M_MMAP_MAX, 0);
+  auto* p = static_cast<volatile unsigned char*>(std::malloc(bytes));
+  if (!p) return;
+  for (size_t i = 0; i < bytes; i += 4096) p[i] = 0;
+  std::free(const_cast<unsigned char*>(p));
 }
 
 int64_t monotonic_ns() {

@@ -1,0 +1,75 @@
+#include "dds_ping.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <mutex>
+#include <thread>
+
+#include "flight/dds/participant.hpp"
+#include "flight/dds/wait.hpp"
+#include "flight/msg/ImuSamplePubSubTypes.h"
+#include "flight/rt/rt_thread.hpp"
+
+namespace flight::bench {
+
+namespace {
+std::atomic<bool> g_pong_stop{false};
+void on_signal(int) { g_pong_stop = true; }
+constexpr const char* kPing = "bench/ping";
+constexpr const char* kPong = "bench/pong";
+}  // namespace
+
+int run_pong(int domain) {
+  std::string err;
+  auto p = dds::Participant::create(domain, "flight-bench-pong", err);
+  if (!p) return 4;
+  auto w = p->writer<msg::ImuSample, msg::ImuSamplePubSubType>(kPong, dds::QosKind::sensor, err);
+  auto r = p->reader<msg::ImuSample, msg::ImuSamplePubSubType>(kPing, dds::QosKind::sensor,
+                                                                [&](const msg::ImuSample& s) { w->write(s); }, err);
+  if (!w || !r) return 4;
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  while (!g_pong_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  p->close(r);
+  return 0;
+}
+
+std::vector<double> run_ping(int domain, double seconds, double rate_hz) {
+  std::vector<double> out;
+  std::string err;
+  auto p = dds::Participant::create(domain, "flight-bench-ping", err);
+  if (!p) return out;
+  std::mutex m;
+  auto w = p->writer<msg::ImuSample, msg::ImuSamplePubSubType>(kPing, dds::QosKind::sensor, err);
+  auto r = p->reader<msg::ImuSample, msg::ImuSamplePubSubType>(
+      kPong, dds::QosKind::sensor,
+      [&](const msg::ImuSample& s) {
+        const double rtt_us = static_cast<double>(rt::monotonic_ns() - static_cast<int64_t>(s.stamp_ns())) / 1000.0;
+        std::lock_guard<std::mutex> l(m);
+        out.push_back(rtt_us / 2.0);
+      },
+      err);
+  if (!w || !r) return out;
+  if (!dds::wait_until([&] { return w->matched() > 0 && r->matched() > 0; }, std::chrono::seconds(10))) return out;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // both directions matched
+  {
+    std::lock_guard<std::mutex> l(m);
+    out.clear();
+  }
+  const auto period = static_cast<int64_t>(1e9 / rate_hz);
+  const int64_t t0 = rt::monotonic_ns();
+  msg::ImuSample s;
+  for (int64_t next = t0; next - t0 < static_cast<int64_t>(seconds * 1e9); next += period) {
+    rt::sleep_until_ns(next);
+    s.stamp_ns(static_cast<uint64_t>(rt::monotonic_ns()));
+    s.seq(s.seq() + 1);
+    w->write(s);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  p->close(r);
+  std::lock_guard<std::mutex> l(m);
+  return out;
+}
+
+}  // namespace flight::bench

@@ -1,0 +1,406 @@
+// flight-bench-rt: flightd's wake-up latency side by side with cyclictest's, idle and under
+// stress-ng load, in alternating short runs (cyclictest, flightd, cyclictest, flightd, ...) so that
+// the host's drifting noise falls on both alike; the figure that counts is the ratio
+// flightd / cyclictest per pair, and its median over pairs. Beside it: flightd's
+// sensor-to-actuator latency and a bare one-hop Fast DDS ping-pong measured in the same command.
+//
+// flightd runs in real time with the whole simulated stack (flight-sim, flight-mocap with no
+// simulated latency, flight-estimator), hovering; cyclictest runs with the same priority,
+// interval and CPU, with -m. --soak S instead flies S seconds under load and reports overruns,
+// RSS growth and any process that died.
+#include <sys/utsname.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "dds_ping.hpp"
+#include "flight/dds/domain_lease.hpp"
+#include "process_group.hpp"
+
+namespace fs = std::filesystem;
+using flight::sitl::ProcessGroup;
+using nlohmann::json;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+// A latency distribution as (upper edge us, count) buckets; percentiles by walking them.
+struct Distribution {
+  std::vector<std::pair<double, uint64_t>> buckets;  // sorted by edge
+  double max_us = 0.0;
+  uint64_t count() const {
+    uint64_t n = 0;
+    for (const auto& b : buckets) n += b.second;
+    return n;
+  }
+  double quantile(double q) const {
+    const uint64_t n = count();
+    if (n == 0) return 0.0;
+    const auto target = static_cast<uint64_t>(std::ceil(q * static_cast<double>(n)));
+    uint64_t seen = 0;
+    for (const auto& [edge, c] : buckets) {
+      seen += c;
+      if (seen >= target) return std::min(edge, max_us);
+    }
+    return max_us;
+  }
+  json figures() const {
+    return {{"p50_us", quantile(0.5)}, {"p99_us", quantile(0.99)}, {"p999_us", quantile(0.999)}, {"max_us", max_us},
+            {"count", count()}};
+  }
+};
+
+Distribution from_samples(std::vector<double> v) {
+  Distribution d;
+  std::sort(v.begin(), v.end());
+  for (double x : v) {
+    const double edge = std::ceil(x);
+    if (d.buckets.empty() || d.buckets.back().first != edge) d.buckets.push_back({edge, 0});
+    ++d.buckets.back().second;
+    d.max_us = std::max(d.max_us, x);
+  }
+  return d;
+}
+
+Distribution from_flightd(const json& h) {
+  Distribution d;
+  for (const auto& b : h["buckets"]) d.buckets.push_back({b[0].get<double>(), b[1].get<uint64_t>()});
+  d.max_us = h.value("max_us", 0.0);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+
+// cyclictest -h prints one line per microsecond: "000123 000045"; -m locks memory.
+Distribution run_cyclictest(const fs::path& dir, int priority, int interval_us, int cpu, double seconds, std::string& err) {
+  ProcessGroup g;
+  const fs::path out = dir / "cyclictest.txt";
+  err = g.spawn("cyclictest",
+                {"/usr/bin/cyclictest", "-m", "-q", "-t1", "-p", std::to_string(priority), "-i", std::to_string(interval_us),
+                 "-a", std::to_string(cpu), "-D", std::to_string(static_cast<int>(seconds)), "-h", "20000"},
+                out.string());
+  Distribution d;
+  if (!err.empty()) return d;
+  while (!g.poll() && !g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::istringstream in(slurp(out));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("# Max Latencies:", 0) == 0) d.max_us = std::stod(line.substr(16));
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    double us = 0;
+    uint64_t n = 0;
+    if (ls >> us >> n && n > 0) d.buckets.push_back({us, n});
+  }
+  if (d.buckets.empty()) err = "cyclictest printed no histogram: " + slurp(out).substr(0, 300);
+  return d;
+}
+
+struct StackRun {
+  Distribution wake, cycle, e2e, transport;
+  uint64_t overruns = 0;
+  std::vector<long> rss_kb;
+  std::string failure;
+};
+
+long rss_kb(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string k;
+  long v = -1;
+  while (f >> k)
+    if (k == "VmRSS:") {
+      f >> v;
+      break;
+    }
+  return v;
+}
+
+StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& data, const fs::path& plugins, int domain,
+                   int priority, int interval_us, int cpu, double seconds, double rss_every_s) {
+  StackRun r;
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "flightd.yaml";
+  std::ofstream(cfg) << "vehicle_model: " << (data / "models/quadrotor.yaml").string() << "\n"
+                     << "loop_rate_hz: " << 1e6 / interval_us << "\n"
+                     << "time_mode: realtime\nrt: {priority: " << priority << ", cpu: " << cpu << ", lock_memory: true}\n"
+                     << "plugin: {name: pid_cascade, dir: " << plugins.string() << "}\n"
+                     << "mission: {file: " << (data / "missions/hover_long.yaml").string() << ", autostart: true}\n"
+                     << "dds: {domain_id: " << domain << "}\n";
+  const std::string dom = std::to_string(domain);
+  const std::string rate = std::to_string(1e6 / interval_us);
+  ProcessGroup g;
+  std::string err;
+  err += g.spawn("flight-sim", {(bin / "flight-sim").string(), "--model", (data / "models/quadrotor.yaml").string(),
+                                "--step-rate", rate, "--physics-rate", std::to_string(2e6 / interval_us), "--domain", dom},
+                 (dir / "sim.log").string());
+  err += g.spawn("flight-mocap", {(bin / "flight-mocap").string(), "--latency", "0", "--domain", dom}, (dir / "mocap.log").string());
+  err += g.spawn("flight-estimator", {(bin / "flight-estimator").string(), "--domain", dom}, (dir / "estimator.log").string());
+  err += g.spawn("flightd", {(bin / "flightd").string(), "--config", cfg.string()}, (dir / "flightd.log").string());
+  if (!err.empty()) {
+    r.failure = err;
+    return r;
+  }
+  auto ctl = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {(bin / "flightctl").string(), "--domain", dom, "--json"});
+    ProcessGroup c;
+    c.spawn("flightctl", args, (dir / "ctl.json").string());
+    while (!c.poll()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return json::parse(slurp(dir / "ctl.json"), nullptr, false);
+  };
+  // Take off and settle, then start the measuring window.
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  const pid_t fd_pid = g.children()[3].pid;
+  if (ctl({"stats", "--reset"}).is_discarded()) r.failure = "flightd did not answer flightctl stats";
+  const auto t0 = std::chrono::steady_clock::now();
+  double next_rss = 0.0;
+  while (r.failure.empty() && !g_stop.load()) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (t >= seconds) break;
+    if (rss_every_s > 0 && t >= next_rss) {
+      r.rss_kb.push_back(rss_kb(fd_pid));
+      next_rss += rss_every_s;
+    }
+    if (const auto* c = g.poll()) r.failure = c->name + " " + flight::sitl::describe_exit(c->status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (r.failure.empty()) {
+    const json s = ctl({"stats"});
+    if (s.is_discarded() || !s.contains("histograms")) {
+      r.failure = "no statistics from flightd";
+    } else {
+      r.wake = from_flightd(s["histograms"]["wake_latency"]);
+      r.cycle = from_flightd(s["histograms"]["cycle_time"]);
+      r.e2e = from_flightd(s["histograms"]["sensor_to_actuator"]);
+      r.transport = from_flightd(s["histograms"]["mocap_transport"]);
+      r.overruns = s.value("overruns", 0ULL);
+    }
+  }
+  g.stop();
+  return r;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// Per-figure median over runs.
+json median_figures(const std::vector<Distribution>& runs) {
+  json j;
+  for (const char* k : {"p50_us", "p99_us", "p999_us", "max_us"}) {
+    std::vector<double> v;
+    for (const auto& d : runs) v.push_back(d.figures()[k].get<double>());
+    j[k] = median(v);
+  }
+  return j;
+}
+
+void write_plot(const fs::path& path, const std::map<std::string, std::vector<Distribution>>& series) {
+  // Wake-up latency histograms on log-log axes, one curve per tool and condition (all pairs merged).
+  const double W = 900, H = 480, x0 = 70, y0 = 40, pw = 780, ph = 380;
+  std::ofstream f(path);
+  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n"
+    << "<text x='" << x0 << "' y='24' font-size='14'>wake-up latency: flightd vs cyclictest (same priority, interval, CPU)</text>\n"
+    << "<rect x='" << x0 << "' y='" << y0 << "' width='" << pw << "' height='" << ph << "' fill='none' stroke='#444'/>\n";
+  auto px = [&](double us) { return x0 + (std::log10(std::max(us, 1.0)) / 5.0) * pw; };  // 1 us .. 100 ms
+  auto py = [&](double frac) { return y0 + ph - (std::log10(std::max(frac, 1e-7)) + 7.0) / 7.0 * ph; };
+  for (int d = 0; d <= 5; ++d)
+    f << "<text x='" << px(std::pow(10, d)) << "' y='" << y0 + ph + 16 << "' font-size='10' text-anchor='middle'>1e" << d
+      << " us</text>\n";
+  for (int e = -7; e <= 0; ++e)
+    f << "<text x='" << x0 - 6 << "' y='" << py(std::pow(10, e)) + 3 << "' font-size='10' text-anchor='end'>1e" << e << "</text>\n";
+  const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"};
+  int i = 0;
+  for (const auto& [name, runs] : series) {
+    std::map<double, uint64_t> merged;
+    uint64_t total = 0;
+    for (const auto& r : runs)
+      for (const auto& [edge, c] : r.buckets) {
+        merged[edge] += c;
+        total += c;
+      }
+    if (total == 0) continue;
+    f << "<polyline fill='none' stroke='" << colors[i % 4] << "' stroke-width='1.5' points='";
+    for (const auto& [edge, c] : merged) f << px(edge) << ',' << py(static_cast<double>(c) / static_cast<double>(total)) << ' ';
+    f << "'/>\n<text x='" << x0 + pw - 200 << "' y='" << y0 + 18 + 16 * i << "' font-size='12' fill='" << colors[i % 4] << "'>"
+      << name << "</text>\n";
+    ++i;
+  }
+  f << "<text x='" << x0 + pw / 2 << "' y='" << H - 8 << "' font-size='11' text-anchor='middle'>latency (fraction of wake-ups per bucket)</text>\n</svg>\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight-bench-rt: flightd's loop jitter against cyclictest, idle and under load"};
+  int pairs = 5, priority = 80, interval_us = 2000, cpu = 1, pong_domain = -1;
+  double seconds = 10, soak_s = 0;
+  std::string json_path, plot_path = "rt-bench.svg", run_dir;
+  bool idle_only = false;
+  app.add_option("--pairs", pairs, "alternating cyclictest/flightd pairs per condition")->capture_default_str();
+  app.add_option("--seconds", seconds, "length of each run, s")->capture_default_str();
+  app.add_option("--priority", priority, "SCHED_FIFO priority of both")->capture_default_str();
+  app.add_option("--interval-us", interval_us, "loop interval of both, us")->capture_default_str();
+  app.add_option("--cpu", cpu, "CPU both are pinned to")->capture_default_str();
+  app.add_option("--json", json_path, "write the results as JSON");
+  app.add_option("--plot", plot_path, "SVG of the wake-up latency histograms")->capture_default_str();
+  app.add_option("--run-dir", run_dir, "logs (default: a new folder under /tmp)");
+  app.add_flag("--idle-only", idle_only, "skip the runs under load");
+  app.add_option("--soak", soak_s, "instead: fly this long under load and report overruns, RSS growth, deaths, s");
+  app.add_option("--pong", pong_domain, "internal: run the DDS pong on this domain");
+  CLI11_PARSE(app, argc, argv);
+  if (pong_domain >= 0) return flight::bench::run_pong(pong_domain);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  const fs::path bin = self, data = fs::weakly_canonical(self / "../../deploy"), plugins = fs::weakly_canonical(self / "../plugins");
+  if (run_dir.empty()) run_dir = "/tmp/flight-bench-rt-" + std::to_string(getpid());
+  fs::create_directories(run_dir);
+  flight::dds::DomainLease lease(10, 39), pong_lease(10, 39);
+  const int domain = lease.domain();
+  if (domain < 0 || pong_lease.domain() < 0) {
+    std::cerr << "flight-bench-rt: no free DDS domain id in 10..39\n";
+    return 4;
+  }
+  if (!fs::exists("/usr/bin/cyclictest") || !fs::exists("/usr/bin/stress-ng")) {
+    std::cerr << "flight-bench-rt: needs cyclictest (rt-tests) and stress-ng: run deploy/install-deps.sh\n";
+    return 2;
+  }
+  auto start_load = [&](ProcessGroup& g) {
+    // CPU, memory and I/O stressors, one of each per core: the RT thread must keep its deadlines.
+    return g.spawn("stress-ng", {"/usr/bin/stress-ng", "--cpu", "2", "--vm", "1", "--vm-bytes", "128M", "--io", "1",
+                                 "--timeout", "3600s", "--quiet"},
+                   (fs::path(run_dir) / "stress.log").string());
+  };
+
+  if (soak_s > 0) {
+    ProcessGroup load;
+    if (auto e = start_load(load); !e.empty()) std::cerr << e << "\n";
+    std::printf("soak: %.0f s under load ...\n", soak_s);
+    std::fflush(stdout);
+    const auto r = run_stack(fs::path(run_dir) / "soak", bin, data, plugins, domain, priority, interval_us, cpu, soak_s, 10.0);
+    load.stop();
+    const long warm = r.rss_kb.size() > 3 ? r.rss_kb[3] : (r.rss_kb.empty() ? 0 : r.rss_kb.front());
+    const long last = r.rss_kb.empty() ? 0 : r.rss_kb.back();
+    std::printf("soak: %s; overruns %llu; wake p99 %.0f us, max %.0f us; RSS %ld kB after warm-up, %ld kB at the end (%+ld kB)\n",
+                r.failure.empty() ? "no process died" : r.failure.c_str(), static_cast<unsigned long long>(r.overruns),
+                r.wake.quantile(0.99), r.wake.max_us, warm, last, last - warm);
+    if (!json_path.empty())
+      std::ofstream(json_path) << json{{"soak_s", soak_s}, {"failure", r.failure}, {"overruns", r.overruns},
+                                       {"rss_kb", r.rss_kb}, {"rss_growth_kb", last - warm}, {"wake", r.wake.figures()}}.dump(2);
+    return r.failure.empty() && last - warm < 1024 ? 0 : 1;
+  }
+
+  // The pong lives for the whole benchmark; the ping runs once per pair and condition.
+  ProcessGroup pong;
+  const int pong_dom = pong_lease.domain();
+  pong.spawn("pong", {(self / "flight-bench-rt").string(), "--pong", std::to_string(pong_dom)}, (fs::path(run_dir) / "pong.log").string());
+
+  json out = {{"pairs", pairs}, {"seconds", seconds}, {"interval_us", interval_us}, {"priority", priority}, {"cpu", cpu}};
+  std::map<std::string, std::vector<Distribution>> plot;
+  int failures = 0;
+  for (const std::string cond : {"idle", "load"}) {
+    if (cond == "load" && idle_only) continue;
+    ProcessGroup load;
+    if (cond == "load") {
+      if (auto e = start_load(load); !e.empty()) std::cerr << e << "\n";
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping;
+    std::map<std::string, std::vector<double>> ratios;
+    uint64_t overruns = 0;
+    for (int p = 0; p < pairs && !g_stop.load(); ++p) {
+      std::string err;
+      const fs::path dir = fs::path(run_dir) / (cond + "-" + std::to_string(p));
+      fs::create_directories(dir);
+      const Distribution c = run_cyclictest(dir, priority, interval_us, cpu, seconds, err);
+      if (!err.empty()) {
+        std::cerr << "cyclictest: " << err << "\n";
+        ++failures;
+        continue;
+      }
+      const StackRun s = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0);
+      if (!s.failure.empty()) {
+        std::cerr << "flightd run: " << s.failure << "\n";
+        ++failures;
+        continue;
+      }
+      ping.push_back(from_samples(flight::bench::run_ping(pong_dom, 3.0, 500.0)));
+      cyc.push_back(c);
+      fd.push_back(s.wake);
+      e2e.push_back(s.e2e);
+      transport.push_back(s.transport);
+      cycle.push_back(s.cycle);
+      overruns += s.overruns;
+      const json cf = c.figures(), ff = s.wake.figures();
+      for (const char* k : {"p50_us", "p99_us", "p999_us", "max_us"})
+        ratios[k].push_back(ff[k].get<double>() / std::max(cf[k].get<double>(), 1.0));
+      std::printf("%-4s pair %d: cyclictest p99 %7.0f us max %7.0f us | flightd p99 %7.0f us max %7.0f us, overruns %llu\n",
+                  cond.c_str(), p + 1, c.quantile(0.99), c.max_us, s.wake.quantile(0.99), s.wake.max_us,
+                  static_cast<unsigned long long>(s.overruns));
+      std::fflush(stdout);
+    }
+    load.stop();
+    json ratio;
+    for (auto& [k, v] : ratios) ratio[k] = median(v);
+    out["cyclictest"][cond] = median_figures(cyc);
+    out["flightd"][cond] = median_figures(fd);
+    out["flightd"][cond]["ratio"] = ratio;
+    out["flightd"][cond]["overruns"] = overruns;
+    out["e2e"][cond] = median_figures(e2e);
+    out["mocap_transport"][cond] = median_figures(transport);
+    out["cycle_time"][cond] = median_figures(cycle);
+    out["dds_one_hop"][cond] = median_figures(ping);
+    plot["cyclictest " + cond] = cyc;
+    plot["flightd " + cond] = fd;
+  }
+  pong.stop();
+
+  utsname u{};
+  uname(&u);
+  out["machine"] = {{"cores", std::thread::hardware_concurrency()}, {"kernel", std::string(u.release)}};
+  std::printf("\nwake-up latency (us), median over %d pairs of %.0f s runs, interval %d us, priority %d, CPU %d\n", pairs, seconds,
+              interval_us, priority, cpu);
+  std::printf("%-6s %-22s %9s %9s %9s %9s\n", "", "", "p50", "p99", "p99.9", "max");
+  for (const auto& [cond, _] : out["flightd"].items()) {
+    auto row = [&](const std::string& name, const json& j, const char* unit) {
+      std::printf("%-6s %-22s %9.1f%s %8.1f%s %8.1f%s %8.1f%s\n", cond.c_str(), name.c_str(), j["p50_us"].get<double>(), unit,
+                  j["p99_us"].get<double>(), unit, j["p999_us"].get<double>(), unit, j["max_us"].get<double>(), unit);
+    };
+    row("cyclictest", out["cyclictest"][cond], " ");
+    row("flightd", out["flightd"][cond], " ");
+    const auto& r = out["flightd"][cond]["ratio"];
+    std::printf("%-6s %-22s %8.2fx %8.2fx %8.2fx %8.2fx\n", cond.c_str(), "ratio flightd/cyclictest", r["p50_us"].get<double>(),
+                r["p99_us"].get<double>(), r["p999_us"].get<double>(), r["max_us"].get<double>());
+    row("cycle time", out["cycle_time"][cond], " ");
+    row("sensor to actuator", out["e2e"][cond], " ");
+    row("  of it: mocap->flightd", out["mocap_transport"][cond], " ");
+    row("DDS one hop", out["dds_one_hop"][cond], " ");
+  }
+  write_plot(plot_path, plot);
+  std::printf("plot: %s\n", plot_path.c_str());
+  if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
+  return failures == 0 ? 0 : 1;
+}
