@@ -5,6 +5,7 @@
 // Threads: DDS listener threads serialize each sample and push it to a bounded queue; one writer
 // thread owns the file. Exit codes: 0 ok, 1 bad or unreadable recording, 2 config, 4 DDS, 5 disk.
 #include <fnmatch.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -176,7 +177,18 @@ int record(const RecordArgs& a) {
     }
   });
   spdlog::info("recording {} topics to {} ({}, {} s chunks)", selected.size(), a.out, a.compression, a.chunk_seconds);
-  while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::vector<int> was_matched(subs.size(), 0);
+  while (!g_stop.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    // A publisher that goes away is said once, not silently recorded as a gap.
+    for (size_t i = 0; i < subs.size(); ++i) {
+      const int n = subs[i]->matched();
+      if (n == 0 && was_matched[i] > 0) spdlog::warn("{}: no publisher any more (recording continues)", selected[i]->topic);
+      else if (n > 0 && was_matched[i] == 0) spdlog::info("{}: {} publisher(s) matched", selected[i]->topic, n);
+      was_matched[i] = n;
+    }
+  }
   // No callback may run once the queue's owner goes: close the readers, then drain.
   for (auto& s : subs) s->close();
   writer_done = true;
@@ -187,7 +199,16 @@ int record(const RecordArgs& a) {
     spdlog::error("{} ({} messages written before it)", e, st.messages);
     return 5;
   }
+  // CPU of the whole process (listener threads included) over the recording's wall time.
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                       static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
   spdlog::info("{}: {} messages, {} chunks, {} bytes, {} dropped", a.out, st.messages, st.chunks, st.bytes, queue.dropped());
+  spdlog::info("cpu {:.2f} s in {:.2f} s: {:.1f} % of one core; {:.0f} bytes/s, {:.0f} messages/s", cpu_s, wall_s,
+               wall_s > 0 ? 100.0 * cpu_s / wall_s : 0.0, wall_s > 0 ? static_cast<double>(st.bytes) / wall_s : 0.0,
+               wall_s > 0 ? static_cast<double>(st.messages) / wall_s : 0.0);
   return queue.dropped() ? 6 : 0;
 }
 }  // namespace
