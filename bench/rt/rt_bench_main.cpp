@@ -215,7 +215,9 @@ json median_figures(const std::vector<Distribution>& runs) {
 }
 
 void write_plot(const fs::path& path, const std::map<std::string, std::vector<Distribution>>& series) {
-  // Wake-up latency histograms on log-log axes, one curve per tool and condition (all pairs merged).
+  // Wake-up latency as the fraction of wake-ups later than x (complementary CDF) on log-log axes,
+  // one curve per tool and condition, all pairs merged: unlike per-bucket counts it does not
+  // depend on the bucket widths (1 us in cyclictest, logarithmic in flightd) and it shows the tail.
   const double W = 900, H = 480, x0 = 70, y0 = 40, pw = 780, ph = 380;
   std::ofstream f(path);
   f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif'>\n"
@@ -241,12 +243,17 @@ void write_plot(const fs::path& path, const std::map<std::string, std::vector<Di
       }
     if (total == 0) continue;
     f << "<polyline fill='none' stroke='" << colors[i % 4] << "' stroke-width='1.5' points='";
-    for (const auto& [edge, c] : merged) f << px(edge) << ',' << py(static_cast<double>(c) / static_cast<double>(total)) << ' ';
+    uint64_t above = total;
+    for (const auto& [edge, c] : merged) {
+      above -= c;
+      if (above == 0) break;
+      f << px(edge) << ',' << py(static_cast<double>(above) / static_cast<double>(total)) << ' ';
+    }
     f << "'/>\n<text x='" << x0 + pw - 200 << "' y='" << y0 + 18 + 16 * i << "' font-size='12' fill='" << colors[i % 4] << "'>"
       << name << "</text>\n";
     ++i;
   }
-  f << "<text x='" << x0 + pw / 2 << "' y='" << H - 8 << "' font-size='11' text-anchor='middle'>latency (fraction of wake-ups per bucket)</text>\n</svg>\n";
+  f << "<text x='" << x0 + pw / 2 << "' y='" << H - 8 << "' font-size='11' text-anchor='middle'>wake-up latency x; y: fraction of wake-ups later than x</text>\n</svg>\n";
 }
 
 }  // namespace
