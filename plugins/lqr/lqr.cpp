@@ -145,9 +145,12 @@ class Lqr final : public plugin::Controller {
   int32_t handover(const flight_plugin_input& in, const flight_plugin_output& applied) noexcept override {
     reset();
     if (!integral_ || applied.count < 1 || std::abs(k_int_(0, 2)) < 1e-12) return FLIGHT_PLUGIN_OK;
+    // The next step() adds the same T e to the integral as this trial does, so the offset that
+    // makes the trial's thrust the applied one is the integral's starting value.
     flight_plugin_output trial{};
     trial.struct_size = sizeof(trial);
     step(in, trial);
+    xi_.setZero();
     xi_.z() = std::clamp((trial.values[0] - applied.values[0]) / k_int_(0, 2), -max_int_, max_int_);
     return FLIGHT_PLUGIN_OK;
   }

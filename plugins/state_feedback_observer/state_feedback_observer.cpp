@@ -210,8 +210,11 @@ class StateFeedbackObserver final : public plugin::Controller {
     const Eigen::Vector3d w = plugin::vec3(in.angular_velocity_radps);
     if (applied.count >= 4) {
       const Eigen::Vector3d tau(applied.values[1], applied.values[2], applied.values[3]);
+      // With the observer, step() solves tau = -(K1 y + K2 (w + Du tau) + Ki xi) for tau.
+      const Eigen::Matrix3d k2 = k_.rightCols<3>();
+      const Eigen::Vector3d loop_tau = use_measured_rates_ ? tau : Eigen::Vector3d(tau + k2 * ob_du_ * tau);
       Eigen::FullPivLU<Eigen::Matrix3d> lu(k_int_);
-      if (lu.isInvertible()) xi_ = lu.solve(-tau - k_.leftCols<3>() * y - k_.rightCols<3>() * w);
+      if (lu.isInvertible()) xi_ = lu.solve(-loop_tau - k_.leftCols<3>() * y - k2 * w);
     }
     // zeta such that Cd zeta + Dy y = w (ignoring the torque term, which is small at handover).
     Eigen::FullPivLU<Eigen::Matrix3d> lc(ob_c_);

@@ -153,3 +153,42 @@ TEST(PluginParams, ComplexPolesAndMeasuredRatesAreAccepted) {
   ASSERT_NE(inst, nullptr) << err;
   l.entry->destroy(inst);
 }
+
+TEST(PluginHandover, TheNextStepContinuesTheAppliedOutput) {
+  // Bumpless transfer: after handover(in, applied) the first step() returns about `applied`.
+  const flight_vehicle v = vehicle();
+  struct Case {
+    const char* plugin;
+    const char* params;
+    bool torques;  // the plugin can take over the torques too, not only the thrust
+  };
+  for (const Case& c : {Case{"state_feedback_observer", "", true},
+                        Case{"state_feedback_observer", "attitude: {use_measured_rates: true}", true},
+                        Case{"lqr", "integral: {enabled: true}", false}}) {
+    Plugin p(c.plugin);
+    ASSERT_NE(p.entry, nullptr);
+    char err[256] = "";
+    flight_plugin_instance* inst = p.entry->create(&v, c.params, 0.002, err, sizeof err);
+    ASSERT_NE(inst, nullptr) << err;
+    flight_plugin_input in = hover_input(0.002);
+    in.position_m[2] = 0.98;
+    in.attitude_q[0] = std::cos(0.01);
+    in.attitude_q[1] = std::sin(0.01);  // rolled 0.02 rad
+    flight_plugin_output applied{};
+    applied.struct_size = sizeof(applied);
+    applied.count = 4;
+    applied.values[0] = 0.9 * v.mass_kg * v.gravity_mps2;
+    applied.values[1] = 0.01;
+    applied.values[2] = -0.02;
+    applied.values[3] = 0.003;
+    ASSERT_EQ(p.entry->handover(inst, &in, &applied), FLIGHT_PLUGIN_OK);
+    flight_plugin_output out{};
+    out.struct_size = sizeof(out);
+    p.entry->step(inst, &in, &out);
+    EXPECT_NEAR(out.values[0], applied.values[0], 0.02 * applied.values[0]) << c.plugin << " " << c.params;
+    if (c.torques) {
+      for (int i = 1; i < 4; ++i) EXPECT_NEAR(out.values[i], applied.values[i], 2e-3) << c.plugin << " " << i;
+    }
+    p.entry->destroy(inst);
+  }
+}
