@@ -162,7 +162,7 @@ int record(const RecordArgs& a) {
     while (true) {
       const bool last = writer_done.load();
       batch.clear();
-      queue.pop_all(batch, std::chrono::milliseconds(100));
+      queue.pop_all(batch, std::chrono::milliseconds(50));
       for (const auto& s : batch) {
         if (!w.write(s.channel, s.log_ns, s.publish_ns, s.data.data(), s.data.size()).empty()) break;
       }

@@ -25,11 +25,11 @@ find_program(FLIGHT_CLANGXX NAMES clang++ clang++-14)
 if(FLIGHT_CLANGXX)
   set(fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/mcap_reader_fuzz.cpp ${PROJECT_SOURCE_DIR}/lib/rec/src/mcap_reader.cpp
     ${PROJECT_SOURCE_DIR}/lib/rec/src/mcap_format.cpp)
-  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzz
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzzer
     COMMAND ${FLIGHT_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -I${PROJECT_SOURCE_DIR}/lib/rec/include
-      ${fuzz_src} -lz -lzstd -o ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzz
+      ${fuzz_src} -lz -lzstd -o ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzzer
     DEPENDS ${fuzz_src}
     COMMENT "clang libFuzzer: mcap_reader_fuzz"
     VERBATIM)
-  add_custom_target(mcap_reader_fuzz DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzz)
+  add_custom_target(mcap_reader_fuzz DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzzer)
 endif()

@@ -1,6 +1,6 @@
 // libFuzzer target for the MCAP reader: any byte string is refused with a message or read, never
 // a crash, a hang or a sanitizer report. Built with clang by `ninja mcap_reader_fuzz` (not part
-// of the default build); run: build/tests/recorder/mcap_reader_fuzz -max_total_time=60 CORPUS_DIR
+// of the default build); run: build/tests/recorder/mcap_reader_fuzzer -max_total_time=60 CORPUS_DIR
 #include <cstddef>
 #include <cstdint>
 #include <vector>
