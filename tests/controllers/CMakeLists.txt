@@ -23,5 +23,6 @@ endif()
 
 flight_add_test(sitl_controllers_test LABEL integration SOURCES sitl_controllers_test.cpp
   LIBS nlohmann_json::nlohmann_json TIMEOUT 900)
-target_compile_definitions(sitl_controllers_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>")
+target_compile_definitions(sitl_controllers_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>"
+  FLIGHT_PLUGIN_BUILD_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
 add_dependencies(sitl_controllers_test flight-sitl flight-sim flight-mocap flight-estimator flightd ${_flight_ctl_plugins})

@@ -28,7 +28,12 @@ FlightRun fly(const std::string& tag, std::vector<std::string> extra) {
   const fs::path dir = fs::temp_directory_path() / ("flight-ctl-test-" + std::to_string(getpid()) + "-" + tag);
   fs::create_directories(dir);
   std::vector<std::string> argv = {FLIGHT_SITL, "--lockstep", "--quiet", "--seed", "7", "--run-dir", dir.string(),
-                                   "--json", (dir / "summary.json").string(), "--timeout", "300"};
+                                   "--json", (dir / "summary.json").string(), "--timeout", "300",
+                                   // From the source tree, so that a build directory outside it works too.
+                                   "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml",
+                                   "--model", FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml",
+                                   "--config", FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml",
+                                   "--plugin-dir", FLIGHT_PLUGIN_BUILD_DIR};
   argv.insert(argv.end(), extra.begin(), extra.end());
   FlightRun r;
   const pid_t pid = flight::test::spawn(argv, (dir / "out.txt").string());
