@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dds_ping.hpp"
+#include "flight/rt/histogram.hpp"
 #include "flight/dds/domain_lease.hpp"
 #include "process_group.hpp"
 
@@ -89,6 +90,18 @@ std::string slurp(const fs::path& p) {
 }
 
 
+// Puts a distribution into flightd's own buckets (LatencyHistogram: 16 per decade, percentiles
+// read at a bucket's upper edge), so that both tools' percentiles carry the same quantisation:
+// compared at 1 us against ~15 % wide buckets, flightd would look up to 15 % worse than it is.
+Distribution in_flightd_buckets(const Distribution& d) {
+  std::map<int, uint64_t> counts;
+  for (const auto& [us, n] : d.buckets) counts[flight::rt::LatencyHistogram::bucket(us)] += n;
+  Distribution out;
+  out.max_us = d.max_us;
+  for (const auto& [b, n] : counts) out.buckets.push_back({flight::rt::LatencyHistogram::upper_us(b), n});
+  return out;
+}
+
 // cyclictest -h prints one line per microsecond: "000123 000045"; -m locks memory.
 Distribution run_cyclictest(const fs::path& dir, int priority, int interval_us, int cpu, double seconds, std::string& err) {
   ProcessGroup g;
@@ -111,7 +124,7 @@ Distribution run_cyclictest(const fs::path& dir, int priority, int interval_us, 
     if (ls >> us >> n && n > 0) d.buckets.push_back({us, n});
   }
   if (d.buckets.empty()) err = "cyclictest printed no histogram: " + slurp(out).substr(0, 300);
-  return d;
+  return in_flightd_buckets(d);
 }
 
 struct StackRun {
@@ -354,7 +367,7 @@ int main(int argc, char** argv) {
         ++failures;
         continue;
       }
-      ping.push_back(from_samples(flight::bench::run_ping(pong_dom, 3.0, 500.0)));
+      ping.push_back(in_flightd_buckets(from_samples(flight::bench::run_ping(pong_dom, 3.0, 500.0))));
       cyc.push_back(c);
       fd.push_back(s.wake);
       e2e.push_back(s.e2e);
