@@ -112,6 +112,8 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
         if (plugin_) plugin_->entry().reset(plugin_->instance());
         mode_ = Mode::armed_idle;
         event("armed");
+      } else if (ev.kind == CommandEvent::arm) {
+        event("already armed (%s)", mode_name(mode_));  // so a repeated request still gets an answer
       }
       if (ev.kind == CommandEvent::start_mission && ev.mission && mode_ != Mode::failsafe) {
         mission_ = ev.mission;

@@ -309,13 +309,15 @@ int main(int argc, char** argv) {
     reply_writer->write(rep);
   };
   // After pushing an event, wait briefly for the loop to act on it and report what happened.
+  // 2 s: the snapshot reaches this thread through the publisher thread, which is SCHED_OTHER and
+  // may wait behind a loaded machine's other work.
   auto await_event = [&](uint64_t before_seq) {
-    for (int i = 0; i < 50; ++i) {
+    for (int i = 0; i < 200; ++i) {
       auto s = loop.snapshot();
       if (s.event.seq != before_seq) return std::string(s.event.text);
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    return std::string("no answer from the control loop within 0.5 s (is an estimate arriving?)");
+    return std::string("no answer from the control loop within 2 s (is an estimate arriving?)");
   };
 
   fm::ControlRequest r;
