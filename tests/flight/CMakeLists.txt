@@ -1,11 +1,12 @@
 # Whole-stack flights through flight-sitl (several processes): label integration, and faults for
 # the one that kills a process.
 flight_add_test(sitl_flight_test LABEL integration SOURCES sitl_flight_test.cpp
-  LIBS nlohmann_json::nlohmann_json TIMEOUT 600)
+  LIBS nlohmann_json::nlohmann_json TIMEOUT 600 RUN_SERIAL)
 target_compile_definitions(sitl_flight_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>")
 add_dependencies(sitl_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade)
 
-flight_add_test(flightctl_test LABEL integration SOURCES flightctl_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 120)
+flight_add_test(flightctl_test LABEL integration SOURCES flightctl_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 120
+  RUN_SERIAL)
 target_compile_definitions(flightctl_test PRIVATE FLIGHT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   FLIGHT_PLUGIN_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
 add_dependencies(flightctl_test flightctl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade)
