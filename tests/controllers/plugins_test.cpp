@@ -9,6 +9,7 @@
 
 #include "flight/model/vehicle_model.hpp"
 #include "flight/plugin_api.h"
+#include "plugin_loader.hpp"
 
 namespace {
 
@@ -26,22 +27,11 @@ struct Plugin {
   Plugin& operator=(const Plugin&) = delete;
 };
 
+// The default model with the idle speed of deploy/models/quadrotor.yaml, as flightd hands it over.
 flight_vehicle vehicle() {
-  const flight::model::VehicleModel m;
-  flight_vehicle v{};
-  v.struct_size = sizeof(v);
-  v.rotor_count = static_cast<uint32_t>(m.rotor_count);
-  v.mass_kg = m.mass_kg;
-  v.gravity_mps2 = m.gravity_mps2;
-  v.arm_length_m = m.arm_length_m;
-  for (int i = 0; i < 3; ++i) v.inertia_kgm2[i] = m.inertia_kgm2[i];
-  v.k_thrust = m.k_thrust;
-  v.k_drag = m.k_drag;
-  v.motor_time_constant_s = m.motor_time_constant_s;
-  v.rotor_speed_min_radps = 100.0;
-  v.rotor_speed_max_radps = m.rotor_speed_max_radps;
-  v.layout = 0;
-  return v;
+  flight::model::VehicleModel m;
+  m.rotor_speed_min_radps = 100.0;
+  return flight::daemon::to_abi(m);
 }
 
 flight_plugin_input hover_input(double dt) {
