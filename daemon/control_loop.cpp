@@ -52,6 +52,15 @@ ControlLoop::~ControlLoop() {
 
 void ControlLoop::on_estimate(const Estimate& e) {
   if (cfg_.time_mode == TimeMode::lockstep) {
+    if (newest_queued_step_ != kNoStep && e.step <= newest_queued_step_) {
+      repeated_estimates_.fetch_add(1, std::memory_order_relaxed);
+      if (e.step == newest_queued_step_) {
+        resend_step_.store(e.step);
+        sem_post(&outbox_ready_);
+      }
+      return;  // an older step: its answer is long consumed
+    }
+    newest_queued_step_ = e.step;
     while (!lockstep_estimates_.try_push(e) && !stop_.load()) std::this_thread::yield();
     sem_post(&estimate_ready_);
   } else {
@@ -208,9 +217,21 @@ void ControlLoop::publisher_main() {
   const auto status_period_ns = static_cast<int64_t>(1e9 / cfg_.status_rate_hz);
   int64_t next_status = rt::monotonic_ns();
   PublishItem item;
+  bool sent_any = false;
   while (true) {
     timed_wait(&outbox_ready_, 20'000'000);
-    while (outbox_.try_pop(item)) sink_(item);
+    while (outbox_.try_pop(item)) {
+      sink_(item);
+      sent_any = true;
+    }
+    // The step asked for again is the newest one, so it is either the item just sent or still
+    // being computed (then it goes out normally and the request is moot).
+    const uint64_t again = resend_step_.exchange(kNoStep);
+    if (again != kNoStep && sent_any && item.step == again) {
+      sink_(item);
+      resent_commands_.fetch_add(1, std::memory_order_relaxed);
+      spdlog::warn("lockstep: the simulator asked for step {} again; its command is re-sent", again);
+    }
     // The publisher is the snapshot buffer's one reader; others get a copy under a plain mutex,
     // which the RT thread never touches.
     LoopSnapshot s;

@@ -8,6 +8,9 @@
 // CLOCK_MONOTONIC, reads the newest estimate without blocking and counts every missed deadline.
 // Lockstep mode: the simulator owns time; the RT thread runs one cycle per estimate, in order,
 // stamped with the estimate's (simulated) time. The cycle itself is the same code in both modes.
+// A step's estimate that arrives again means the simulator did not get our answer (Fast DDS can
+// lose a transient-local sample around discovery): the publisher re-sends that step's command,
+// and no second cycle runs.
 // Nothing on the RT side locks or allocates; DDS writes happen on the publisher thread.
 #include <atomic>
 #include <functional>
@@ -69,6 +72,9 @@ class ControlLoop {
   std::string rt_message();
   [[nodiscard]] bool running() const { return running_.load(); }
   [[nodiscard]] uint64_t dropped_outputs() const { return dropped_outputs_.load(); }
+  // Lockstep: estimates that repeated a step already run, and commands re-sent for them.
+  [[nodiscard]] uint64_t repeated_estimates() const { return repeated_estimates_.load(); }
+  [[nodiscard]] uint64_t resent_commands() const { return resent_commands_.load(); }
 
  private:
   void rt_main();
@@ -105,6 +111,12 @@ class ControlLoop {
   std::atomic<bool> publisher_stop_{false};
   std::atomic<bool> running_{false};
   std::atomic<uint64_t> dropped_outputs_{0};
+  // Lockstep duplicates: the listener's view of the newest step queued, and the step whose
+  // command the publisher should send again (kNoStep when none).
+  static constexpr uint64_t kNoStep = ~uint64_t{0};
+  uint64_t newest_queued_step_ = kNoStep;  // DDS listener thread only
+  std::atomic<uint64_t> resend_step_{kNoStep};
+  std::atomic<uint64_t> repeated_estimates_{0}, resent_commands_{0};
   std::thread rt_thread_, publisher_thread_;
   std::string rt_message_;
 };

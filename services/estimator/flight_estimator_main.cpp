@@ -72,6 +72,10 @@ int main(int argc, char** argv) {
     return 4;
   }
   uint32_t seq = 0;
+  uint64_t next_step = 0;  // lockstep: the step whose IMU and mocap messages we wait for
+  fm::StateEstimate last_published;
+  bool published_any = false;
+  uint64_t resent = 0;
   auto publish = [&](uint64_t stamp, uint64_t step) {
     const auto& s = filter.state();
     fm::StateEstimate e;
@@ -90,6 +94,16 @@ int main(int argc, char** argv) {
     }
     e.attitude_q({s.q.w(), s.q.x(), s.q.y(), s.q.z()});
     writer->write(e);
+    last_published = e;
+    published_any = true;
+  };
+  // Lockstep: the simulator sends a step again when its command did not come (a sample lost
+  // around discovery). Our part of that step is done; send its estimate again, unchanged.
+  auto resend_if_repeat = [&](uint64_t step) {
+    if (published_any && next_step > 0 && step == next_step - 1) {
+      writer->write(last_published);
+      if (resent++ == 0) spdlog::warn("lockstep: step {} came again; its estimate is re-sent", step);
+    }
   };
   auto apply_imu = [&](const fm::ImuSample& m) {
     filter.imu(static_cast<int64_t>(m.sample_stamp_ns()),
@@ -110,7 +124,6 @@ int main(int argc, char** argv) {
     fm::MocapPose mocap;
   };
   std::map<uint64_t, StepParts> pending;
-  uint64_t next_step = 0;
   auto try_complete = [&] {
     while (true) {
       auto it = pending.find(next_step);
@@ -128,7 +141,7 @@ int main(int argc, char** argv) {
       [&](const fm::ImuSample& m) {
         std::lock_guard<std::mutex> l(filter_m);
         if (lockstep) {
-          if (m.step() < next_step) return;
+          if (m.step() < next_step) return resend_if_repeat(m.step());
           auto& p = pending[m.step()];
           p.imu = m;
           p.have_imu = true;

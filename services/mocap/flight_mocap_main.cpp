@@ -12,6 +12,7 @@
 #include <deque>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
@@ -79,8 +80,25 @@ int main(int argc, char** argv) {
   std::deque<Pending> in_flight;
   uint32_t seq = 0;
 
+  // Lockstep: what we sent for the newest step, for when the simulator sends that step again
+  // (its command did not come back: a sample lost around discovery).
+  std::vector<fm::MocapPose> sent_for_step;
+  uint64_t newest_step = 0;
+  bool have_step = false;
+  uint64_t resent = 0;
+
   // Runs on the DDS listener thread: one truth sample in, zero or one pose out.
   auto on_truth = [&](const fm::PlantTruth& t) {
+    if (lockstep && have_step && t.step() <= newest_step) {
+      if (t.step() == newest_step) {
+        for (const auto& m : sent_for_step) writer->write(m);
+        if (resent++ == 0) spdlog::warn("lockstep: step {} came again; its poses are re-sent", t.step());
+      }
+      return;
+    }
+    newest_step = t.step();
+    have_step = true;
+    sent_for_step.clear();
     const uint64_t now = t.stamp_ns();
     if (now >= next_sample_ns) {
       next_sample_ns = (next_sample_ns == 0 ? now : next_sample_ns) + period_ns;
@@ -105,6 +123,7 @@ int main(int argc, char** argv) {
       m.position_m(p.p);
       m.attitude_q(p.q);
       writer->write(m);
+      if (lockstep) sent_for_step.push_back(m);
       in_flight.pop_front();
       sent = true;
     }
@@ -114,6 +133,7 @@ int main(int argc, char** argv) {
       tick.step(t.step());
       tick.valid(false);
       writer->write(tick);
+      sent_for_step.push_back(tick);
     }
   };
   auto reader = participant->reader<fm::PlantTruth, fm::PlantTruthPubSubType>(flight::dds::topic::plant_truth, stream,

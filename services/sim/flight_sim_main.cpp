@@ -33,6 +33,9 @@ namespace fm = flight::msg;
 using flight::model::kMaxRotors;
 
 namespace {
+
+// Lockstep: how long a step's command may take before the step is sent again.
+constexpr std::chrono::milliseconds kResendAfter{500};
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
@@ -147,6 +150,7 @@ int main(int argc, char** argv) {
   Command cmd;
   uint32_t seq = 0;
   bool reported_crash = false;
+  uint64_t resent_steps = 0;
   for (uint64_t k = 0; !g_stop.load(); ++k) {
     const int64_t t_ns = lockstep ? static_cast<int64_t>(k) * step_ns : t0_wall + static_cast<int64_t>(k) * step_ns;
     if (duration_s > 0 && static_cast<double>(k) * (1.0 / step_hz) > duration_s) break;
@@ -194,7 +198,22 @@ int main(int argc, char** argv) {
     }
 
     if (lockstep) {
-      auto c = mailbox.take(k, std::chrono::milliseconds(static_cast<int64_t>(step_timeout_s * 1000)));
+      // Fast DDS can lose a reliable transient-local sample while a match is still forming, so
+      // a step whose command is late is sent again (every process answers a repeated step by
+      // repeating its answer) before the neighbours are declared dead.
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(step_timeout_s * 1000));
+      std::optional<Command> c;
+      while (!g_stop.load()) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0) break;
+        c = mailbox.take(k, std::min(left, kResendAfter));
+        if (c) break;
+        if (std::chrono::steady_clock::now() >= deadline) break;
+        ++resent_steps;
+        spdlog::warn("lockstep: no command for step {} after {} ms; sending the step again", k, kResendAfter.count());
+        truth_w->write(truth);
+        imu_w->write(imu);
+      }
       if (!c) {
         if (g_stop.load()) break;
         spdlog::error("lockstep: no ActuatorCommand for step {} within {} s: flightd or the estimator is not answering",
@@ -211,6 +230,6 @@ int main(int argc, char** argv) {
     for (int i = 0; i < substeps; ++i) plant.step(h, cmd.rotor);
   }
   mailbox.close();
-  spdlog::info("stopped after {} steps", seq);
+  spdlog::info("stopped after {} steps{}", seq, resent_steps ? fmt::format(", {} sent again", resent_steps) : std::string());
   return 0;
 }

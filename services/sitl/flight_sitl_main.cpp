@@ -153,6 +153,8 @@ int main(int argc, char** argv) {
       topic::plant_truth, stream,
       [&](const fm::PlantTruth& t) {
         std::lock_guard<std::mutex> l(m);
+        // A step sent again (lockstep's answer to a lost sample) is counted once.
+        if (!truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= truth.back().stamp_ns) return;
         truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]}});
         crashed = crashed || t.crashed();
         last_truth_wall = wall_ns();
@@ -163,6 +165,7 @@ int main(int argc, char** argv) {
       topic::setpoint, stream,
       [&](const fm::Setpoint& s) {
         std::lock_guard<std::mutex> l(m);
+        if (!refs.empty() && static_cast<int64_t>(s.stamp_ns()) <= refs.back().stamp_ns) return;
         refs.push_back({static_cast<int64_t>(s.stamp_ns()), {s.position_m()[0], s.position_m()[1], s.position_m()[2]}, s.phase()});
       },
       err);

@@ -60,7 +60,7 @@ void expect_mission_flown(const FlightRun& r) {
 
 TEST(ControllerFlight, LqrMeetsTheTargets) {
   const FlightRun r = fly("lqr", {"--controller", "lqr"});
-  expect_mission_flown(r);
+  ASSERT_NO_FATAL_FAILURE(expect_mission_flown(r));
   const auto& s = r.summary;
   EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
   EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
@@ -71,7 +71,7 @@ TEST(ControllerFlight, LqrMeetsTheTargets) {
 
 TEST(ControllerFlight, StateFeedbackObserverWithThePapersGains) {
   const FlightRun r = fly("sfo", {"--controller", "state_feedback_observer"});
-  expect_mission_flown(r);
+  ASSERT_NO_FATAL_FAILURE(expect_mission_flown(r));
   const auto& s = r.summary;
   EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
   EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
@@ -87,7 +87,7 @@ TEST(ControllerFlight, StateFeedbackObserverDesignedForTheStatedBandwidthRatios)
   // poles at about 6 rad/s: params/bandwidth_ratio_3.yaml.
   const FlightRun r = fly("sfo-bw", {"--controller", "state_feedback_observer", "--params",
                                      FLIGHT_SOURCE_DIR "/plugins/state_feedback_observer/params/bandwidth_ratio_3.yaml"});
-  expect_mission_flown(r);
+  ASSERT_NO_FATAL_FAILURE(expect_mission_flown(r));
   const auto& s = r.summary;
   EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
   EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
@@ -100,7 +100,7 @@ TEST(ControllerFlight, StateFeedbackObserverAtThePapers35msPeriod) {
   // re-discretised by Tustin at that period in create().
   const FlightRun r = fly("sfo-35ms", {"--controller", "state_feedback_observer", "--rate", "28.57", "--params",
                                        FLIGHT_SOURCE_DIR "/plugins/state_feedback_observer/params/seed001_35ms.yaml"});
-  expect_mission_flown(r);
+  ASSERT_NO_FATAL_FAILURE(expect_mission_flown(r));
   const auto& s = r.summary;
   EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
   EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
@@ -110,7 +110,7 @@ TEST(ControllerFlight, StateFeedbackObserverAtThePapers35msPeriod) {
 
 TEST(ControllerFlight, LqrAt35ms) {
   const FlightRun r = fly("lqr-35ms", {"--controller", "lqr", "--rate", "28.57"});
-  expect_mission_flown(r);
+  ASSERT_NO_FATAL_FAILURE(expect_mission_flown(r));
   const auto& s = r.summary;
   EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
   EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;

@@ -24,3 +24,7 @@ endforeach()
 
 target_compile_definitions(fault_flightd_process_test PRIVATE FLIGHTD_BIN="$<TARGET_FILE:flightd>")
 add_dependencies(fault_flightd_process_test flightd)
+
+flight_add_test(fault_lockstep_repeat_test LABEL faults
+  SOURCES lockstep_repeat_test.cpp
+  LIBS flight_daemon_core)
