@@ -41,8 +41,14 @@ FlightCore::FlightCore(const model::VehicleModel& vehicle, const CoreConfig& cfg
     : vehicle_(vehicle), mixer_(vehicle), cfg_(cfg) {}
 
 void FlightCore::set_plugin(const LoadedPlugin* plugin) {
-  plugin_ = plugin;
+  switch_.set_initial(plugin);
   output_kind_ = plugin ? plugin->entry().output_kind : FLIGHT_OUTPUT_THRUST_TORQUE;
+}
+
+bool FlightCore::prepare_mission_swap(size_t index, const LoadedPlugin* p, const SwapPolicy& policy) {
+  if (index >= prepared_.size() || prepared_[index].plugin) return false;
+  prepared_[index] = {p, policy};
+  return true;
 }
 
 void FlightCore::event(const char* fmt, ...) {
@@ -93,7 +99,7 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
   switch (ev.kind) {
     case CommandEvent::arm:
     case CommandEvent::start_mission:
-      if (!plugin_) {
+      if (!switch_.active()) {
         event("arming refused: no controller loaded");
         return;
       }
@@ -109,7 +115,7 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
         landing_ = false;
         touchdown_since_ns_ = -1;
         consecutive_plugin_errors_ = 0;
-        if (plugin_) plugin_->entry().reset(plugin_->instance());
+        if (const LoadedPlugin* p = switch_.active()) p->entry().reset(p->instance());
         mode_ = Mode::armed_idle;
         event("armed");
       } else if (ev.kind == CommandEvent::arm) {
@@ -118,6 +124,7 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
       if (ev.kind == CommandEvent::start_mission && ev.mission && mode_ != Mode::failsafe) {
         mission_ = ev.mission;
         mission_start_ns_ = now_ns;
+        last_phase_ = -1;
         mode_ = Mode::mission;
         event("mission '%s' started", mission_->name().c_str());
       }
@@ -235,8 +242,18 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
   if (mode_ != Mode::disarmed && mode_ != Mode::failsafe && !est_ok) enter_failsafe(now_ns, "estimate stale or invalid");
 
   o.reference = reference(now_ns);
+  if (mode_ == Mode::mission && o.reference.phase != last_phase_) {
+    // A mission item that swaps the controller: its instance was prepared before the mission.
+    last_phase_ = o.reference.phase;
+    const auto i = static_cast<size_t>(o.reference.phase);
+    if (o.reference.phase >= 0 && i < prepared_.size() && prepared_[i].plugin) {
+      switch_.offer(prepared_[i].plugin, prepared_[i].policy, mission_swap_id_++);
+      prepared_[i].plugin = nullptr;
+    }
+  }
   if (mode_ == Mode::disarmed) {
     last_step_ns_ = 0;
+    switch_.idle(now_ns);
     return o;
   }
   o.armed = true;
@@ -248,6 +265,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
       o.armed = false;
       return o;
     }
+    switch_.idle(now_ns);
     flight_plugin_output out{};
     out.count = 4;
     out.values[0] = kFailsafeThrustRatio * vehicle_.mass_kg * vehicle_.gravity_mps2;
@@ -279,14 +297,15 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
     mission_complete_ = true;
   }
 
-  if (!plugin_) {
+  if (!switch_.active()) {
+    switch_.idle(now_ns);
     idle(o);
     return o;
   }
   const flight_plugin_input in = make_input(now_ns, o.reference, on_ground);
   flight_plugin_output out{};
   out.struct_size = sizeof(out);
-  const int32_t rc = plugin_->step(in, out);
+  const int32_t rc = switch_.step(in, last_output_, out, now_ns);
   last_step_ns_ = now_ns;
   // The output must have exactly the values its kind needs, all finite: to_rotors reads that many.
   const uint32_t expected = output_kind_ == FLIGHT_OUTPUT_THRUST_TORQUE ? 4u : static_cast<uint32_t>(vehicle_.rotor_count);
@@ -309,6 +328,19 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
     return o;
   }
   to_rotors(out, output_kind_, o);
+  if (switch_.switched_this_cycle()) {
+    // The bump a switch puts on the actuators: the largest change of one rotor's thrust from
+    // the cycle before, as a fraction of a rotor's share of the hover thrust.
+    const double hover_each = vehicle_.mass_kg * vehicle_.gravity_mps2 / vehicle_.rotor_count;
+    double worst = 0.0;
+    for (int i = 0; i < o.count; ++i) {
+      const double now_t = vehicle_.k_thrust * o.rotor_speed_radps[i] * o.rotor_speed_radps[i];
+      const double before = vehicle_.k_thrust * prev_rotor_radps_[i] * prev_rotor_radps_[i];
+      worst = std::max(worst, std::abs(now_t - before) / hover_each);
+    }
+    switch_.set_output_step(worst);
+  }
+  prev_rotor_radps_ = o.rotor_speed_radps;
   return o;
 }
 

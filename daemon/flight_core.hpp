@@ -9,6 +9,7 @@
 #include "flight/mission/mission.hpp"
 #include "flight/model/mixer.hpp"
 #include "flight/model/vehicle_model.hpp"
+#include "controller_switch.hpp"
 #include "flight/plugin_api.h"
 
 namespace flight::daemon {
@@ -80,8 +81,14 @@ class FlightCore {
  public:
   FlightCore(const model::VehicleModel& vehicle, const CoreConfig& cfg);
 
-  // The plugin must outlive its use; swapping it is the caller's job, between cycles.
+  // The controller the daemon starts with. Later ones come through the switch (offer(), or a
+  // mission item's `swap:` with an instance prepared beforehand). The manager owns instances.
   void set_plugin(const LoadedPlugin* plugin);
+  [[nodiscard]] ControllerSwitch& controller_switch() { return switch_; }
+  [[nodiscard]] const LoadedPlugin* plugin() const { return switch_.active(); }
+  // [rt] The instance to swap to when the mission reaches item `index` (its `swap:`); the
+  // switch takes ownership of handing it back. False when the slot is taken or out of range.
+  bool prepare_mission_swap(size_t index, const LoadedPlugin* p, const SwapPolicy& policy);
   void apply(const CommandEvent& ev, int64_t now_ns);
   // Arms and starts this mission at the first cycle with a valid estimate (deterministic in lockstep).
   void set_autostart(const mission::Mission* m) { autostart_ = m; }
@@ -109,7 +116,16 @@ class FlightCore {
   model::VehicleModel vehicle_;
   model::Mixer mixer_;
   CoreConfig cfg_;
-  const LoadedPlugin* plugin_ = nullptr;
+  ControllerSwitch switch_;
+  static constexpr size_t kMaxMissionSwaps = 64;
+  struct Prepared {
+    const LoadedPlugin* plugin = nullptr;
+    SwapPolicy policy;
+  };
+  std::array<Prepared, kMaxMissionSwaps> prepared_{};
+  int last_phase_ = -1;
+  uint32_t mission_swap_id_ = 1u << 31;  // ids of mission swaps, apart from the manager's
+  std::array<double, model::kMaxRotors> prev_rotor_radps_{};
   int32_t output_kind_ = FLIGHT_OUTPUT_THRUST_TORQUE;
 
   Mode mode_ = Mode::disarmed;

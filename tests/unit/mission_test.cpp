@@ -214,7 +214,7 @@ TEST(Mission, LoadMissingFileNamesThePath) {
 // The mission that flight-sitl flies by default must load and give a finite reference throughout.
 TEST(Mission, DeployedDefaultMissionLoads) {
   const std::filesystem::path path = std::filesystem::path(FLIGHT_SOURCE_DIR) / "deploy/missions/default.yaml";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " does not exist (yet)";
+  ASSERT_TRUE(std::filesystem::exists(path)) << path;
   fmi::Mission m;
   ASSERT_EQ(fmi::Mission::load(path.string(), m), "");
   ASSERT_FALSE(m.items().empty());
@@ -230,6 +230,50 @@ TEST(Mission, DeployedDefaultMissionLoads) {
     }
   }
   EXPECT_TRUE(m.reference(m.duration_s(), kOrigin).finished);
+}
+
+
+// A circle starts and ends at rest where the vehicle was, keeps its radius, and its velocity and
+// acceleration are the derivatives of its position (the controllers' feed-forward relies on it).
+TEST(Mission, CircleIsSmoothAndClosed) {
+  fmi::Mission m;
+  ASSERT_EQ(fmi::Mission::parse("items:\n"
+                                "  - {type: goto, position_m: [1, 2, 1], duration_s: 1}\n"
+                                "  - {type: circle, radius_m: 0.5, period_s: 4, laps: 2, swap: lqr}\n",
+                                m),
+            "");
+  ASSERT_EQ(m.items().size(), 2u);
+  EXPECT_EQ(m.items()[1].swap, "lqr");
+  EXPECT_DOUBLE_EQ(m.items()[1].duration_s, 12.0);
+  const double t0 = m.items()[1].start_s, h = 1e-4;
+  const auto start = m.reference(t0, kOrigin);
+  EXPECT_NEAR(start.position_m[0], 1.0, 1e-9);
+  EXPECT_NEAR(start.position_m[1], 2.0, 1e-9);
+  EXPECT_NEAR(std::hypot(start.velocity_mps[0], start.velocity_mps[1]), 0.0, 1e-9);
+  double max_speed = 0;
+  for (double t = t0 + 0.01; t < t0 + 11.99; t += 0.37) {
+    const auto a = m.reference(t - h, kOrigin), b = m.reference(t, kOrigin), c = m.reference(t + h, kOrigin);
+    ASSERT_EQ(b.phase, 1);
+    EXPECT_NEAR(std::hypot(b.position_m[0] - 0.5, b.position_m[1] - 2.0), 0.5, 1e-9) << "t " << t;
+    EXPECT_DOUBLE_EQ(b.position_m[2], 1.0);
+    for (size_t k = 0; k < 2; ++k) {
+      EXPECT_NEAR(b.velocity_mps[k], (c.position_m[k] - a.position_m[k]) / (2 * h), 1e-5) << "t " << t;
+      EXPECT_NEAR(b.acceleration_mps2[k], (c.velocity_mps[k] - a.velocity_mps[k]) / (2 * h), 1e-4) << "t " << t;
+    }
+    max_speed = std::max(max_speed, std::hypot(b.velocity_mps[0], b.velocity_mps[1]));
+  }
+  EXPECT_NEAR(max_speed, 2 * M_PI * 0.5 / 4.0, 1e-6);
+  const auto end = m.reference(t0 + 12.0 - 1e-9, kOrigin);
+  EXPECT_NEAR(end.position_m[0], 1.0, 1e-6);
+  EXPECT_NEAR(end.position_m[1], 2.0, 1e-6);
+  EXPECT_NEAR(std::hypot(end.velocity_mps[0], end.velocity_mps[1]), 0.0, 1e-6);
+}
+
+TEST(Mission, BadCircleAndSwapAreRefused) {
+  fmi::Mission m;
+  EXPECT_NE(fmi::Mission::parse("items: [{type: circle, radius_m: -1}]", m).find("radius_m"), std::string::npos);
+  EXPECT_NE(fmi::Mission::parse("items: [{type: circle, laps: 0}]", m).find("laps"), std::string::npos);
+  EXPECT_NE(fmi::Mission::parse("items: [{type: hover, swap: ''}]", m).find("swap"), std::string::npos);
 }
 
 }  // namespace

@@ -11,13 +11,42 @@ namespace flight::mission {
 
 namespace {
 
+// Circle: the angle rate rises linearly from 0 to 2 pi / period over one period, holds, and
+// falls back to 0 over one period, so the reference starts and ends at rest without a jump in
+// velocity; the total angle is laps * 2 pi, ending where it began.
+void circle_reference(const Item& it, double t, const std::array<double, 3>& start, Reference& r) {
+  const double w = 2.0 * M_PI / it.period_s, tr = it.period_s;
+  const double total = tr + it.laps * it.period_s;  // ramp up + constant + ramp down
+  t = std::clamp(t, 0.0, total);
+  double th = 0, th_d = 0, th_dd = 0;
+  if (t < tr) {
+    th_dd = w / tr;
+    th_d = th_dd * t;
+    th = 0.5 * th_dd * t * t;
+  } else if (t < total - tr) {
+    th_d = w;
+    th = 0.5 * w * tr + w * (t - tr);
+  } else {
+    const double rem = total - t;
+    th_dd = -w / tr;
+    th_d = w / tr * rem;
+    th = 2.0 * M_PI * it.laps - 0.5 * (w / tr) * rem * rem;
+  }
+  const double c = std::cos(th), s = std::sin(th), rad = it.radius_m;
+  // The centre is radius_m in -x of the start, so theta = 0 is the start point.
+  r.position_m = {start[0] - rad + rad * c, start[1] + rad * s, start[2]};
+  r.velocity_mps = {-rad * s * th_d, rad * c * th_d, 0.0};
+  r.acceleration_mps2 = {-rad * (s * th_dd + c * th_d * th_d), rad * (c * th_dd - s * th_d * th_d), 0.0};
+}
+
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 std::string parse_item(const YAML::Node& n, size_t index, Item& it) {
   const std::string where = "item " + std::to_string(index + 1) + ": ";
   if (!n.IsMap()) return where + "must be a mapping";
   static const std::set<std::string> known = {"type", "name", "duration_s", "yaw_rad", "altitude_m", "climb_mps",
-                                              "descent_mps", "position_m", "points", "segment_s"};
+                                              "descent_mps", "position_m", "points", "segment_s", "radius_m", "period_s",
+                                              "laps", "swap", "swap_params"};
   for (const auto& kv : n)
     if (!known.count(kv.first.as<std::string>())) return where + "unknown key '" + kv.first.as<std::string>() + "'";
   const auto type = n["type"] ? n["type"].as<std::string>() : std::string();
@@ -26,13 +55,22 @@ std::string parse_item(const YAML::Node& n, size_t index, Item& it) {
   else if (type == "goto") it.type = ItemType::go_to;
   else if (type == "waypoints") it.type = ItemType::waypoints;
   else if (type == "land") it.type = ItemType::land;
-  else return where + "type must be takeoff, hover, goto, waypoints or land (got '" + type + "')";
+  else if (type == "circle") it.type = ItemType::circle;
+  else return where + "type must be takeoff, hover, goto, waypoints, circle or land (got '" + type + "')";
   it.name = n["name"] ? n["name"].as<std::string>() : type;
   if (n["yaw_rad"]) it.yaw_rad = n["yaw_rad"].as<double>();
   if (n["altitude_m"]) it.altitude_m = n["altitude_m"].as<double>();
   if (n["climb_mps"]) it.climb_mps = n["climb_mps"].as<double>();
   if (n["descent_mps"]) it.descent_mps = n["descent_mps"].as<double>();
   if (n["segment_s"]) it.segment_s = n["segment_s"].as<double>();
+  if (n["radius_m"]) it.radius_m = n["radius_m"].as<double>();
+  if (n["period_s"]) it.period_s = n["period_s"].as<double>();
+  if (n["laps"]) it.laps = n["laps"].as<int>();
+  if (n["swap"]) it.swap = n["swap"].as<std::string>();
+  if (n["swap_params"]) it.swap_params = n["swap_params"].as<std::string>();
+  if (n["swap"] && it.swap.empty()) return where + "swap needs a controller name or path";
+  if (it.type == ItemType::circle && !(finite_positive(it.radius_m) && it.radius_m <= 50.0 && finite_positive(it.period_s) && it.laps >= 1))
+    return where + "circle needs radius_m in (0, 50], period_s > 0 and laps >= 1";
   if (!finite_positive(it.climb_mps) || !finite_positive(it.descent_mps) || !finite_positive(it.segment_s))
     return where + "climb_mps, descent_mps and segment_s must be positive";
   if (!std::isfinite(it.yaw_rad)) return where + "yaw_rad must be finite";
@@ -63,10 +101,13 @@ std::string parse_item(const YAML::Node& n, size_t index, Item& it) {
     case ItemType::takeoff: dflt = it.altitude_m / it.climb_mps + 2.0; break;
     case ItemType::waypoints: dflt = it.segment_s * static_cast<double>(it.points.size()); break;
     case ItemType::land: dflt = 10.0; break;
+    case ItemType::circle: dflt = it.period_s * (it.laps + 1); break;
     default: break;
   }
   it.duration_s = n["duration_s"] ? n["duration_s"].as<double>() : dflt;
   if (!finite_positive(it.duration_s)) return where + "duration_s must be positive";
+  if (it.type == ItemType::circle && n["duration_s"] && it.duration_s < dflt)
+    return where + "circle duration_s must cover its laps (at least period_s * (laps + 1))";
   return {};
 }
 
@@ -122,6 +163,7 @@ Reference Mission::reference(double t, const std::array<double, 3>& origin) cons
       case ItemType::go_to: end = it.position_m; break;
       case ItemType::waypoints: end = it.points.back(); break;
       case ItemType::land: end = {hold[0], hold[1], origin[2] - 0.3}; break;
+      case ItemType::circle: break;  // ends where it began
     }
     if (local >= 0.0 && local < it.duration_s) {
       r.phase = static_cast<int>(i);
@@ -146,6 +188,7 @@ Reference Mission::reference(double t, const std::array<double, 3>& origin) cons
           r.position_m = it.points[k];
           break;
         }
+        case ItemType::circle: circle_reference(it, local, hold, r); break;
       }
       return r;
     }

@@ -9,8 +9,11 @@
 //     - {type: hover, duration_s: 10}
 //     - {type: goto, name: step, position_m: [1, 0, 1], duration_s: 8}   # a step of the reference
 //     - {type: waypoints, name: square, points: [[1,1,1],[0,1,1],[0,0,1]], segment_s: 5}
+//     - {type: circle, radius_m: 0.5, period_s: 4, laps: 2}  # a circle through the current point
 //     - {type: land, descent_mps: 0.4, duration_s: 8}
 //
+// Any item may carry `swap: NAME` (and `swap_params: FILE`): flightd hot-swaps to that controller
+// plugin when the item starts (it loads and vets it before the mission begins).
 // Every item has an optional `name` (default: its type) and `yaw_rad`. Positions are world ENU,
 // absolute; takeoff climbs above the point where the mission starts.
 #include <array>
@@ -19,7 +22,7 @@
 
 namespace flight::mission {
 
-enum class ItemType { takeoff, hover, go_to, waypoints, land };
+enum class ItemType { takeoff, hover, go_to, waypoints, land, circle };
 
 struct Item {
   ItemType type = ItemType::hover;
@@ -32,6 +35,11 @@ struct Item {
   std::array<double, 3> position_m{};  // goto
   std::vector<std::array<double, 3>> points;  // waypoints
   double segment_s = 4.0;    // waypoints: time at each point
+  double radius_m = 0.5;     // circle, counter-clockwise seen from above, starting and ending at rest
+  double period_s = 4.0;     // circle: one lap at full speed (also the speed-up and slow-down time)
+  int laps = 1;              // circle
+  std::string swap;          // controller plugin (name or path) to swap to at the item's start
+  std::string swap_params;   // its params file (empty: the plugin's defaults)
   double start_s = 0.0;      // filled by load: start time within the mission
 };
 
