@@ -1,5 +1,5 @@
 # The daemon's logic as a library, so that tests can drive one cycle without threads or DDS.
-add_library(flight_daemon_core STATIC config.cpp plugin_loader.cpp controller_switch.cpp flight_core.cpp control_loop.cpp status_json.cpp)
+add_library(flight_daemon_core STATIC config.cpp plugin_loader.cpp controller_switch.cpp plugin_vetting.cpp plugin_manager.cpp flight_core.cpp control_loop.cpp status_json.cpp)
 target_include_directories(flight_daemon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flight_daemon_core
   PUBLIC flight::model flight::mission flight::rt flight::plugin_api flight::idl nlohmann_json::nlohmann_json
@@ -8,7 +8,11 @@ target_link_libraries(flight_daemon_core
 add_executable(flightd flightd_main.cpp)
 target_link_libraries(flightd PRIVATE flight_daemon_core flight::dds flight::idl CLI11::CLI11 spdlog::spdlog flight_warnings)
 
+# Runs a candidate plugin in its own process before flightd lets it fly (plugin_vetting.hpp).
+add_executable(flight-plugin-vet plugin_vet_main.cpp)
+target_link_libraries(flight-plugin-vet PRIVATE flight_daemon_core CLI11::CLI11 flight_warnings)
+
 add_executable(flightctl flightctl_main.cpp)
 target_link_libraries(flightctl PRIVATE flight::dds flight::idl flight::rt CLI11::CLI11 nlohmann_json::nlohmann_json flight_warnings)
 
-install(TARGETS flightd flightctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS flightd flightctl flight-plugin-vet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

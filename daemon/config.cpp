@@ -31,7 +31,7 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
   }
   if (!root.IsMap()) return path + ": the config must be a YAML mapping";
   static const std::set<std::string> known = {"vehicle_model", "loop_rate_hz", "time_mode", "rt", "plugin",
-                                              "mission", "failsafe", "status_rate_hz", "dds"};
+                                              "mission", "failsafe", "status_rate_hz", "dds", "swap"};
   for (const auto& kv : root)
     if (!known.count(kv.first.as<std::string>())) return path + ": unknown key '" + kv.first.as<std::string>() + "'";
   const auto base = std::filesystem::absolute(path).parent_path();
@@ -73,6 +73,18 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
     if (const auto d = root["dds"]) {
       if (d["domain_id"]) c.domain_id = d["domain_id"].as<int>();
     }
+    if (const auto w = root["swap"]) {
+      static const std::set<std::string> swap_keys = {"shadow_s", "blend_s", "window_s", "max_error_growth_m",
+                                                      "step_budget", "vet_timeout_s"};
+      for (const auto& kv : w)
+        if (!swap_keys.count(kv.first.as<std::string>())) return path + ": unknown key 'swap." + kv.first.as<std::string>() + "'";
+      if (w["shadow_s"]) c.swap_shadow_s = w["shadow_s"].as<double>();
+      if (w["blend_s"]) c.swap_blend_s = w["blend_s"].as<double>();
+      if (w["window_s"]) c.swap_window_s = w["window_s"].as<double>();
+      if (w["max_error_growth_m"]) c.swap_max_error_growth_m = w["max_error_growth_m"].as<double>();
+      if (w["step_budget"]) c.swap_step_budget = w["step_budget"].as<double>();
+      if (w["vet_timeout_s"]) c.swap_vet_timeout_s = w["vet_timeout_s"].as<double>();
+    }
   } catch (const YAML::Exception& e) {
     return path + ": " + e.what();
   }
@@ -89,6 +101,11 @@ std::string validate(const DaemonConfig& c) {
   if (!(c.estimate_timeout_s > 0.0 && std::isfinite(c.estimate_timeout_s))) return "failsafe.estimate_timeout_s must be positive";
   if (!(c.failsafe_descent_s >= 0.0 && std::isfinite(c.failsafe_descent_s))) return "failsafe.descent_s must be >= 0";
   if (c.autostart && c.mission.empty()) return "mission.autostart needs mission.file";
+  for (double v : {c.swap_shadow_s, c.swap_blend_s, c.swap_window_s})
+    if (!(v >= 0.0 && v <= 60.0)) return "swap.shadow_s, blend_s and window_s must be in [0, 60]";
+  if (!(c.swap_max_error_growth_m > 0.0 && std::isfinite(c.swap_max_error_growth_m))) return "swap.max_error_growth_m must be positive";
+  if (!(c.swap_step_budget > 0.0 && c.swap_step_budget <= 1.0)) return "swap.step_budget must be in (0, 1]";
+  if (!(c.swap_vet_timeout_s > 0.0 && c.swap_vet_timeout_s <= 60.0)) return "swap.vet_timeout_s must be in (0, 60]";
   return {};
 }
 

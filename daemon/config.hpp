@@ -28,6 +28,14 @@ struct DaemonConfig {
   double failsafe_descent_s = 3.0;     // open-loop descent before the motors stop
   double status_rate_hz = 10.0;
   int domain_id = 0;
+
+  // Hot-swap (flightctl swap, a mission item's swap:); times in loop time.
+  double swap_shadow_s = 0.5;          // candidate runs beside the active controller this long
+  double swap_blend_s = 0.2;           // what handover leaves of the output difference fades this fast
+  double swap_window_s = 3.0;          // after the switch: misbehaviour rolls back
+  double swap_max_error_growth_m = 0.5;
+  double swap_step_budget = 0.25;      // step() may take this share of the loop period
+  double swap_vet_timeout_s = 5.0;     // wall time for the out-of-process vetting
 };
 
 // Reads the file. Returns an empty string on success, otherwise a message naming the key.

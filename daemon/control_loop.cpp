@@ -70,6 +70,11 @@ void ControlLoop::on_estimate(const Estimate& e) {
 
 bool ControlLoop::push_command(const CommandEvent& ev) { return commands_.try_push(ev); }
 
+bool ControlLoop::offer_swap(const SwapOffer& offer) {
+  std::lock_guard<std::mutex> l(offer_mutex_);
+  return offers_.try_push(offer);
+}
+
 // Set once by the RT thread before its loop starts (the mutex is never taken inside the loop).
 void ControlLoop::set_rt_message(const std::string& m) {
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
@@ -137,8 +142,37 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
     else core_.apply(ev, now_ns);
   }
 
+  SwapOffer offer;
+  auto& sw = core_.controller_switch();
+  while (offers_.try_pop(offer)) {
+    if (offer.mission_item >= 0) {
+      if (!core_.prepare_mission_swap(static_cast<size_t>(offer.mission_item), offer.plugin, offer.policy))
+        (void)released_.try_push(offer.plugin);
+    } else {
+      sw.offer(offer.plugin, offer.policy, offer.id);
+    }
+  }
+  sw.set_missed_total(stats_.overruns);
+
   PublishItem item;
   item.out = core_.cycle(now_ns, fresh);
+  if (core_.stepped()) (void)samples_.try_push(VetSample{core_.last_input(), core_.last_output()});
+  const LoadedPlugin* gone = nullptr;
+  while (sw.pop_released(gone)) {
+    // The manager drains this every few ms; should it ever be full, keep the instance alive
+    // (a leak) rather than let anyone destroy what might still be referenced.
+    (void)released_.try_push(gone);
+  }
+  SwapReport rep;
+  bool swap_event = false;
+  while (sw.pop_report(rep)) {
+    (void)swap_reports_.try_push(rep);
+    stats_.last_swap = rep;
+    swap_event = true;
+  }
+  stats_.active = sw.active();
+  stats_.previous = sw.previous();
+  stats_.candidate = sw.candidate();
   item.stamp_ns = now_ns;
   const Estimate& used = core_.estimate();
   item.sample_stamp_ns = used.stamp_ns;
@@ -169,7 +203,8 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   stats_.event = core_.last_event();
   // A 2 kB copy every few cycles is cheap; every cycle would be wasteful. Mode changes and
   // events go out at once.
-  if ((stats_.core.cycles & 7) == 0 || stats_.event.seq != published_event_seq_ || stats_.mode != published_mode_) {
+  if ((stats_.core.cycles & 7) == 0 || swap_event || stats_.event.seq != published_event_seq_ ||
+      stats_.mode != published_mode_) {
     snapshots_.write(stats_);
     published_event_seq_ = stats_.event.seq;
     published_mode_ = stats_.mode;

@@ -24,6 +24,7 @@
 #include "flight/rt/spsc_queue.hpp"
 #include "flight/rt/triple_buffer.hpp"
 #include "flight_core.hpp"
+#include "plugin_vetting.hpp"
 
 namespace flight::daemon {
 
@@ -40,6 +41,19 @@ struct LoopSnapshot {
   // Real time only (lockstep stamps are simulated time): from the instant the camera saw the
   // vehicle to the command computed from it, and the part of that spent reaching flightd.
   rt::LatencyHistogram sensor_to_actuator, mocap_transport;
+  // Controllers: compared by address only (the manager owns them and knows their names).
+  const LoadedPlugin* active = nullptr;
+  const LoadedPlugin* previous = nullptr;
+  const LoadedPlugin* candidate = nullptr;
+  SwapReport last_swap;  // seq 0: none yet
+};
+
+// A swap handed from the manager to the RT thread.
+struct SwapOffer {
+  const LoadedPlugin* plugin = nullptr;
+  SwapPolicy policy;
+  uint32_t id = 0;
+  int mission_item = -1;  // >= 0: prepared for that mission item's `swap:` instead of now
 };
 
 // A cycle's result on its way to the publisher thread.
@@ -61,6 +75,13 @@ class ControlLoop {
 
   void on_estimate(const Estimate& e);        // [DDS listener thread]
   bool push_command(const CommandEvent& ev);  // [service thread]
+  // Hot-swap plumbing for the plugin manager. [non-rt threads; offer is serialised internally]
+  bool offer_swap(const SwapOffer& offer);
+  bool pop_released(const LoadedPlugin*& p) { return released_.try_pop(p); }
+  bool pop_swap_report(SwapReport& r) { return swap_reports_.try_pop(r); }
+  bool pop_sample(VetSample& s) { return samples_.try_pop(s); }
+  // The controller the loop was built with, for the manager to own from now on.
+  std::unique_ptr<LoadedPlugin> release_initial_plugin() { return std::move(plugin_); }
   // What the RT thread last reported. [any non-RT thread]
   LoopSnapshot snapshot();
 
@@ -97,6 +118,11 @@ class ControlLoop {
   sem_t estimate_ready_{};
   rt::SpscQueue<CommandEvent, 64> commands_;
   rt::SpscQueue<PublishItem, 1024> outbox_;
+  std::mutex offer_mutex_;  // producers' side only: the RT thread pops without it
+  rt::SpscQueue<SwapOffer, 16> offers_;
+  rt::SpscQueue<const LoadedPlugin*, 64> released_;
+  rt::SpscQueue<SwapReport, 64> swap_reports_;
+  rt::SpscQueue<VetSample, 512> samples_;
   sem_t outbox_ready_{};
   rt::TripleBuffer<LoopSnapshot> snapshots_;
   LoopSnapshot stats_;  // RT thread's own

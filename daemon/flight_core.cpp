@@ -212,6 +212,7 @@ void FlightCore::to_rotors(const flight_plugin_output& out, int32_t kind, CycleO
 
 CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
   ++counters_.cycles;
+  stepped_ = false;
   CycleOutput o;
   if (fresh) {
     // Freshness is judged by the estimate's own stamp, not by its arrival: an estimator that keeps
@@ -306,6 +307,8 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
   flight_plugin_output out{};
   out.struct_size = sizeof(out);
   const int32_t rc = switch_.step(in, last_output_, out, now_ns);
+  last_input_ = in;
+  stepped_ = true;
   last_step_ns_ = now_ns;
   // The output must have exactly the values its kind needs, all finite: to_rotors reads that many.
   const uint32_t expected = output_kind_ == FLIGHT_OUTPUT_THRUST_TORQUE ? 4u : static_cast<uint32_t>(vehicle_.rotor_count);

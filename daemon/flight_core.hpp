@@ -102,6 +102,11 @@ class FlightCore {
   [[nodiscard]] const EventText& last_event() const { return event_; }
   [[nodiscard]] bool estimate_ok(int64_t now_ns) const;
   [[nodiscard]] const Estimate& estimate() const { return est_; }
+  // The controller's input and applied output of the last cycle that stepped one (for vetting a
+  // candidate on recent real inputs); stepped() says whether this cycle did.
+  [[nodiscard]] const flight_plugin_input& last_input() const { return last_input_; }
+  [[nodiscard]] const flight_plugin_output& last_output() const { return last_output_; }
+  [[nodiscard]] bool stepped() const { return stepped_; }
 
  private:
   static bool plausible(const Estimate& e);
@@ -147,6 +152,8 @@ class FlightCore {
   int64_t failsafe_start_ns_ = 0;
   int consecutive_plugin_errors_ = 0;
   flight_plugin_output last_output_{};
+  flight_plugin_input last_input_{};
+  bool stepped_ = false;
 
   CoreCounters counters_;
   EventText event_;

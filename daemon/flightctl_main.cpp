@@ -5,6 +5,8 @@
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -66,6 +68,23 @@ void print_stats_text(const nlohmann::json& j, bool hist) {
   }
 }
 
+void print_plugins_text(const nlohmann::json& j) {
+  std::printf("active   %s\n", j.value("active", "").c_str());
+  std::printf("warm     %s\n", j.value("warm", "").empty() ? "-" : j.value("warm", "").c_str());
+  if (!j.value("shadow", "").empty()) std::printf("shadow   %s\n", j.value("shadow", "").c_str());
+  std::printf("loaded:\n");
+  for (const auto& p : j["loaded"])
+    std::printf("  %-26s %-8s %-9s %s\n", p.value("name", "").c_str(), p.value("version", "").c_str(),
+                p.value("role", "").c_str(), p.value("path", "").c_str());
+  std::printf("installed:");
+  for (const auto& n : j["installed"]) std::printf(" %s", n.get<std::string>().c_str());
+  std::printf("\nswaps:\n");
+  for (const auto& w : j["swaps"])
+    std::printf("  %-22s -> %-24s %s  (output step %.4f, deviation %.4f m, missed %llu)\n", w.value("from", "?").c_str(),
+                w.value("to", "?").c_str(), w.value("result", "").c_str(), w.value("output_step", 0.0),
+                w.value("deviation_m", 0.0), w.value("missed_cycles", 0ull));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -95,8 +114,29 @@ int main(int argc, char** argv) {
   auto* mission = app.add_subcommand("mission", "fly a mission file");
   std::string mission_file;
   mission->add_option("file", mission_file, "mission YAML (path as flightd sees it)")->required();
+  auto* swap = app.add_subcommand("swap", "hot-swap the controller in flight (vetted, shadow-run, bumpless, rolled back on misbehaviour)");
+  std::string swap_plugin, swap_params;
+  swap->add_option("plugin", swap_plugin, "plugin name (in flightd's plugin directory) or path")->required();
+  swap->add_option("--params", swap_params, "params file (YAML) for the new controller, read here and sent");
+  auto* plugins = app.add_subcommand("plugins", "controllers loaded (active, warm, shadow), installed, and every swap so far");
   CLI11_PARSE(app, argc, argv);
 
+  if (swap->parsed()) {
+    std::string text;
+    if (!swap_params.empty()) {
+      std::ifstream f(swap_params);
+      if (!f) {
+        std::cerr << "flightctl: cannot read " << swap_params << "\n";
+        return 2;
+      }
+      text.assign(std::istreambuf_iterator<char>(f), {});
+    }
+    req.kind(fm::REQUEST_SWAP);
+    req.argument(swap_plugin + "\n" + text);
+    // Vetting and the shadow run take a few seconds; wait for them unless told otherwise.
+    if (app.get_option("--timeout")->count() == 0) timeout_s = 15.0;
+  }
+  if (plugins->parsed()) req.kind(fm::REQUEST_PLUGINS);
   if (status->parsed()) req.kind(fm::REQUEST_STATUS);
   if (arm->parsed()) req.kind(fm::REQUEST_ARM);
   if (disarm->parsed()) req.kind(fm::REQUEST_DISARM);
@@ -173,6 +213,10 @@ int main(int argc, char** argv) {
     if (json) std::cout << (j.is_discarded() ? nlohmann::json{{"ok", reply.ok()}, {"message", reply.message()}} : j).dump(2) << "\n";
     else if (!j.is_discarded()) print_status_text(j);
     else std::cout << reply.message() << "\n";
+  } else if (req.kind() == fm::REQUEST_PLUGINS) {
+    auto j = nlohmann::json::parse(reply.message(), nullptr, false);
+    if (json || j.is_discarded()) std::cout << (j.is_discarded() ? reply.message() : j.dump(2)) << "\n";
+    else print_plugins_text(j);
   } else if (json) {
     std::cout << nlohmann::json{{"ok", reply.ok()}, {"message", reply.message()}}.dump() << "\n";
   } else {

@@ -28,6 +28,7 @@
 #include "flight/msg/StateEstimatePubSubTypes.h"
 #include "flight/rt/rt_thread.hpp"
 #include "plugin_loader.hpp"
+#include "plugin_manager.hpp"
 #include "status_json.hpp"
 
 namespace fm = flight::msg;
@@ -43,6 +44,13 @@ void on_signal(int) { g_stop = true; }
 constexpr int kExitConfig = 2;
 constexpr int kExitPlugin = 3;
 constexpr int kExitDds = 4;
+
+// The directory of this executable: flight-plugin-vet is installed beside flightd.
+std::string self_dir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : exe.parent_path().string();
+}
 
 template <size_t N>
 void copy_text(std::array<char, N>& dst, const std::string& s) {
@@ -228,6 +236,7 @@ int main(int argc, char** argv) {
     sp.yaw_rad(it.out.reference.yaw_rad);
     sp_writer->write(sp);
   };
+  std::unique_ptr<PluginManager> manager;  // made right after the loop; the status reads names from it
   auto make_status = [&](const LoopSnapshot& s) {
     fm::ControllerStatus st;
     st.stamp_ns(static_cast<uint64_t>(s.stamp_ns));
@@ -235,7 +244,7 @@ int main(int argc, char** argv) {
     st.step(s.step);
     st.armed(s.mode != Mode::disarmed);
     st.mode(to_msg(s.mode));
-    copy_text(st.controller(), controller_name);
+    copy_text(st.controller(), manager ? manager->name_of(s.active) : controller_name);
     st.mission_phase(s.phase);
     st.mission_complete(s.mission_complete);
     st.cycles(s.core.cycles);
@@ -248,6 +257,18 @@ int main(int argc, char** argv) {
     fill_timing(st.sensor_to_actuator(), s.sensor_to_actuator);
     fill_timing(st.mocap_transport(), s.mocap_transport);
     copy_text(st.last_event(), s.event.text);
+    const SwapReport& w = s.last_swap;
+    st.swap_seq(w.seq);
+    st.swap_final(w.final);
+    copy_text(st.swap_from(), w.from);
+    copy_text(st.swap_to(), w.to);
+    std::string result = swap_result_name(w.result);
+    if (w.reason[0]) result += std::string(": ") + w.reason;
+    copy_text(st.swap_result(), w.seq ? result : std::string());
+    st.swap_output_step(w.output_step);
+    st.swap_deviation_m(w.deviation_m);
+    st.swap_missed_cycles(w.missed_cycles);
+    st.swap_time_ns(static_cast<uint64_t>(w.switch_ns));
     return st;
   };
   std::string last_logged_event;
@@ -261,6 +282,20 @@ int main(int argc, char** argv) {
   };
 
   ControlLoop loop(cfg, vehicle, std::move(plugin), sink, status_sink);
+  ManagerConfig mc;
+  mc.plugin_dir = cfg.plugin_dir;
+  mc.require_root_owned = cfg.require_root_owned_plugins;
+  mc.model_path = cfg.vehicle_model;
+  mc.vet_program = (std::filesystem::path(self_dir()) / "flight-plugin-vet").string();
+  mc.period_s = period;
+  mc.vet_timeout_s = cfg.swap_vet_timeout_s;
+  mc.policy.shadow_cycles = static_cast<int>(cfg.swap_shadow_s * cfg.loop_rate_hz);
+  mc.policy.blend_cycles = static_cast<int>(cfg.swap_blend_s * cfg.loop_rate_hz);
+  mc.policy.window_cycles = static_cast<int>(cfg.swap_window_s * cfg.loop_rate_hz);
+  mc.policy.max_error_growth_m = cfg.swap_max_error_growth_m;
+  mc.policy.step_budget_s = cfg.swap_step_budget * period;
+  mc.policy.max_thrust_n = vehicle.rotor_count * vehicle.k_thrust * vehicle.rotor_speed_max_radps * vehicle.rotor_speed_max_radps;
+  manager = std::make_unique<PluginManager>(mc, vehicle, loop);
   std::deque<flight::mission::Mission> missions;  // kept alive for the loop: it holds raw pointers
 
   auto estimate_reader = participant->reader<fm::StateEstimate, fm::StateEstimatePubSubType>(
@@ -292,13 +327,24 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  if (cfg.autostart) loop.set_autostart(&autostart_mission);
+  if (cfg.autostart) {
+    // The mission's swaps are loaded and vetted before it starts, so that in lockstep each one
+    // happens at its item's simulated time whatever the vetting took in wall time.
+    if (auto err = manager->prepare_mission(autostart_mission); !err.empty()) {
+      spdlog::error("{}", err);
+      return kExitConfig;
+    }
+    loop.set_autostart(&autostart_mission);
+  }
   loop.start();
+  manager->start();
   spdlog::info("running at {} Hz in {} mode on DDS domain {}", cfg.loop_rate_hz,
                cfg.time_mode == TimeMode::lockstep ? "lockstep" : "real-time", dom);
 
   uint32_t reply_seq = 0;
+  std::mutex reply_m;  // swap replies come from the manager's thread
   auto reply = [&](const fm::ControlRequest& r, bool ok, const std::string& msg) {
+    std::lock_guard<std::mutex> l(reply_m);
     fm::ControlReply rep;
     rep.stamp_ns(static_cast<uint64_t>(flight::rt::monotonic_ns()));
     rep.seq(reply_seq++);
@@ -386,6 +432,10 @@ int main(int argc, char** argv) {
           reply(r, false, "mission refused: " + e);
           break;
         }
+        if (auto e = manager->prepare_mission(m); !e.empty()) {
+          reply(r, false, "mission refused: " + e);
+          break;
+        }
         missions.push_back(std::move(m));
         ev.kind = CommandEvent::start_mission;
         ev.mission = &missions.back();
@@ -397,9 +447,24 @@ int main(int argc, char** argv) {
         reply(r, what.find("started") != std::string::npos, what);
         break;
       }
+      case fm::REQUEST_SWAP: {
+        const std::string arg = r.argument();
+        const auto nl = arg.find('\n');
+        const std::string name = arg.substr(0, nl);
+        const std::string params = nl == std::string::npos ? std::string() : arg.substr(nl + 1);
+        if (name.empty()) {
+          reply(r, false, "swap refused: no plugin named");
+          break;
+        }
+        spdlog::info("swap to '{}' requested", name);
+        manager->request_swap(name, params, [&reply, r](const SwapOutcome& o) { reply(r, o.ok, o.message); });
+        break;
+      }
+      case fm::REQUEST_PLUGINS: reply(r, true, manager->plugins_json().dump()); break;
     }
   }
   spdlog::info("stopping");
+  manager->stop();
   participant->close(estimate_reader);
   loop.stop();
   // Last word to the motors: stop.

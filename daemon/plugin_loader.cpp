@@ -10,10 +10,8 @@
 
 namespace flight::daemon {
 
-namespace {
-
 // The file checks of DESIGN.md's hot-swap section, done before dlopen() runs any of its code.
-std::string check_file(const std::string& path, const PluginPolicy& policy) {
+std::string check_plugin_file(const std::string& path, const PluginPolicy& policy) {
   struct stat st {};
   if (lstat(path.c_str(), &st) != 0) return "plugin '" + path + "' does not exist";
   if (S_ISLNK(st.st_mode)) {
@@ -43,8 +41,6 @@ std::string check_file(const std::string& path, const PluginPolicy& policy) {
     return "plugin '" + path + "' is not a shared library (no ELF header)";
   return {};
 }
-
-}  // namespace
 
 flight_vehicle to_abi(const model::VehicleModel& m) {
   flight_vehicle v{};
@@ -78,7 +74,7 @@ LoadedPlugin::~LoadedPlugin() {
 std::unique_ptr<LoadedPlugin> load_plugin(const std::string& path, const PluginPolicy& policy,
                                           const flight_vehicle& vehicle, const std::string& params_yaml,
                                           double period_s, std::string& err) {
-  if (err = check_file(path, policy); !err.empty()) return nullptr;
+  if (err = check_plugin_file(path, policy); !err.empty()) return nullptr;
   std::unique_ptr<LoadedPlugin> p(new LoadedPlugin());
   p->path_ = path;
   // RTLD_NOW: an unresolved symbol fails here, not in the middle of a flight.

@@ -43,6 +43,9 @@ class LoadedPlugin {
 // name_or_path: "pid_cascade" (looked up as <allowed_dir>/pid_cascade.so) or a path to a .so.
 std::string resolve_plugin_path(const std::string& name_or_path, const std::string& plugin_dir);
 
+// Where the file is, who owns it, who may write it, whether it is ELF: empty when acceptable.
+std::string check_plugin_file(const std::string& path, const PluginPolicy& policy);
+
 // Checks the file, loads it, checks the ABI, creates an instance. nullptr + err on any failure.
 std::unique_ptr<LoadedPlugin> load_plugin(const std::string& path, const PluginPolicy& policy,
                                           const flight_vehicle& vehicle, const std::string& params_yaml,

@@ -18,3 +18,10 @@ failsafe:
   descent_s: 3.0             # blind descent time before the motors stop
 dds:
   domain_id: 0               # FLIGHT_DOMAIN_ID in the environment overrides
+swap:                        # hot-swap: flightctl swap NAME, or swap: NAME on a mission item
+  shadow_s: 0.5              # the candidate runs beside the active controller, outputs checked, not applied
+  blend_s: 0.2               # what handover() leaves of the output difference fades out over this
+  window_s: 3.0              # after the switch: misbehaviour rolls back to the previous controller
+  max_error_growth_m: 0.5    # rollback when the tracking error grows this much over its level at the switch
+  step_budget: 0.25          # step() may take this share of the loop period
+  vet_timeout_s: 5.0         # out-of-process vetting (create, handover, 300 step calls) must answer in this

@@ -145,6 +145,8 @@ int main(int argc, char** argv) {
   bool crashed = false;
   fm::ControllerStatus status;
   bool have_status = false;
+  std::vector<fm::ControllerStatus> swap_reports;  // one status per settled swap (refused, rolled back, switched)
+  uint64_t last_swap_seq = 0;
   int64_t first_truth_wall = 0, last_truth_wall = 0;
   auto wall_ns = [] {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -183,6 +185,10 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> l(m);
         status = s;
         have_status = true;
+        if (s.swap_seq() > last_swap_seq) {
+          last_swap_seq = s.swap_seq();
+          if (s.swap_final()) swap_reports.push_back(s);
+        }
       },
       err);
   if (!truth_r || !sp_r || !status_r || !est_r) {
@@ -329,7 +335,7 @@ int main(int argc, char** argv) {
     samples.push_back(smp);
   }
   std::vector<PhaseInfo> info;
-  static const char* type_names[] = {"takeoff", "hover", "goto", "waypoints", "land"};
+  static const char* type_names[] = {"takeoff", "hover", "goto", "waypoints", "land", "circle"};
   for (const auto& it : mission.items()) info.push_back({it.name, type_names[static_cast<int>(it.type)]});
   const auto phases = phase_metrics(samples, info);
 
@@ -361,6 +367,42 @@ int main(int argc, char** argv) {
             {"wake_p99_us", w.p99_us()}, {"wake_max_us", w.max_us()}, {"cycle_p99_us", c.p99_us()},
             {"estimate_rejected", status.estimate_rejected()}, {"plugin_errors", status.plugin_errors()}};
   }
+  // Every swap, with what flightd measured and what the truth says: the tracking error of the
+  // true position in the 3 s after the switch above its level in the 1 s before, and how much
+  // height was lost against the reference over the same windows.
+  nlohmann::json swaps = nlohmann::json::array();
+  if (!swap_reports.empty()) std::printf("\n%-24s %-24s %-44s %8s %9s %9s %7s\n", "swap from", "to", "result", "step", "dev (cm)", "true (cm)", "missed");
+  for (const auto& w : swap_reports) {
+    const double ts = w.swap_time_ns() ? static_cast<double>(static_cast<int64_t>(w.swap_time_ns()) - mission_t0) * 1e-9 : -1.0;
+    double before = 0, after = 0, z_before = 0, z_after = 0;
+    for (const auto& smp : samples) {
+      if (ts < 0) break;
+      double e2 = 0;
+      for (int k = 0; k < 3; ++k) e2 += (smp.position[k] - smp.reference[k]) * (smp.position[k] - smp.reference[k]);
+      const double e = std::sqrt(e2), low = smp.reference[2] - smp.position[2];
+      if (smp.t_s >= ts - 1.0 && smp.t_s < ts) {
+        before = std::max(before, e);
+        z_before = std::max(z_before, low);
+      } else if (smp.t_s >= ts && smp.t_s < ts + 3.0) {
+        after = std::max(after, e);
+        z_after = std::max(z_after, low);
+      }
+    }
+    const std::string result(w.swap_result().data());
+    nlohmann::json e = {{"from", std::string(w.swap_from().data())},
+                        {"to", std::string(w.swap_to().data())},
+                        {"result", result},
+                        {"time_s", ts},
+                        {"output_step", w.swap_output_step()},
+                        {"deviation_m", w.swap_deviation_m()},
+                        {"true_deviation_m", std::max(0.0, after - before)},
+                        {"altitude_loss_m", std::max(0.0, z_after - z_before)},
+                        {"missed_cycles", w.swap_missed_cycles()}};
+    std::printf("%-24s %-24s %-44.44s %8.4f %9.2f %9.2f %7llu\n", w.swap_from().data(), w.swap_to().data(), result.c_str(),
+                w.swap_output_step(), w.swap_deviation_m() * 100, e["true_deviation_m"].get<double>() * 100,
+                static_cast<unsigned long long>(w.swap_missed_cycles()));
+    swaps.push_back(e);
+  }
   const bool ok = failure.empty() && complete;
   if (ok) std::printf("result: ok (mission complete, landed and disarmed)\n");
   else std::printf("result: FAILED: %s\n", failure.empty() ? "mission not complete" : failure.c_str());
@@ -378,6 +420,7 @@ int main(int argc, char** argv) {
                             {"realtime_factor", ratio},
                             {"truth_samples", truth.size()},
                             {"flightd", loop},
+                            {"swaps", swaps},
                             {"phases", j_phases}};
   for (const auto& p : phases) summary[p.name] = to_json(p);  // hover.rms_m, step.overshoot_pct ...
   if (!json_path.empty()) {
