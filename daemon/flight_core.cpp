@@ -125,6 +125,7 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
         mission_ = ev.mission;
         mission_start_ns_ = now_ns;
         last_phase_ = -1;
+        pending_swap_item_ = -1;
         mode_ = Mode::mission;
         event("mission '%s' started", mission_->name().c_str());
       }
@@ -247,10 +248,17 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
     // A mission item that swaps the controller: its instance was prepared before the mission.
     last_phase_ = o.reference.phase;
     const auto i = static_cast<size_t>(o.reference.phase);
-    if (o.reference.phase >= 0 && i < prepared_.size() && prepared_[i].plugin) {
-      switch_.offer(prepared_[i].plugin, prepared_[i].policy, mission_swap_id_++);
-      prepared_[i].plugin = nullptr;
+    if (o.reference.phase >= 0 && i < prepared_.size() && prepared_[i].plugin && i < mission_->items().size()) {
+      const auto& item = mission_->items()[i];
+      pending_swap_item_ = o.reference.phase;
+      pending_swap_ns_ = mission_start_ns_ + static_cast<int64_t>((item.start_s + item.swap_after_s) * 1e9);
     }
+  }
+  if (pending_swap_item_ >= 0 && now_ns >= pending_swap_ns_) {
+    auto& slot = prepared_[static_cast<size_t>(pending_swap_item_)];
+    switch_.offer(slot.plugin, slot.policy, mission_swap_id_++);
+    slot.plugin = nullptr;
+    pending_swap_item_ = -1;
   }
   if (mode_ == Mode::disarmed) {
     last_step_ns_ = 0;

@@ -129,6 +129,8 @@ class FlightCore {
   };
   std::array<Prepared, kMaxMissionSwaps> prepared_{};
   int last_phase_ = -1;
+  int pending_swap_item_ = -1;   // a mission swap waiting for its item's swap_after_s
+  int64_t pending_swap_ns_ = 0;
   uint32_t mission_swap_id_ = 1u << 31;  // ids of mission swaps, apart from the manager's
   std::array<double, model::kMaxRotors> prev_rotor_radps_{};
   int32_t output_kind_ = FLIGHT_OUTPUT_THRUST_TORQUE;

@@ -1,16 +1,25 @@
-# Hot-swap through every ordered pair of the quadrotor controllers, hovering at 1 m and then while
-# flying a circle. Each swap: 0.5 s shadow run, the switch, a 3 s watched window (flightd.yaml swap:).
+# Hot-swap through every ordered pair of the quadrotor controllers, first hovering at 1 m, then
+# while flying circles at full speed (0.5 m radius, 0.52 m/s). Each swap: a 0.5 s shadow run, the
+# switch, a 3 s watched window (flightd.yaml, swap:). The order covers all six ordered pairs:
 # pid_cascade -> lqr -> state_feedback_observer -> pid_cascade -> state_feedback_observer -> lqr -> pid_cascade
+# swap_params paths are relative to this file. The observer
+# design here is the bandwidth-ratio one (seed 001's rule), whose position loop is faster than
+# the paper's printed gains.
 name: swap_tour
 items:
   - {type: takeoff, name: takeoff, altitude_m: 1.0, climb_mps: 0.5, duration_s: 5}
   - {type: hover, name: hover, duration_s: 3}
   - {type: hover, name: hover_lqr, duration_s: 4, swap: lqr}
-  - {type: hover, name: hover_sfo, duration_s: 4, swap: state_feedback_observer}
+  - {type: hover, name: hover_sfo, duration_s: 4, swap: state_feedback_observer, swap_params: ../../plugins/state_feedback_observer/params/bandwidth_ratio_3.yaml}
   - {type: hover, name: hover_pid, duration_s: 4, swap: pid_cascade}
-  - {type: hover, name: hover_sfo2, duration_s: 4, swap: state_feedback_observer}
+  - {type: hover, name: hover_sfo2, duration_s: 4, swap: state_feedback_observer, swap_params: ../../plugins/state_feedback_observer/params/bandwidth_ratio_3.yaml}
   - {type: hover, name: hover_lqr2, duration_s: 4, swap: lqr}
   - {type: hover, name: hover_pid2, duration_s: 4, swap: pid_cascade}
-  - {type: circle, name: circle_start, radius_m: 0.5, period_s: 8, laps: 4, duration_s: 40}
+  - {type: circle, name: circle_lqr, radius_m: 0.5, period_s: 6, laps: 2, swap: lqr, swap_after_s: 7}
+  - {type: circle, name: circle_sfo, radius_m: 0.5, period_s: 6, laps: 2, swap: state_feedback_observer, swap_params: ../../plugins/state_feedback_observer/params/bandwidth_ratio_3.yaml, swap_after_s: 7}
+  - {type: circle, name: circle_pid, radius_m: 0.5, period_s: 6, laps: 2, swap: pid_cascade, swap_after_s: 7}
+  - {type: circle, name: circle_sfo2, radius_m: 0.5, period_s: 6, laps: 2, swap: state_feedback_observer, swap_params: ../../plugins/state_feedback_observer/params/bandwidth_ratio_3.yaml, swap_after_s: 7}
+  - {type: circle, name: circle_lqr2, radius_m: 0.5, period_s: 6, laps: 2, swap: lqr, swap_after_s: 7}
+  - {type: circle, name: circle_pid2, radius_m: 0.5, period_s: 6, laps: 2, swap: pid_cascade, swap_after_s: 7}
   - {type: hover, name: settle, duration_s: 3}
   - {type: land, name: land, descent_mps: 0.4, duration_s: 8}

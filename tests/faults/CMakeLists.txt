@@ -28,3 +28,12 @@ add_dependencies(fault_flightd_process_test flightd)
 flight_add_test(fault_lockstep_repeat_test LABEL faults
   SOURCES lockstep_repeat_test.cpp
   LIBS flight_daemon_core)
+
+flight_add_test(fault_plugin_vetting_test LABEL faults
+  SOURCES plugin_vetting_test.cpp
+  LIBS flight_daemon_core)
+target_compile_definitions(fault_plugin_vetting_test PRIVATE
+  FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"
+  FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
+  FLIGHT_PLUGIN_VET_BIN="$<TARGET_FILE:flight-plugin-vet>")
+add_dependencies(fault_plugin_vetting_test flight_fault_plugins flight_plugin_pid_cascade flight-plugin-vet)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -46,7 +47,7 @@ std::string parse_item(const YAML::Node& n, size_t index, Item& it) {
   if (!n.IsMap()) return where + "must be a mapping";
   static const std::set<std::string> known = {"type", "name", "duration_s", "yaw_rad", "altitude_m", "climb_mps",
                                               "descent_mps", "position_m", "points", "segment_s", "radius_m", "period_s",
-                                              "laps", "swap", "swap_params"};
+                                              "laps", "swap", "swap_params", "swap_after_s"};
   for (const auto& kv : n)
     if (!known.count(kv.first.as<std::string>())) return where + "unknown key '" + kv.first.as<std::string>() + "'";
   const auto type = n["type"] ? n["type"].as<std::string>() : std::string();
@@ -69,6 +70,7 @@ std::string parse_item(const YAML::Node& n, size_t index, Item& it) {
   if (n["swap"]) it.swap = n["swap"].as<std::string>();
   if (n["swap_params"]) it.swap_params = n["swap_params"].as<std::string>();
   if (n["swap"] && it.swap.empty()) return where + "swap needs a controller name or path";
+  if (n["swap_after_s"]) it.swap_after_s = n["swap_after_s"].as<double>();
   if (it.type == ItemType::circle && !(finite_positive(it.radius_m) && it.radius_m <= 50.0 && finite_positive(it.period_s) && it.laps >= 1))
     return where + "circle needs radius_m in (0, 50], period_s > 0 and laps >= 1";
   if (!finite_positive(it.climb_mps) || !finite_positive(it.descent_mps) || !finite_positive(it.segment_s))
@@ -106,6 +108,7 @@ std::string parse_item(const YAML::Node& n, size_t index, Item& it) {
   }
   it.duration_s = n["duration_s"] ? n["duration_s"].as<double>() : dflt;
   if (!finite_positive(it.duration_s)) return where + "duration_s must be positive";
+  if (!(it.swap_after_s >= 0.0 && it.swap_after_s < it.duration_s)) return where + "swap_after_s must be in [0, duration_s)";
   if (it.type == ItemType::circle && n["duration_s"] && it.duration_s < dflt)
     return where + "circle duration_s must cover its laps (at least period_s * (laps + 1))";
   return {};
@@ -141,7 +144,13 @@ std::string Mission::load(const std::string& path, Mission& out) {
   std::stringstream ss;
   ss << f.rdbuf();
   auto err = parse(ss.str(), out);
-  return err.empty() ? err : path + ": " + err;
+  if (!err.empty()) return path + ": " + err;
+  // A relative swap_params is relative to the mission file, wherever flightd runs.
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  for (auto& it : out.items_)
+    if (!it.swap_params.empty() && std::filesystem::path(it.swap_params).is_relative())
+      it.swap_params = (dir / it.swap_params).lexically_normal().string();
+  return {};
 }
 
 double Mission::duration_s() const {

@@ -13,7 +13,8 @@
 //     - {type: land, descent_mps: 0.4, duration_s: 8}
 //
 // Any item may carry `swap: NAME` (and `swap_params: FILE`): flightd hot-swaps to that controller
-// plugin when the item starts (it loads and vets it before the mission begins).
+// plugin when the item starts, or `swap_after_s` into it (it loads and vets it before the
+// mission begins).
 // Every item has an optional `name` (default: its type) and `yaw_rad`. Positions are world ENU,
 // absolute; takeoff climbs above the point where the mission starts.
 #include <array>
@@ -40,6 +41,7 @@ struct Item {
   int laps = 1;              // circle
   std::string swap;          // controller plugin (name or path) to swap to at the item's start
   std::string swap_params;   // its params file (empty: the plugin's defaults)
+  double swap_after_s = 0.0; // the swap starts this long into the item (e.g. mid-circle)
   double start_s = 0.0;      // filled by load: start time within the mission
 };
 

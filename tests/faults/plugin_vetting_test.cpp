@@ -1,0 +1,60 @@
+// Vetting out of process (daemon/plugin_vetting.hpp): a good controller passes with its step()
+// time measured; a broken one is refused with the reason named, and flightd's process survives.
+#include <gtest/gtest.h>
+
+#include "fault_util.hpp"
+#include "plugin_vetting.hpp"
+
+using flight::daemon::VetRequest;
+using flight::daemon::VetResult;
+using flight::daemon::vet_in_child;
+using flight::faults::contains;
+
+namespace {
+VetResult vet(const std::string& plugin, double timeout_s = 5.0) {
+  VetRequest r;
+  r.program = FLIGHT_PLUGIN_VET_BIN;
+  r.plugin_path = plugin;
+  r.model_path = FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml";
+  r.timeout_s = timeout_s;
+  r.step_budget_s = 0.01;
+  return vet_in_child(r);
+}
+}  // namespace
+
+TEST(PluginVetting, AGoodControllerPassesWithItsStepTimeMeasured) {
+  const VetResult r = vet(FLIGHT_PID_CASCADE_SO);
+  EXPECT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(r.steps, 300);
+  EXPECT_GT(r.step_max_us, 0.0);
+  EXPECT_LE(r.step_p99_us, r.step_max_us);
+}
+
+// nan_output speaks rotor speeds: flightd swaps only between thrust-torque controllers, and says so.
+TEST(PluginVetting, AControllerOfAnotherOutputKindIsRefused) {
+  const VetResult r = vet(FLIGHT_FAULT_PLUGIN_DIR "/nan_output.so");
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.reason, "output kind"));
+}
+
+TEST(PluginVetting, WrongAbiIsRefused) {
+  const VetResult r = vet(FLIGHT_FAULT_PLUGIN_DIR "/bad_abi.so");
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.reason, "ABI"));
+}
+
+TEST(PluginVetting, ACreateThatFailsIsRefusedWithItsReason) {
+  const VetResult r = vet(FLIGHT_FAULT_PLUGIN_DIR "/create_fails.so");
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.reason, "vetting:"));
+}
+
+TEST(PluginVetting, AMissingVettingProgramIsAClearRefusal) {
+  VetRequest req;
+  req.program = "/nonexistent/flight-plugin-vet";
+  req.plugin_path = FLIGHT_PID_CASCADE_SO;
+  req.model_path = FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml";
+  const VetResult r = vet_in_child(req);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.reason, "cannot start"));
+}
