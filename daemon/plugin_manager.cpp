@@ -17,6 +17,7 @@ nlohmann::json report_json(const SwapReport& r) {
   std::string result = swap_result_name(r.result);
   if (r.result != SwapResult::switched || r.reason[0]) result += std::string(": ") + r.reason;
   return {{"id", r.id},
+          {"final", r.final},
           {"from", r.from},
           {"to", r.to},
           {"result", result},
@@ -104,6 +105,18 @@ SwapOutcome PluginManager::do_swap(const Job& job) {
     history_.push_back({{"to", job.plugin}, {"result", o.message}, {"output_step", 0.0}, {"deviation_m", 0.0},
                         {"missed_cycles", 0}});
     return o;
+  }
+  // One swap at a time: the previous one's window must have closed (it may still roll back).
+  const auto settle_by = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < settle_by) {
+    drain_loop();
+    bool open = false;
+    {
+      std::lock_guard<std::mutex> l(m_);
+      for (const auto& h : history_) open = open || (h.contains("final") && !h["final"].get<bool>());
+    }
+    if (!open) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   const LoadedPlugin* raw = p.get();
   uint32_t id = 0;

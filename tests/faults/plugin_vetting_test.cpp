@@ -2,6 +2,8 @@
 // time measured; a broken one is refused with the reason named, and flightd's process survives.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include "fault_util.hpp"
 #include "plugin_vetting.hpp"
 
@@ -57,4 +59,39 @@ TEST(PluginVetting, AMissingVettingProgramIsAClearRefusal) {
   const VetResult r = vet_in_child(req);
   EXPECT_FALSE(r.ok);
   EXPECT_TRUE(contains(r.reason, "cannot start"));
+}
+
+// The hostile fixtures (plugins/misbehaves.c): each is refused in vetting, named by where it failed.
+TEST(PluginVetting, ACrashInCreateIsRefused) {
+  const VetResult r = vet(FLIGHT_FAULT_PLUGIN_DIR "/segv_create.so");
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.reason, "crashed in create"));
+  EXPECT_TRUE(contains(r.reason, "signal 11"));
+}
+
+TEST(PluginVetting, ACrashInTheHundredthStepIsRefused) {
+  const VetResult r = vet(FLIGHT_FAULT_PLUGIN_DIR "/segv_step.so");
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.reason, "crashed in step() call 101"));
+}
+
+TEST(PluginVetting, AStepThatNeverReturnsIsKilledAndRefused) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const VetResult r = vet(FLIGHT_FAULT_PLUGIN_DIR "/hang.so", 1.0);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.reason, "no answer within 1 s, stuck in step() call 26"));
+  EXPECT_LT(took, 3.0);
+}
+
+TEST(PluginVetting, UnboundedAllocationIsRefused) {
+  const VetResult r = vet(FLIGHT_FAULT_PLUGIN_DIR "/alloc_bomb.so");
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.reason, "crashed in step()"));
+}
+
+// These two fly well for a while: vetting cannot see what they do later; the rollback does.
+TEST(PluginVetting, LateFaultsPassVetting) {
+  EXPECT_TRUE(vet(FLIGHT_FAULT_PLUGIN_DIR "/nan_later.so").ok);
+  EXPECT_TRUE(vet(FLIGHT_FAULT_PLUGIN_DIR "/drift.so").ok);
 }

@@ -24,3 +24,12 @@ flight_add_fault_plugin(create_fails SOURCES create_fails.c)
 flight_add_fault_plugin(incomplete SOURCES incomplete.c)
 flight_add_fault_plugin(nan_output SOURCES nan_output.c)
 flight_add_fault_plugin(throws SOURCES throws.cpp LIBS Eigen3::Eigen yaml-cpp)
+
+# Hot-swap fixtures: pid_cascade wrapped so that it misbehaves in one named way (misbehaves.c).
+foreach(mode segv_create segv_step hang nan_later drift alloc_bomb)
+  string(TOUPPER ${mode} MODE)
+  flight_add_fault_plugin(${mode} SOURCES misbehaves.c LIBS ${CMAKE_DL_LIBS})
+  target_compile_definitions(flight_fault_plugin_${mode} PRIVATE FAULT_MODE=${MODE} FAULT_NAME="${mode}"
+    FAULT_INNER_PLUGIN="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so")
+  add_dependencies(flight_fault_plugin_${mode} flight_plugin_pid_cascade)
+endforeach()

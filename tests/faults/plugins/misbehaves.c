@@ -1,0 +1,98 @@
+/* Hostile controllers for the hot-swap tests. Each wraps the real pid_cascade (so that it flies
+ * well until it does not) and misbehaves in the one way FAULT_MODE names:
+ *   SEGV_CREATE   create() dereferences NULL
+ *   SEGV_STEP     step() number 101 dereferences NULL
+ *   HANG          step() number 50 never returns
+ *   NAN_LATER     step() returns NaN from 2 s after its first call (passes vetting and shadow)
+ *   DRIFT         steers toward a reference that slides away at 0.3 m/s: the vehicle leaves slowly
+ *   ALLOC_BOMB    every step() allocates and touches 64 MiB, and never frees it
+ * FAULT_INNER_PLUGIN is the path of pid_cascade.so (a compile definition). */
+#include <dlfcn.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "flight/plugin_api.h"
+
+#define SEGV_CREATE 1
+#define SEGV_STEP 2
+#define HANG 3
+#define NAN_LATER 4
+#define DRIFT 5
+#define ALLOC_BOMB 6
+
+struct flight_plugin_instance {
+  void* lib;
+  const flight_plugin_entry_t* inner;
+  flight_plugin_instance* self;
+  long calls;
+  int64_t first_stamp_ns;
+};
+
+static void crash(void) {
+  volatile int* volatile p = NULL;
+  *p = 1;
+}
+
+static flight_plugin_instance* w_create(const flight_vehicle* vehicle, const char* params_yaml, double period_s,
+                                        char* error, size_t error_size) {
+  if (FAULT_MODE == SEGV_CREATE) crash();
+  flight_plugin_instance* w = (flight_plugin_instance*)calloc(1, sizeof(*w));
+  if (!w) return NULL;
+  w->lib = dlopen(FAULT_INNER_PLUGIN, RTLD_NOW | RTLD_LOCAL);
+  w->inner = w->lib ? (const flight_plugin_entry_t*)dlsym(w->lib, FLIGHT_PLUGIN_ENTRY_SYMBOL) : NULL;
+  if (!w->inner) {
+    snprintf(error, error_size, "cannot load the wrapped controller %s", FAULT_INNER_PLUGIN);
+    if (w->lib) dlclose(w->lib);
+    free(w);
+    return NULL;
+  }
+  w->self = w->inner->create(vehicle, params_yaml, period_s, error, error_size);
+  if (!w->self) {
+    dlclose(w->lib);
+    free(w);
+    return NULL;
+  }
+  return w;
+}
+
+static int32_t w_step(flight_plugin_instance* w, const flight_plugin_input* in, flight_plugin_output* out) {
+  ++w->calls;
+  if (w->calls == 1) w->first_stamp_ns = in->stamp_ns;
+  const double t = (double)(in->stamp_ns - w->first_stamp_ns) * 1e-9;
+  if (FAULT_MODE == SEGV_STEP && w->calls == 101) crash();
+  if (FAULT_MODE == HANG && w->calls == 50)
+    for (;;) {
+    }
+  if (FAULT_MODE == ALLOC_BOMB) {
+    char* p = (char*)malloc(64u << 20);
+    if (!p) crash();
+    memset(p, 1, 64u << 20);
+  }
+  flight_plugin_input moved = *in;
+  if (FAULT_MODE == DRIFT) moved.ref_position_m[0] += 0.3 * t;
+  const int32_t rc = w->inner->step(w->self, &moved, out);
+  if (FAULT_MODE == NAN_LATER && t > 2.0)
+    for (uint32_t i = 0; i < out->count; ++i) out->values[i] = (double)NAN;
+  return rc;
+}
+
+static int32_t w_handover(flight_plugin_instance* w, const flight_plugin_input* in, const flight_plugin_output* applied) {
+  return w->inner->handover(w->self, in, applied);
+}
+
+static void w_reset(flight_plugin_instance* w) { w->inner->reset(w->self); }
+
+static void w_destroy(flight_plugin_instance* w) {
+  w->inner->destroy(w->self);
+  dlclose(w->lib);
+  free(w);
+}
+
+__attribute__((visibility("default"))) const flight_plugin_entry_t flight_plugin_entry = {
+    FLIGHT_PLUGIN_ABI_MAJOR, FLIGHT_PLUGIN_ABI_MINOR, sizeof(flight_plugin_entry_t), FAULT_NAME, "0.0.1",
+    "test plugin: pid_cascade that misbehaves on purpose", FLIGHT_OUTPUT_THRUST_TORQUE,
+    w_create, w_step, w_handover, w_reset, w_destroy,
+};
