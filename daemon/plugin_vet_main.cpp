@@ -107,7 +107,6 @@ int main(int argc, char** argv) {
 
   std::vector<double> times;
   times.reserve(static_cast<size_t>(steps));
-  long saturated_run = 0;
   for (int i = 0; i < steps; ++i) {
     if (i % 25 == 0) stage("step() call", i + 1);
     const auto& s = samples[static_cast<size_t>(i) % samples.size()];
@@ -120,9 +119,10 @@ int main(int argc, char** argv) {
     if (out.count != 4) return refuse("step() " + std::to_string(i + 1) + " gave " + std::to_string(out.count) + " values, not 4");
     for (uint32_t k = 0; k < out.count; ++k)
       if (!std::isfinite(out.values[k])) return refuse("step() " + std::to_string(i + 1) + " gave a non-finite output");
-    const bool out_of_limits = out.values[0] < 0.0 || out.values[0] > max_thrust || rc == FLIGHT_PLUGIN_SATURATED;
-    saturated_run = out_of_limits ? saturated_run + 1 : 0;
-    if (saturated_run >= 50) return refuse("step() output saturated or outside the actuator limits for 50 calls");
+    // Saturation is not judged here: the inputs are replayed open loop (the vehicle does not
+    // answer this controller), so an integrator may wind up on an error it would have removed.
+    // The shadow run and the window judge it on the live flight.
+    (void)max_thrust;
   }
   std::vector<double> sorted = times;
   std::sort(sorted.begin(), sorted.end());

@@ -18,3 +18,11 @@ target_compile_definitions(swap_flight_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:f
   FLIGHT_PLUGIN_BUILD_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
 add_dependencies(swap_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-plugin-vet
   flight_plugin_pid_cascade flight_plugin_lqr flight_plugin_state_feedback_observer)
+
+# Hot-swap with hostile plugins and 200 swaps in a row, against a real-time stack.
+flight_add_test(swap_faults_test LABEL faults SOURCES swap_faults_test.cpp
+  LIBS nlohmann_json::nlohmann_json TIMEOUT 600 RUN_SERIAL)
+target_compile_definitions(swap_faults_test PRIVATE FLIGHT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  FLIGHT_PLUGIN_DIR="${FLIGHT_PLUGIN_BUILD_DIR}" FLIGHT_FAULT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/faults/plugins")
+add_dependencies(swap_faults_test flightctl flight-sim flight-mocap flight-estimator flightd flight-plugin-vet
+  flight_plugin_pid_cascade flight_plugin_lqr flight_fault_plugins)
