@@ -97,7 +97,9 @@ void ControllerSwitch::take_over(const LoadedPlugin* next, const flight_plugin_i
   double ns = 0.0;
   flight_plugin_output first;
   const int32_t rc = timed_step(next, in, first, ns);
-  if (usable(rc, first, 4) && applied.count == 4) {
+  // An output in force that is itself unusable (the core holds the last good one, but a caller
+  // might not) gives nothing to be continuous with.
+  if (usable(rc, first, 4) && usable(FLIGHT_PLUGIN_OK, applied, 4)) {
     for (int i = 0; i < 4; ++i) blend_offset_[i] = applied.values[i] - first.values[i];
     blend_left_ = policy_.blend_cycles;
   } else {
@@ -146,6 +148,7 @@ int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugi
       watch_ = Watch{};
       err_at_switch_ = err;
       err_window_max_ = err;
+      err_samples_ = {err, err, err};
       report(SwapResult::switched, false, "");
       return FLIGHT_PLUGIN_OK;
     }
@@ -162,7 +165,11 @@ int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugi
     err_window_max_ = std::max(err_window_max_, err);
     const char* why = watch(watch_, rc, out, ns);
     char reason[96] = {};
-    if (!why && previous_ && err > err_at_switch_ + policy_.max_error_growth_m) {
+    if (policy_.error_sample_cycles > 0 && cycles_in_phase_ % policy_.error_sample_cycles == 0) {
+      err_samples_ = {err_samples_[1], err_samples_[2], err};
+    }
+    const bool growing = err_samples_[0] < err_samples_[1] && err_samples_[1] < err_samples_[2] && err >= err_samples_[2];
+    if (!why && previous_ && growing && err > err_at_switch_ + policy_.max_error_growth_m) {
       std::snprintf(reason, sizeof(reason), "tracking error grew to %.2f m (%.2f m at the switch)", err, err_at_switch_);
     } else if (why) {
       std::snprintf(reason, sizeof(reason), "%s", why);

@@ -33,7 +33,11 @@ struct SwapPolicy {
   // (5), so that a bad new controller is rolled back before the vehicle goes into failsafe.
   int max_bad_cycles = 3;
   int max_saturated_cycles = 50;    // consecutive saturated / out-of-limit outputs tolerated
-  double max_error_growth_m = 0.5;  // tracking error may grow this much over its level at the switch
+  // Tracking error may grow this much over its level at the switch. Only a growing error counts
+  // (higher at each of the last three samples, error_sample_cycles apart): a step of the
+  // reference right after a switch raises the error too, but then it falls.
+  double max_error_growth_m = 0.5;
+  int error_sample_cycles = 100;
   double step_budget_s = 0.0005;    // step() wall time allowed (a share of the loop period)
   double max_thrust_n = 1e9;        // outputs above this (or below 0) are out of limits
 };
@@ -117,6 +121,7 @@ class ControllerSwitch {
   std::array<double, 4> blend_offset_{};
   int blend_left_ = 0;
   double err_before_max_ = 0.0, err_at_switch_ = 0.0, err_window_max_ = 0.0;
+  std::array<double, 3> err_samples_{};  // newest last
   uint64_t missed_total_ = 0, missed_at_offer_ = 0;
   SwapReport current_;
   uint64_t report_seq_ = 0;

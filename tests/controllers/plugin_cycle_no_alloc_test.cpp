@@ -66,6 +66,13 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
   flight::mission::Mission mission;
   failure = flight::mission::Mission::load(FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml", mission);
   if (!failure.empty()) return -1;
+  // A second instance swapped in mid-flight: its shadow run, handover (called on the RT thread
+  // at the switch) and the watched window must not allocate either.
+  auto candidate = load_plugin(path, PluginPolicy{}, to_abi(vehicle), "", period_s, err);
+  if (!candidate) {
+    failure = err;
+    return -1;
+  }
   FlightCore core(vehicle, CoreConfig{});
   core.set_plugin(plugin.get());
   core.set_autostart(&mission);
@@ -77,6 +84,14 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
   for (int k = 0; k < cycles; ++k) {
     e.stamp_ns = k * period;
     e.step = static_cast<uint64_t>(k);
+    if (k == static_cast<int>(7.0 / period_s)) {
+      // flightd's default timings (flightd.yaml swap:), all inside the mission's hover.
+      SwapPolicy policy;
+      policy.shadow_cycles = static_cast<int>(0.5 / period_s);
+      policy.blend_cycles = static_cast<int>(0.2 / period_s);
+      policy.window_cycles = static_cast<int>(3.0 / period_s);
+      core.controller_switch().offer(candidate.get(), policy, 1);
+    }
     g_allocations = 0;
     g_counting = k >= 10;
     const CycleOutput o = core.cycle(e.stamp_ns, &e);
@@ -86,6 +101,7 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
     e.position_m = o.reference.position_m;
   }
   if (!core.mission_complete()) failure = std::string("mission not complete: ") + core.last_event().text;
+  if (core.plugin() != candidate.get()) failure = "the swap to a second instance did not happen";
   return total;
 }
 

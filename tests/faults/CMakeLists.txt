@@ -37,3 +37,12 @@ target_compile_definitions(fault_plugin_vetting_test PRIVATE
   FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
   FLIGHT_PLUGIN_VET_BIN="$<TARGET_FILE:flight-plugin-vet>")
 add_dependencies(fault_plugin_vetting_test flight_fault_plugins flight_plugin_pid_cascade flight-plugin-vet)
+
+flight_add_test(fault_controller_switch_test LABEL faults
+  SOURCES controller_switch_test.cpp
+  LIBS flight_daemon_core flight::model)
+target_compile_definitions(fault_controller_switch_test PRIVATE
+  FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"
+  FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
+  FLIGHT_LQR_SO="${FLIGHT_PLUGIN_BUILD_DIR}/lqr.so")
+add_dependencies(fault_controller_switch_test flight_fault_plugins flight_plugin_pid_cascade flight_plugin_lqr)

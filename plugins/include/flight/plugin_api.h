@@ -103,8 +103,11 @@ typedef struct flight_plugin_entry_t {
   /* [rt] One control cycle. */
   int32_t (*step)(flight_plugin_instance* self, const flight_plugin_input* in, flight_plugin_output* out);
 
-  /* [non-rt, between cycles] Bumpless transfer: set internal state (integrators, observers, filters)
-   * so that the next step() with `in` returns `applied`, the output currently in force. */
+  /* [rt, once at a switch] Bumpless transfer: set internal state (integrators, observers, filters)
+   * so that the next step() with `in` returns `applied`, the output currently in force. Called on
+   * the RT thread in the cycle of the switch (and when a shadow run starts), directly before that
+   * step(), so that `in` is the input of that very cycle: the same rules as step() apply. flightd
+   * vets it out of process first and fades out whatever difference it leaves. */
   int32_t (*handover)(flight_plugin_instance* self, const flight_plugin_input* in,
                       const flight_plugin_output* applied);
 
