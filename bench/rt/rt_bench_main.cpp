@@ -132,6 +132,7 @@ struct StackRun {
   uint64_t overruns = 0;
   std::vector<long> rss_kb;
   std::string failure;
+  int swaps_switched = 0, swaps_tried = 0;
 };
 
 long rss_kb(pid_t pid) {
@@ -147,7 +148,7 @@ long rss_kb(pid_t pid) {
 }
 
 StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& data, const fs::path& plugins, int domain,
-                   int priority, int interval_us, int cpu, double seconds, double rss_every_s) {
+                   int priority, int interval_us, int cpu, double seconds, double rss_every_s, double swap_every_s = 0) {
   StackRun r;
   fs::create_directories(dir);
   const fs::path cfg = dir / "flightd.yaml";
@@ -156,7 +157,10 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
                      << "time_mode: realtime\nrt: {priority: " << priority << ", cpu: " << cpu << ", lock_memory: true}\n"
                      << "plugin: {name: pid_cascade, dir: " << plugins.string() << "}\n"
                      << "mission: {file: " << (data / "missions/hover_long.yaml").string() << ", autostart: true}\n"
-                     << "dds: {domain_id: " << domain << "}\n";
+                     << "dds: {domain_id: " << domain << "}\n"
+                     // Short enough that a swap every second is possible (one swap at a time);
+                     // the same in runs with and without swaps.
+                     << "swap: {shadow_s: 0.2, blend_s: 0.1, window_s: 0.5}\n";
   const std::string dom = std::to_string(domain);
   const std::string rate = std::to_string(1e6 / interval_us);
   ProcessGroup g;
@@ -183,10 +187,27 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
   const pid_t fd_pid = g.children()[3].pid;
   if (ctl({"stats", "--reset"}).is_discarded()) r.failure = "flightd did not answer flightctl stats";
   const auto t0 = std::chrono::steady_clock::now();
-  double next_rss = 0.0;
+  double next_rss = 0.0, next_swap = swap_every_s;
+  // Swaps back and forth between two controllers, one flightctl at a time, each started on the
+  // second; flightctl's own DDS start-up runs beside the loop, as an operator's would.
+  ProcessGroup swapper;
+  bool swapping = false;
   while (r.failure.empty() && !g_stop.load()) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (t >= seconds) break;
+    if (swapping) {
+      if (const auto* c = swapper.poll()) {
+        swapping = false;
+        r.swaps_switched += WIFEXITED(c->status) && WEXITSTATUS(c->status) == 0;
+      }
+    }
+    if (swap_every_s > 0 && !swapping && t >= next_swap) {
+      swapper.spawn("flightctl", {(bin / "flightctl").string(), "--domain", dom, "swap", r.swaps_tried % 2 ? "pid_cascade" : "lqr"},
+                    (dir / "swap.log").string());
+      swapping = true;
+      ++r.swaps_tried;
+      next_swap += swap_every_s;
+    }
     if (rss_every_s > 0 && t >= next_rss) {
       r.rss_kb.push_back(rss_kb(fd_pid));
       next_rss += rss_every_s;
@@ -288,6 +309,9 @@ int main(int argc, char** argv) {
   app.add_flag("--idle-only", idle_only, "skip the runs under load");
   app.add_option("--soak", soak_s, "instead: fly this long under load and report overruns, RSS growth, deaths, s");
   app.add_option("--pong", pong_domain, "internal: run the DDS pong on this domain");
+  double swap_every_s = 0;
+  app.add_option("--swap-every", swap_every_s,
+                 "instead: alternate runs without swaps and with a controller swap every this many s, and compare");
   CLI11_PARSE(app, argc, argv);
   if (pong_domain >= 0) return flight::bench::run_pong(pong_domain);
   std::signal(SIGINT, on_signal);
@@ -331,6 +355,62 @@ int main(int argc, char** argv) {
       std::ofstream(json_path) << json{{"soak_s", soak_s}, {"failure", r.failure}, {"overruns", r.overruns},
                                        {"rss_kb", r.rss_kb}, {"rss_growth_kb", last - warm}, {"wake", r.wake.figures()}}.dump(2);
     return r.failure.empty() && last - warm < 1024 ? 0 : 1;
+  }
+
+  if (swap_every_s > 0) {
+    // Does a hot-swap show in the loop's tail? Runs without swaps and with a swap every
+    // swap_every_s alternate, so that slow drifts of a shared machine hit both alike; the no-swap
+    // runs' own spread is the yardstick.
+    std::vector<StackRun> base, swap;
+    for (int p = 0; p < pairs && !g_stop.load(); ++p) {
+      for (int with = 0; with < 2; ++with) {
+        const fs::path dir = fs::path(run_dir) / ((with ? "swap-" : "base-") + std::to_string(p));
+        const StackRun r = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0, with ? swap_every_s : 0);
+        if (!r.failure.empty()) {
+          std::cerr << "run failed: " << r.failure << "\n";
+          return 1;
+        }
+        std::printf("pair %d %-8s wake p99 %6.0f us p99.9 %6.0f us max %6.0f us | cycle p99.9 %5.0f us max %5.0f us | overruns %llu",
+                    p + 1, with ? "swaps" : "no swap", r.wake.quantile(0.99), r.wake.quantile(0.999), r.wake.max_us,
+                    r.cycle.quantile(0.999), r.cycle.max_us, static_cast<unsigned long long>(r.overruns));
+        if (with) std::printf(" | swaps %d/%d switched", r.swaps_switched, r.swaps_tried);
+        std::printf("\n");
+        std::fflush(stdout);
+        (with ? swap : base).push_back(r);
+      }
+    }
+    auto figure = [](const StackRun& r, const std::string& what) {
+      if (what == "overruns") return static_cast<double>(r.overruns);
+      const Distribution& d = what.rfind("wake", 0) == 0 ? r.wake : r.cycle;
+      const std::string q = what.substr(what.find('_') + 1);
+      return q == "max" ? d.max_us : d.quantile(q == "p50" ? 0.5 : q == "p99" ? 0.99 : 0.999);
+    };
+    json out = {{"pairs", pairs}, {"seconds", seconds}, {"interval_us", interval_us}, {"swap_every_s", swap_every_s}};
+    std::printf("\n%-12s %14s %22s %14s  %s\n", "(us)", "no swap (med)", "no swap (min..max)", "swaps (med)", "within the no-swap spread");
+    bool all_within = true;
+    for (const std::string what : {"wake_p50", "wake_p99", "wake_p999", "wake_max", "cycle_p99", "cycle_p999", "cycle_max", "overruns"}) {
+      std::vector<double> b, w;
+      for (const auto& r : base) b.push_back(figure(r, what));
+      for (const auto& r : swap) w.push_back(figure(r, what));
+      const double lo = *std::min_element(b.begin(), b.end()), hi = *std::max_element(b.begin(), b.end());
+      const bool within = median(w) <= hi;
+      // The tail is what the issue judges; the median is shown for context.
+      if (what.find("p999") != std::string::npos || what.find("max") != std::string::npos) all_within = all_within && within;
+      std::printf("%-12s %14.1f %10.1f .. %9.1f %14.1f  %s\n", what.c_str(), median(b), lo, hi, median(w), within ? "yes" : "NO");
+      out["no_swap"][what] = {{"median", median(b)}, {"min", lo}, {"max", hi}};
+      out["swaps"][what] = {{"median", median(w)}, {"runs", w}};
+    }
+    int switched = 0, tried = 0;
+    for (const auto& r : swap) {
+      switched += r.swaps_switched;
+      tried += r.swaps_tried;
+    }
+    std::printf("\nswaps: %d of %d switched; tail within the no-swap spread: %s\n", switched, tried, all_within ? "yes" : "no");
+    out["swaps_switched"] = switched;
+    out["swaps_tried"] = tried;
+    out["tail_within_spread"] = all_within;
+    if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
+    return 0;
   }
 
   // The pong lives for the whole benchmark; the ping runs once per pair and condition.
