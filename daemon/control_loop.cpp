@@ -42,6 +42,8 @@ ControlLoop::ControlLoop(const DaemonConfig& cfg, const model::VehicleModel& veh
   sem_init(&estimate_ready_, 0, 0);
   sem_init(&outbox_ready_, 0, 0);
   core_.set_plugin(plugin_.get());
+  // A status asked for before the first cycle names the controller too.
+  stats_.active = latest_snapshot_.active = plugin_.get();
 }
 
 ControlLoop::~ControlLoop() {

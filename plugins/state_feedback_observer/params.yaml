@@ -16,5 +16,6 @@ position:
   c_zdot_zero: {description: zero a of C_zdot, unit: 1/s, min: 0, max: 100, default: 0.8}
   c_z:         {description: altitude P gain C_z, unit: 1/s, min: 0, max: 10, default: 0.9}
   velocity_feedforward: {description: add the mission's reference velocity to the velocity references (ours), values: [true, false], default: true}
+  acceleration_feedforward: {description: add the tilt that makes the reference's acceleration (ours; circles), values: [true, false], default: true}
   max_speed_mps: {description: clamp on the horizontal velocity reference (ours), unit: m/s, min: 0.1, max: 10, default: 2.0}
   max_climb_mps: {description: clamp on the climb-rate reference (ours), unit: m/s, min: 0.1, max: 5, default: 1.5}

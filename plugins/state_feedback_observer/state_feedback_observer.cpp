@@ -126,6 +126,7 @@ class StateFeedbackObserver final : public plugin::Controller {
       throw std::invalid_argument("translational gains have the wrong sign for a stable loop "
                                   "(paper's frame: c_xdot < 0, c_ydot > 0, c_x, c_y > 0, c_zdot_gain < 0, c_z > 0)");
     feedforward_ = param(pos, "velocity_feedforward", true);
+    accel_feedforward_ = param(pos, "acceleration_feedforward", true);
     max_speed_ = positive(pos, "max_speed_mps", 2.0);
     max_climb_ = positive(pos, "max_climb_mps", 1.5);
     hover_radps_ = std::sqrt(v_.mass_kg * v_.gravity_mps2 / (v_.rotor_count * v_.k_thrust));
@@ -147,8 +148,16 @@ class StateFeedbackObserver final : public plugin::Controller {
     const Eigen::Vector2d evw = vref - v.head<2>();
     const double cy = std::cos(e.yaw), sy = std::sin(e.yaw);
     const double ev_fwd = cy * evw.x() + sy * evw.y(), ev_left = -sy * evw.x() + cy * evw.y();
-    const double pitch_ref = std::clamp(k_vx_ * ev_fwd, -max_tilt_, max_tilt_);
-    const double roll_ref = std::clamp(k_vy_ * ev_left, -max_tilt_, max_tilt_);
+    // Not in the paper: the tilt that produces the reference's own acceleration (small angles,
+    // a = g tan(tilt)), so that a curved path is not followed only through the velocity error.
+    double ff_pitch = 0.0, ff_roll = 0.0;
+    if (accel_feedforward_) {
+      const Eigen::Vector3d ra = plugin::vec3(in.ref_acceleration_mps2);
+      ff_pitch = (cy * ra.x() + sy * ra.y()) / v_.gravity_mps2;
+      ff_roll = -(-sy * ra.x() + cy * ra.y()) / v_.gravity_mps2;
+    }
+    const double pitch_ref = std::clamp(k_vx_ * ev_fwd + ff_pitch, -max_tilt_, max_tilt_);
+    const double roll_ref = std::clamp(k_vy_ * ev_left + ff_roll, -max_tilt_, max_tilt_);
 
     // Altitude P -> climb rate; PI (Tustin) -> sum of rotor speeds -> thrust.
     double vz_ref = k_z_ * (rp.z() - p.z());
@@ -233,7 +242,7 @@ class StateFeedbackObserver final : public plugin::Controller {
  private:
   double t_;
   flight_vehicle v_;
-  bool use_measured_rates_ = false, feedforward_ = true;
+  bool use_measured_rates_ = false, feedforward_ = true, accel_feedforward_ = true;
   double max_tilt_, max_speed_, max_climb_;
   double k_vx_, k_vy_, k_x_, k_y_, k_vz_, a_vz_, k_z_;
   double hover_radps_, max_thrust_, max_dw_sum_;

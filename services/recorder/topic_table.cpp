@@ -101,6 +101,8 @@ void columns(const M& m, Row r) {
   if constexpr (requires { m.sensor_to_actuator(); }) F(sensor_to_actuator);
   if constexpr (requires { m.mocap_transport(); }) F(mocap_transport);
   F(last_event);
+  F(swap_seq); F(swap_final); F(swap_from); F(swap_to); F(swap_result); F(swap_output_step); F(swap_deviation_m);
+  F(swap_missed_cycles); F(swap_time_ns);
 }
 #undef F
 

@@ -55,9 +55,10 @@ TEST(SwapFlight, EveryOrderedPairHoveringAndOnACircle) {
       EXPECT_LT(w["true_deviation_m"].get<double>(), 0.02);
       EXPECT_LT(w["altitude_loss_m"].get<double>(), 0.02);
     } else {
-      // On the circle the window's tracking error is mostly the new controller's own steady
-      // tracking (the observer design has no acceleration feed-forward): bounded, not 2 cm.
-      EXPECT_LT(w["true_deviation_m"].get<double>(), 0.35);
+      // On the circle every controller lags the reference by 8-18 cm at 0.52 m/s, each by its
+      // own amount, so the window's error above the level before the switch is mostly the
+      // difference between two controllers' lags, not a bump: bounded by that, not by 2 cm.
+      EXPECT_LT(w["true_deviation_m"].get<double>(), 0.12);
     }
   }
 }
