@@ -15,3 +15,13 @@ rotor_speed_min_radps: 100    # idle while armed
 rotor_speed_max_radps: 900    # hover is 429 rad/s
 rotor_count: 4
 layout: plus
+# Physics beyond the nominal model (lib/model/include/flight/model/effects.hpp), each off unless
+# enabled. flight-sim applies the enabled ones (a truth plant); the controllers' design ignores
+# them; flight-fit --write-model fills them in from a recording.
+effects:
+  rotor_drag:      {enabled: false, dx_per_s: 0.0, dy_per_s: 0.0, dz_per_s: 0.0}  # a = -R D R^T v (Faessler et al. 2018)
+  motor_lag:       {enabled: false, tau_up_s: 0.02, tau_down_s: 0.02}  # replaces motor_time_constant_s
+  transport_delay: {enabled: false, delay_s: 0.0}        # command path
+  thrust_scale:    {enabled: false, scale: 1.0}          # true k_thrust = scale * k_thrust
+  mass_error:      {enabled: false, payload_kg: 0.0}     # true mass = mass_kg + payload_kg
+  ground_effect:   {enabled: false, rotor_radius_m: 0.1} # T_IGE/T_OGE = 1/(1-(R/4z)^2) (Cheeseman-Bennett 1955)

@@ -5,7 +5,8 @@
 
 namespace flight::model {
 
-RigidBodyPlant::RigidBodyPlant(const VehicleModel& m) : m_(m), alloc_(m.allocation()) {}
+RigidBodyPlant::RigidBodyPlant(const VehicleModel& m)
+    : m_(m), alloc_(m.allocation()), mass_true_(true_mass(m.effects, m.mass_kg)) {}
 
 Eigen::Vector4d RigidBodyPlant::wrench(const std::array<double, kMaxRotors>& w) const {
   Eigen::VectorXd sq(m_.rotor_count);
@@ -13,14 +14,24 @@ Eigen::Vector4d RigidBodyPlant::wrench(const std::array<double, kMaxRotors>& w) 
   return alloc_ * sq;
 }
 
+Eigen::Vector4d RigidBodyPlant::effective_wrench(const std::array<double, kMaxRotors>& w, double z_m) const {
+  Eigen::Vector4d u = wrench(w);
+  // Thrust scale and ground effect act on every rotor's force: thrust and the torques it makes;
+  // the yaw torque comes from rotor drag (k_d) and is left alone.
+  const double f = rotor_force_factor(m_.effects, z_m);
+  u.head<3>() *= f;
+  return u;
+}
+
 PlantDerivative RigidBodyPlant::derivative(const PlantState& s,
                                            const std::array<double, kMaxRotors>& cmd) const {
   PlantDerivative d;
-  const Eigen::Vector4d u = wrench(s.rotor_radps);
+  const Eigen::Vector4d u = effective_wrench(s.rotor_radps, s.position_m.z());
   const Eigen::Matrix3d r = s.attitude.normalized().toRotationMatrix();
   const Eigen::Vector3d thrust_world = r * Eigen::Vector3d(0, 0, u[0]);
   d.dposition = s.velocity_mps;
-  d.dvelocity = thrust_world / m_.mass_kg - Eigen::Vector3d(0, 0, m_.gravity_mps2);
+  const Eigen::Vector3d drag_world = r * rotor_drag_accel_body(m_.effects, r.transpose() * s.velocity_mps);
+  d.dvelocity = thrust_world / mass_true_ + drag_world - Eigen::Vector3d(0, 0, m_.gravity_mps2);
   // Euler's equation J w' = tau - w x (J w).
   const Eigen::Vector3d jw = m_.inertia_kgm2.cwiseProduct(s.omega_radps);
   d.domega = (u.tail<3>() - s.omega_radps.cross(jw)).cwiseQuotient(m_.inertia_kgm2);
@@ -29,7 +40,8 @@ PlantDerivative RigidBodyPlant::derivative(const PlantState& s,
   const Eigen::Quaterniond dq = q * Eigen::Quaterniond(0, s.omega_radps.x(), s.omega_radps.y(), s.omega_radps.z());
   d.dattitude = 0.5 * Eigen::Vector4d(dq.w(), dq.x(), dq.y(), dq.z());
   for (int i = 0; i < m_.rotor_count; ++i)
-    d.drotor[i] = (cmd[i] - s.rotor_radps[i]) / m_.motor_time_constant_s;
+    d.drotor[i] = (cmd[i] - s.rotor_radps[i]) /
+                  rotor_time_constant(m_.effects, m_.motor_time_constant_s, cmd[i], s.rotor_radps[i]);
   return d;
 }
 
@@ -45,12 +57,29 @@ PlantState add(const PlantState& s, const PlantDerivative& d, double h) {
 }
 }  // namespace
 
+std::array<double, kMaxRotors> RigidBodyPlant::delayed(const std::array<double, kMaxRotors>& cmd) {
+  const double delay = command_delay(m_.effects);
+  if (delay <= 0.0) return cmd;
+  pending_.emplace_back(t_, cmd);
+  // Release, in order, every command that has been on the way for the delay; the newest released
+  // one holds until the next is due (zero-order hold, as an ESC does). Before the first one arrives
+  // the rotors see no command.
+  size_t released = 0;
+  while (released < pending_.size() && pending_[released].first <= t_ - delay + 1e-12) ++released;
+  if (released > 0) {
+    applied_ = pending_[released - 1].second;
+    pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(released));
+  }
+  return applied_;
+}
+
 void RigidBodyPlant::step(double dt, const std::array<double, kMaxRotors>& command) {
   std::array<double, kMaxRotors> cmd{};
   for (int i = 0; i < m_.rotor_count; ++i)
     cmd[i] = std::isfinite(command[i])
                  ? std::clamp(command[i], m_.rotor_speed_min_radps, m_.rotor_speed_max_radps)
                  : 0.0;
+  cmd = delayed(cmd);
   const PlantDerivative k1 = derivative(s_, cmd);
   const PlantDerivative k2 = derivative(add(s_, k1, dt / 2), cmd);
   const PlantDerivative k3 = derivative(add(s_, k2, dt / 2), cmd);
@@ -66,6 +95,7 @@ void RigidBodyPlant::step(double dt, const std::array<double, kMaxRotors>& comma
     n.rotor_radps[i] += dt / 6 * (k1.drotor[i] + 2 * k2.drotor[i] + 2 * k3.drotor[i] + k4.drotor[i]);
   accel_world_ = (n.velocity_mps - s_.velocity_mps) / dt;
   s_ = n;
+  t_ += dt;
   apply_ground_contact();
 }
 
@@ -80,8 +110,9 @@ void RigidBodyPlant::apply_ground_contact() {
   const double tilt = std::acos(std::clamp(body_z.z(), -1.0, 1.0));
   if (!landed_ && (impact > crash_speed_mps || tilt > crash_tilt_rad)) crashed_ = true;
   s_.position_m.z() = 0.0;
-  const Eigen::Vector3d thrust_world = s_.attitude * Eigen::Vector3d(0, 0, wrench(s_.rotor_radps)[0]);
-  const bool pushed_up = thrust_world.z() > m_.mass_kg * m_.gravity_mps2;
+  const Eigen::Vector3d thrust_world =
+      s_.attitude * Eigen::Vector3d(0, 0, effective_wrench(s_.rotor_radps, s_.position_m.z())[0]);
+  const bool pushed_up = thrust_world.z() > mass_true_ * m_.gravity_mps2;
   if (!pushed_up) {
     const double yaw = std::atan2(2 * (s_.attitude.w() * s_.attitude.z() + s_.attitude.x() * s_.attitude.y()),
                                   1 - 2 * (s_.attitude.y() * s_.attitude.y() + s_.attitude.z() * s_.attitude.z()));

@@ -1,9 +1,12 @@
 #include "flight/model/vehicle_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 #include <yaml-cpp/yaml.h>
 
 namespace flight::model {
@@ -47,7 +50,104 @@ bool read(const YAML::Node& n, const char* key, T& out, std::string& err) {
   return true;
 }
 
+// One effect: a mapping of `enabled` and the effect's parameters, each an optional double.
+struct EffectKeys {
+  const char* name;
+  bool* enabled;
+  std::vector<std::pair<const char*, double*>> params;
+};
+
+std::vector<EffectKeys> effect_keys(ModelEffects& e) {
+  return {
+      {"rotor_drag", &e.rotor_drag.enabled,
+       {{"dx_per_s", &e.rotor_drag.dx_per_s}, {"dy_per_s", &e.rotor_drag.dy_per_s}, {"dz_per_s", &e.rotor_drag.dz_per_s}}},
+      {"motor_lag", &e.motor_lag.enabled, {{"tau_up_s", &e.motor_lag.tau_up_s}, {"tau_down_s", &e.motor_lag.tau_down_s}}},
+      {"transport_delay", &e.transport_delay.enabled, {{"delay_s", &e.transport_delay.delay_s}}},
+      {"thrust_scale", &e.thrust_scale.enabled, {{"scale", &e.thrust_scale.scale}}},
+      {"mass_error", &e.mass_error.enabled, {{"payload_kg", &e.mass_error.payload_kg}}},
+      {"ground_effect", &e.ground_effect.enabled, {{"rotor_radius_m", &e.ground_effect.rotor_radius_m}}},
+  };
+}
+
+std::string parse_effects(const YAML::Node& n, ModelEffects& out) {
+  if (!n.IsMap()) return "effects must be a mapping of effect names";
+  ModelEffects e;
+  auto keys = effect_keys(e);
+  for (const auto& kv : n) {
+    const auto name = kv.first.as<std::string>();
+    const auto it = std::find_if(keys.begin(), keys.end(), [&](const EffectKeys& k) { return name == k.name; });
+    if (it == keys.end()) return "unknown effect '" + name + "'";
+    if (!kv.second.IsMap()) return "effects." + name + " must be a mapping";
+    for (const auto& p : kv.second) {
+      const auto key = p.first.as<std::string>();
+      try {
+        if (key == "enabled") {
+          *it->enabled = p.second.as<bool>();
+          continue;
+        }
+        const auto param = std::find_if(it->params.begin(), it->params.end(),
+                                        [&](const auto& q) { return key == q.first; });
+        if (param == it->params.end()) return "effects." + name + ": unknown key '" + key + "'";
+        *param->second = p.second.as<double>();
+      } catch (const YAML::Exception& ex) {
+        return "effects." + name + "." + key + ": " + ex.what();
+      }
+    }
+  }
+  out = e;
+  return {};
+}
+
 }  // namespace
+
+std::string validate_effects(const ModelEffects& e, double nominal_mass_kg) {
+  auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (e.rotor_drag.enabled && !(finite_nonneg(e.rotor_drag.dx_per_s) && finite_nonneg(e.rotor_drag.dy_per_s) &&
+                                finite_nonneg(e.rotor_drag.dz_per_s)))
+    return "effects.rotor_drag: dx_per_s, dy_per_s, dz_per_s must be >= 0";
+  if (e.motor_lag.enabled && !(e.motor_lag.tau_up_s > 0.0 && e.motor_lag.tau_down_s > 0.0 &&
+                               std::isfinite(e.motor_lag.tau_up_s) && std::isfinite(e.motor_lag.tau_down_s)))
+    return "effects.motor_lag: tau_up_s and tau_down_s must be positive";
+  if (e.transport_delay.enabled && !(finite_nonneg(e.transport_delay.delay_s) && e.transport_delay.delay_s <= 1.0))
+    return "effects.transport_delay: delay_s must be in [0, 1] s";
+  if (e.thrust_scale.enabled && !(e.thrust_scale.scale > 0.0 && std::isfinite(e.thrust_scale.scale)))
+    return "effects.thrust_scale: scale must be positive";
+  if (e.mass_error.enabled && !(std::isfinite(e.mass_error.payload_kg) && nominal_mass_kg + e.mass_error.payload_kg > 0.0))
+    return "effects.mass_error: payload_kg must leave a positive mass";
+  if (e.ground_effect.enabled && !(e.ground_effect.rotor_radius_m > 0.0 && std::isfinite(e.ground_effect.rotor_radius_m)))
+    return "effects.ground_effect: rotor_radius_m must be positive";
+  return {};
+}
+
+std::string format_vehicle_model(const VehicleModel& m) {
+  YAML::Emitter y;
+  y.SetDoublePrecision(9);
+  y << YAML::BeginMap;
+  y << YAML::Key << "name" << YAML::Value << m.name;
+  if (!m.description.empty()) y << YAML::Key << "description" << YAML::Value << m.description;
+  y << YAML::Key << "mass_kg" << YAML::Value << m.mass_kg;
+  y << YAML::Key << "gravity_mps2" << YAML::Value << m.gravity_mps2;
+  y << YAML::Key << "arm_length_m" << YAML::Value << m.arm_length_m;
+  y << YAML::Key << "inertia_kgm2" << YAML::Value << YAML::Flow << YAML::BeginSeq << m.inertia_kgm2[0]
+    << m.inertia_kgm2[1] << m.inertia_kgm2[2] << YAML::EndSeq;
+  y << YAML::Key << "k_thrust" << YAML::Value << m.k_thrust;
+  y << YAML::Key << "k_drag" << YAML::Value << m.k_drag;
+  y << YAML::Key << "motor_time_constant_s" << YAML::Value << m.motor_time_constant_s;
+  y << YAML::Key << "rotor_speed_min_radps" << YAML::Value << m.rotor_speed_min_radps;
+  y << YAML::Key << "rotor_speed_max_radps" << YAML::Value << m.rotor_speed_max_radps;
+  y << YAML::Key << "rotor_count" << YAML::Value << m.rotor_count;
+  y << YAML::Key << "layout" << YAML::Value << (m.layout == RotorLayout::plus ? "plus" : "x");
+  y << YAML::Key << "effects" << YAML::Value << YAML::BeginMap;
+  ModelEffects e = m.effects;
+  for (const auto& k : effect_keys(e)) {
+    y << YAML::Key << k.name << YAML::Value << YAML::Flow << YAML::BeginMap;
+    y << YAML::Key << "enabled" << YAML::Value << *k.enabled;
+    for (const auto& [key, v] : k.params) y << YAML::Key << key << YAML::Value << *v;
+    y << YAML::EndMap;
+  }
+  y << YAML::EndMap << YAML::EndMap;
+  return std::string(y.c_str()) + "\n";
+}
 
 std::string parse_vehicle_model(const std::string& yaml_text, VehicleModel& out) {
   YAML::Node root;
@@ -69,6 +169,7 @@ std::string parse_vehicle_model(const std::string& yaml_text, VehicleModel& out)
   VehicleModel m;
   std::string err;
   read(root, "name", m.name, err);
+  read(root, "description", m.description, err);
   read(root, "mass_kg", m.mass_kg, err);
   read(root, "gravity_mps2", m.gravity_mps2, err);
   read(root, "arm_length_m", m.arm_length_m, err);
@@ -90,7 +191,11 @@ std::string parse_vehicle_model(const std::string& yaml_text, VehicleModel& out)
     else return "layout must be 'plus' or 'x', not '" + layout + "'";
   }
   if (!err.empty()) return err;
+  if (root["effects"] && !root["effects"].IsNull()) {
+    if (auto e = parse_effects(root["effects"], m.effects); !e.empty()) return e;
+  }
   if (auto v = validate(m); !v.empty()) return v;
+  if (auto v = validate_effects(m.effects, m.mass_kg); !v.empty()) return v;
   out = m;
   return {};
 }

@@ -1,8 +1,10 @@
 #pragma once
 // Nonlinear 6-DOF multirotor: Newton-Euler rigid body with quaternion attitude, first-order motor
 // dynamics and ground contact. Seed 000 eq. 3 and seed 004 eq. 2-5, kept nonlinear, including the
-// gyroscopic term w x (J w) that the linear models drop.
+// gyroscopic term w x (J w) that the linear models drop. The model's enabled effects (effects.hpp)
+// are applied on top: this is the truth plant of the simulator.
 #include <array>
+#include <vector>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include "flight/model/vehicle_model.hpp"
@@ -31,8 +33,12 @@ class RigidBodyPlant {
   void step(double dt, const std::array<double, kMaxRotors>& command_radps);
   [[nodiscard]] PlantDerivative derivative(const PlantState& s,
                                            const std::array<double, kMaxRotors>& command_radps) const;
-  // Body wrench [T, tau] produced by the given rotor speeds.
+  // Body wrench [T, tau] produced by the given rotor speeds by the nominal model.
   [[nodiscard]] Eigen::Vector4d wrench(const std::array<double, kMaxRotors>& rotor_radps) const;
+  // The same with thrust_scale and ground_effect applied at height z.
+  [[nodiscard]] Eigen::Vector4d effective_wrench(const std::array<double, kMaxRotors>& rotor_radps, double z_m) const;
+  // Simulated time since construction, s (the clock of transport_delay).
+  [[nodiscard]] double time() const { return t_; }
   // Specific force in the body frame (what an ideal accelerometer reads).
   [[nodiscard]] Eigen::Vector3d specific_force() const;
 
@@ -49,6 +55,8 @@ class RigidBodyPlant {
 
  private:
   void apply_ground_contact();
+  // The command the rotors see now: the newest one sent at least transport_delay ago.
+  std::array<double, kMaxRotors> delayed(const std::array<double, kMaxRotors>& cmd);
 
   VehicleModel m_;
   Eigen::Matrix<double, 4, Eigen::Dynamic> alloc_;
@@ -56,6 +64,12 @@ class RigidBodyPlant {
   Eigen::Vector3d accel_world_ = Eigen::Vector3d::Zero();
   bool landed_ = true;
   bool crashed_ = false;
+  double t_ = 0.0;
+  double mass_true_;
+  // Commands in flight on a delayed command path: (time sent, command), oldest first. A ring
+  // would avoid the vector's erase; the queue holds delay / dt entries, a few tens.
+  std::vector<std::pair<double, std::array<double, kMaxRotors>>> pending_;
+  std::array<double, kMaxRotors> applied_{};
 };
 
 }  // namespace flight::model

@@ -11,6 +11,7 @@
 #include <array>
 #include <string>
 #include <Eigen/Core>
+#include "flight/model/effects.hpp"
 
 namespace flight::model {
 
@@ -31,6 +32,10 @@ struct VehicleModel {
   double rotor_speed_max_radps = 900.0;
   int rotor_count = 4;
   RotorLayout layout = RotorLayout::plus;
+  std::string description;
+  // Physics beyond the nominal model, all off by default (effects.hpp). The simulator applies them;
+  // the controllers' design reads the nominal part only.
+  ModelEffects effects;
 
   // Rotor speed that holds the vehicle still: w = sqrt(m g / (n k_th)) (seed 001 eq. 9).
   [[nodiscard]] double hover_rotor_speed() const;
@@ -42,6 +47,8 @@ struct VehicleModel {
 // Unknown keys are errors: a typo in a model file must not silently fly the defaults.
 [[nodiscard]] std::string load_vehicle_model(const std::string& path, VehicleModel& out);
 [[nodiscard]] std::string parse_vehicle_model(const std::string& yaml_text, VehicleModel& out);
+// The model as a model file (every key, effects included) that parse_vehicle_model reads back.
+[[nodiscard]] std::string format_vehicle_model(const VehicleModel& m);
 // Checks physical plausibility (positive mass, inertia, coefficients, speed limits that can hover).
 [[nodiscard]] std::string validate(const VehicleModel& m);
 
