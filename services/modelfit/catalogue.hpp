@@ -1,0 +1,33 @@
+#pragma once
+// The catalogue of physics effects flight-fit can name: for each, its parameters with physical
+// bounds, where a fit starts, the formula in words, and how its parameters map onto the model file's
+// `effects:` section (lib/model effects.hpp holds the formulas themselves).
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "flight/model/vehicle_model.hpp"
+#include "replay.hpp"
+
+namespace flight::modelfit {
+
+struct ParamSpec {
+  std::string name;  // the key in the model file, e.g. dx_per_s
+  double lower, upper;
+};
+
+struct EffectSpec {
+  std::string name;     // the catalogue name, e.g. rotor_drag
+  std::string formula;  // in words, with its source
+  std::vector<ParamSpec> params;
+  // Starting points tried by the fit (several where the cost has more than one valley).
+  std::vector<std::vector<double>> starts;
+  // Enables the effect in e with parameters p (params.size() values).
+  std::function<void(const double* p, model::ModelEffects& e)> apply;
+  // Empty when the recording can show the effect, else why not (it is then not a candidate).
+  std::function<std::string(const Replay& r)> identifiable;
+};
+
+std::vector<EffectSpec> catalogue(const model::VehicleModel& nominal);
+
+}  // namespace flight::modelfit

@@ -1,0 +1,265 @@
+#include "diagnose.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flight::modelfit {
+
+namespace fm = flight::model;
+
+namespace {
+
+// Nominal value of a parameter: what the effect has when the nominal model is right.
+double nominal_value(const EffectSpec& e, size_t i, const fm::VehicleModel& m) {
+  if (e.name == "motor_lag") return m.motor_time_constant_s;
+  if (e.name == "thrust_scale") return 1.0;
+  (void)i;
+  return 0.0;  // drag, delay, payload, ground-effect radius: none
+}
+
+std::vector<uint8_t> block_mask(size_t n, int folds, int fold, bool inside) {
+  std::vector<uint8_t> m(n);
+  for (size_t k = 0; k < n; ++k) {
+    const int b = std::min(folds - 1, static_cast<int>(k * static_cast<size_t>(folds) / n));
+    m[k] = (b == fold) == inside;
+  }
+  return m;
+}
+
+struct CrossValidation {
+  std::vector<double> chi2_block;   // held-out chi-square per block
+  std::vector<double> residual;     // out-of-fold residual, channel * n + k
+  std::vector<double> params_mean;
+};
+
+CrossValidation cross_validate(const Replay& r, const std::vector<const EffectSpec*>& set, const Weights& w,
+                               const std::vector<double>& start, int folds) {
+  CrossValidation cv;
+  cv.residual.assign(static_cast<size_t>(r.channels) * r.n, 0.0);
+  std::vector<double> res;
+  for (int f = 0; f < folds; ++f) {
+    const auto train = block_mask(r.n, folds, f, false), test = block_mask(r.n, folds, f, true);
+    fm::ModelEffects e;
+    if (!set.empty()) {
+      FitOptions fo;
+      fo.covariance = false;
+      size_t at = 0;
+      for (const auto* s : set) {
+        fo.start.emplace_back(start.begin() + static_cast<std::ptrdiff_t>(at),
+                              start.begin() + static_cast<std::ptrdiff_t>(at + s->params.size()));
+        at += s->params.size();
+      }
+      const auto fit = fit_effects(r, set, w, train, fo);
+      e = fit.ok ? fit.effects : effects_of(set, start);
+    }
+    cv.chi2_block.push_back(chi2(r, e, w, test));
+    residual(r, e, res);
+    for (int c = 0; c < r.channels; ++c)
+      for (size_t k = 0; k < r.n; ++k)
+        if (test[k]) cv.residual[static_cast<size_t>(c) * r.n + k] = res[static_cast<size_t>(c) * r.n + k];
+  }
+  return cv;
+}
+
+// Per channel RMS of the windowed residual, and the total in noise-floor units.
+double windowed_ms(const Replay& r, const std::vector<double>& res, const Weights& w, size_t win,
+                   std::vector<double>* per_channel, std::vector<double>* smoothed) {
+  double total = 0.0;
+  if (per_channel) per_channel->assign(static_cast<size_t>(r.channels), 0.0);
+  if (smoothed) smoothed->assign(res.size(), 0.0);
+  size_t valid = 0;
+  for (size_t k = 0; k < r.n; ++k) valid += r.valid[k];
+  for (int c = 0; c < r.channels; ++c) {
+    const auto cc = static_cast<size_t>(c);
+    const std::vector<double> x(res.begin() + static_cast<std::ptrdiff_t>(cc * r.n),
+                                res.begin() + static_cast<std::ptrdiff_t>((cc + 1) * r.n));
+    const auto s = window_mean(x, r.valid, win);
+    double ms = 0.0;
+    for (size_t k = 0; k < r.n; ++k)
+      if (r.valid[k]) ms += s[k] * s[k];
+    ms /= static_cast<double>(std::max<size_t>(1, valid));
+    if (per_channel) (*per_channel)[cc] = std::sqrt(ms);
+    if (smoothed) std::copy(s.begin(), s.end(), smoothed->begin() + static_cast<std::ptrdiff_t>(cc * r.n));
+    total += ms / (w.sigma[cc] * w.sigma[cc]);
+  }
+  return total;
+}
+
+}  // namespace
+
+std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, const DiagnoseOptions& opts,
+                     Diagnosis& out) {
+  out = Diagnosis{};
+  Replay r;
+  if (auto e = make_replay(log, nominal, r); !e.empty()) return e;
+  auto progress = [&](const std::string& what, double f) {
+    if (opts.progress) opts.progress(what, f);
+  };
+  out.channels = r.names;
+  std::vector<double> res0;
+  residual(r, fm::ModelEffects{}, res0);
+  const Weights w = noise_floor(r, res0);
+  for (int c = 0; c < r.channels; ++c) out.noise_floor[r.names[static_cast<size_t>(c)]] = w.sigma[static_cast<size_t>(c)];
+  const size_t win = std::max<size_t>(1, static_cast<size_t>(std::lround(opts.window_s / r.mean_dt)));
+  out.mismatch = locate(r, res0, w, opts.window_s, opts.threshold);
+
+  const auto cat = catalogue(nominal);
+  std::vector<uint8_t> all(r.n, 1);
+  size_t n_res = 0;
+  double chi_cur = chi2(r, fm::ModelEffects{}, w, all, &n_res);
+  const double penalty_per_param = std::log(static_cast<double>(n_res));
+  std::vector<const EffectSpec*> current;
+  std::vector<double> cur_params;
+  FitResult cur_fit;
+  CrossValidation cv_cur = cross_validate(r, {}, w, {}, opts.folds);
+  double win_cur = windowed_ms(r, cv_cur.residual, w, win, nullptr, nullptr);
+  for (const auto& e : cat)
+    if (auto why = e.identifiable(r); !why.empty()) {
+      Candidate c;
+      c.name = e.name;
+      c.note = "not a candidate: " + why;
+      out.candidates.push_back(c);
+    }
+
+  for (int round = 1; round <= opts.max_effects; ++round) {
+    // Fit every remaining candidate on the whole recording, each added to the current set.
+    struct Tried {
+      const EffectSpec* spec;
+      FitResult fit;
+      double bic_gain;
+    };
+    std::vector<Tried> tried;
+    const size_t total = cat.size();
+    for (size_t i = 0; i < total; ++i) {
+      const auto& e = cat[i];
+      progress("round " + std::to_string(round) + ": fitting " + e.name,
+               (static_cast<double>(round - 1) + static_cast<double>(i) / static_cast<double>(total)) / opts.max_effects);
+      if (std::find(current.begin(), current.end(), &e) != current.end() || !e.identifiable(r).empty()) continue;
+      auto set = current;
+      set.push_back(&e);
+      // Start the effects already found where they were; the new one at each of its starts.
+      FitResult best;
+      for (const auto& st : e.starts) {
+        FitOptions one;
+        size_t at = 0;
+        for (const auto* s : current) {
+          one.start.emplace_back(cur_params.begin() + static_cast<std::ptrdiff_t>(at),
+                                 cur_params.begin() + static_cast<std::ptrdiff_t>(at + s->params.size()));
+          at += s->params.size();
+        }
+        one.start.push_back(st);
+        auto f = fit_effects(r, set, w, all, one);
+        if (f.ok && (!best.ok || f.chi2 < best.chi2)) best = f;
+      }
+      if (!best.ok) continue;
+      const double gain = chi_cur - best.chi2 - penalty_per_param * static_cast<double>(e.params.size());
+      tried.push_back({&e, best, gain});
+    }
+    if (tried.empty()) break;
+    std::sort(tried.begin(), tried.end(), [](const Tried& a, const Tried& b) { return a.bic_gain > b.bic_gain; });
+    bool accepted_any = false;
+    for (size_t ti = 0; ti < tried.size(); ++ti) {
+      const auto& t = tried[ti];
+      Candidate c;
+      c.round = round;
+      c.name = t.spec->name;
+      c.bic_gain = t.bic_gain;
+      size_t at = 0;
+      for (const auto* s : current) at += s->params.size();
+      for (size_t p = 0; p < t.spec->params.size(); ++p) {
+        c.params[t.spec->params[p].name] = t.fit.params[at + p];
+        const double se = t.fit.stderr_[at + p];
+        // A parameter whose error could not be estimated is no evidence either way.
+        if (!(se > 1e-12 * (1.0 + std::abs(t.fit.params[at + p]))) || !std::isfinite(se)) continue;
+        const double z = std::abs(t.fit.params[at + p] - nominal_value(*t.spec, p, nominal)) / se;
+        if (std::isfinite(z)) c.max_z = std::max(c.max_z, z);
+      }
+      // Only the best by BIC is cross-validated; the rest are recorded with their BIC evidence.
+      if (ti > 0 || accepted_any) {
+        c.note = "lower BIC gain than " + tried[0].spec->name;
+        out.candidates.push_back(c);
+        continue;
+      }
+      if (t.bic_gain <= 0.0) {
+        c.note = "BIC does not improve";
+        out.candidates.push_back(c);
+        continue;
+      }
+      progress("round " + std::to_string(round) + ": cross-validating " + c.name, static_cast<double>(round) / opts.max_effects);
+      auto set = current;
+      set.push_back(t.spec);
+      const auto cv = cross_validate(r, set, w, t.fit.params, opts.folds);
+      for (size_t b = 0; b < cv.chi2_block.size(); ++b) {
+        const double g = cv_cur.chi2_block[b] - cv.chi2_block[b];
+        c.cv_gain += g;
+        if (g > 0) ++c.blocks_improved;
+        if (g < -penalty_per_param * static_cast<double>(t.spec->params.size())) ++c.blocks_worse;
+      }
+      const double win_new = windowed_ms(r, cv.residual, w, win, nullptr, nullptr);
+      c.window_gain = win_cur > 0 ? 1.0 - win_new / win_cur : 0.0;
+      const double need = penalty_per_param * static_cast<double>(t.spec->params.size());
+      if (c.cv_gain <= need) c.note = "held-out chi-square does not improve by more than the BIC penalty";
+      else if (c.blocks_worse > 1) c.note = "makes more than one held-out block worse";
+      else if (c.window_gain < opts.min_window_gain) c.note = "the held-out systematic residual hardly changes";
+      else if (c.max_z < 3.0) c.note = "no parameter differs from nominal by 3 standard errors";
+      else c.accepted = true;
+      out.candidates.push_back(c);
+      if (!c.accepted) continue;
+      accepted_any = true;
+      current = set;
+      cur_params = t.fit.params;
+      cur_fit = t.fit;
+      chi_cur = t.fit.chi2;
+      cv_cur = cv;
+      win_cur = win_new;
+    }
+    if (!accepted_any) break;
+  }
+
+  // Held-out RMSE per channel, before (nominal) and after (out-of-fold fits of the chosen set).
+  const auto cv0 = cross_validate(r, {}, w, {}, opts.folds);
+  std::vector<double> rb, ra;
+  const double ms_before = windowed_ms(r, cv0.residual, w, win, &rb, &out.before);
+  const double ms_after = windowed_ms(r, cv_cur.residual, w, win, &ra, &out.after);
+  for (int c = 0; c < r.channels; ++c) {
+    out.rmse_before[r.names[static_cast<size_t>(c)]] = rb[static_cast<size_t>(c)];
+    out.rmse_after[r.names[static_cast<size_t>(c)]] = ra[static_cast<size_t>(c)];
+  }
+  out.improvement_whole = ms_before > 0 ? 1.0 - std::sqrt(ms_after / ms_before) : 0.0;
+  // Where there is an effect: over the mismatch segments of the channels that have them, in
+  // noise-floor units (a take-off effect is a few per cent of the flight and would otherwise be
+  // averaged away by the rest of it).
+  double seg_before = 0.0, seg_after = 0.0;
+  for (const auto& m : out.mismatch) {
+    const auto c = static_cast<size_t>(std::find(r.names.begin(), r.names.end(), m.channel) - r.names.begin());
+    for (size_t k = 0; k < r.n; ++k) {
+      if (!r.valid[k]) continue;
+      const bool inside = std::any_of(m.segments.begin(), m.segments.end(),
+                                      [&](const auto& s) { return r.t_mid[k] >= s.first && r.t_mid[k] <= s.second; });
+      if (!inside) continue;
+      const double b = out.before[c * r.n + k] / w.sigma[c], a = out.after[c * r.n + k] / w.sigma[c];
+      seg_before += b * b;
+      seg_after += a * a;
+    }
+  }
+  out.improvement = seg_before > 0 ? 1.0 - std::sqrt(seg_after / seg_before) : out.improvement_whole;
+  out.t = r.t_mid;
+  out.missing_physics = !current.empty();
+  out.fitted = cur_fit.effects;
+  size_t at = 0;
+  for (const auto* s : current) {
+    NamedEffect ne;
+    ne.name = s->name;
+    ne.formula = s->formula;
+    for (const auto& p : s->params) {
+      ne.params[p.name] = cur_fit.params[at];
+      ne.stderr_[p.name] = cur_fit.stderr_[at];
+      ++at;
+    }
+    out.effects.push_back(ne);
+  }
+  progress("done", 1.0);
+  return {};
+}
+
+}  // namespace flight::modelfit

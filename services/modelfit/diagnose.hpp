@@ -1,0 +1,73 @@
+#pragma once
+// The diagnosis: replay the nominal model, locate the mismatch, then name the smallest set of
+// catalogue effects that explains it. Forward selection: each round fits every remaining
+// candidate added to the set found so far, on the whole recording; the one with the lowest BIC
+// (chi-square + k ln n) is then cross-validated over contiguous time blocks (fit on the other
+// blocks, score on the held-out one). It joins the set only if
+//   - BIC falls by more than the penalty of its parameters,
+//   - the held-out chi-square falls by more than that penalty in total, and rises by more than the
+//     penalty in at most one block (an effect active only at take-off leaves the middle blocks as
+//     they were: those count neither way),
+//   - the held-out residual averaged over the detection window (its systematic part) falls by at
+//     least min_window_gain: fitting noise can win a little chi-square but cannot do that,
+//   - some parameter differs from its nominal value by more than 3 standard errors.
+// When nothing joins, the verdict is "no_missing_physics".
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "catalogue.hpp"
+#include "effect_fit.hpp"
+#include "mismatch.hpp"
+#include "replay.hpp"
+
+namespace flight::modelfit {
+
+struct DiagnoseOptions {
+  int folds = 5;
+  int max_effects = 3;
+  double window_s = 0.1;       // averaging window of the systematic residual
+  double threshold = 4.0;      // mismatch: times the averaged noise floor
+  double min_window_gain = 0.2;
+  std::function<void(const std::string& what, double fraction)> progress;
+};
+
+struct NamedEffect {
+  std::string name, formula;
+  std::map<std::string, double> params, stderr_;
+};
+
+struct Candidate {
+  int round = 0;
+  std::string name;
+  double bic_gain = 0.0;       // BIC(without) - BIC(with), whole recording
+  double cv_gain = 0.0;        // held-out chi-square saved, summed over blocks
+  int blocks_improved = 0;
+  int blocks_worse = 0;
+  double window_gain = 0.0;    // fraction of the held-out windowed residual's mean square removed
+  double max_z = 0.0;          // largest |param - nominal| / stderr
+  bool accepted = false;
+  std::string note;
+  std::map<std::string, double> params;
+};
+
+struct Diagnosis {
+  std::vector<ChannelMismatch> mismatch;
+  std::vector<NamedEffect> effects;
+  std::vector<Candidate> candidates;
+  std::vector<std::string> channels;
+  std::map<std::string, double> rmse_before, rmse_after, noise_floor;
+  // 1 - RMSE after / RMSE before of the held-out windowed residual in noise-floor units: over the
+  // mismatch segments (improvement), and over every channel and the whole flight (improvement_whole).
+  double improvement = 0.0, improvement_whole = 0.0;
+  bool missing_physics = false;
+  model::ModelEffects fitted;  // the effects to write into the model file
+  // Held-out residual (windowed) before and after, per channel, for the report.
+  std::vector<double> t, before, after;
+};
+
+std::string diagnose(const FlightLog& log, const model::VehicleModel& nominal, const DiagnoseOptions& opts,
+                     Diagnosis& out);
+
+}  // namespace flight::modelfit

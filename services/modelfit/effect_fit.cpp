@@ -1,0 +1,181 @@
+#include "effect_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include <ceres/ceres.h>
+
+namespace flight::modelfit {
+
+namespace fm = flight::model;
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// Ceres residual block over the whole recording: the motor dynamics couple every interval to the
+// ones before it, so the replay is one function of the parameters, differentiated numerically.
+struct ReplayCost {
+  const Replay* r;
+  const std::vector<const EffectSpec*>* set;
+  const Weights* w;
+  const std::vector<size_t>* rows;  // flattened (channel * n + k) indices that count
+  size_t params;
+  mutable std::vector<double> res;
+
+  bool operator()(double const* const* p, double* out) const {
+    const std::vector<double> v(p[0], p[0] + params);
+    residual(*r, effects_of(*set, v), res);
+    for (size_t i = 0; i < rows->size(); ++i) {
+      const size_t at = (*rows)[i];
+      out[i] = res[at] / w->sigma[at / r->n];
+    }
+    return true;
+  }
+};
+
+std::vector<size_t> fitted_rows(const Replay& r, const std::vector<uint8_t>& mask) {
+  std::vector<size_t> rows;
+  for (int c = 0; c < r.channels; ++c)
+    for (size_t k = 0; k < r.n; ++k)
+      if (r.valid[k] && mask[k]) rows.push_back(static_cast<size_t>(c) * r.n + k);
+  return rows;
+}
+
+}  // namespace
+
+Weights noise_floor(const Replay& r, const std::vector<double>& res) {
+  Weights w;
+  w.sigma.resize(static_cast<size_t>(r.channels));
+  for (int c = 0; c < r.channels; ++c) {
+    std::vector<double> d;
+    double ms = 0.0;
+    for (size_t k = 0; k + 1 < r.n; ++k) {
+      if (!r.valid[k] || !r.valid[k + 1]) continue;
+      d.push_back(res[static_cast<size_t>(c) * r.n + k + 1] - res[static_cast<size_t>(c) * r.n + k]);
+      ms += r.measured(c, k) * r.measured(c, k);
+    }
+    const double med = median(d);
+    for (double& x : d) x = std::abs(x - med);
+    const double rms = d.empty() ? 1.0 : std::sqrt(ms / static_cast<double>(d.size()));
+    // Noise-free data (a simulator's truth) would give zero; keep a floor at a millionth of the signal.
+    w.sigma[static_cast<size_t>(c)] = std::max(1.4826 * median(d) / std::sqrt(2.0), 1e-6 * rms + 1e-12);
+  }
+  return w;
+}
+
+fm::ModelEffects effects_of(const std::vector<const EffectSpec*>& set, const std::vector<double>& p) {
+  fm::ModelEffects e;
+  size_t at = 0;
+  for (const auto* s : set) {
+    s->apply(p.data() + at, e);
+    at += s->params.size();
+  }
+  return e;
+}
+
+double chi2(const Replay& r, const fm::ModelEffects& e, const Weights& w, const std::vector<uint8_t>& mask,
+            size_t* count) {
+  std::vector<double> res;
+  residual(r, e, res);
+  double s = 0.0;
+  size_t n = 0;
+  for (int c = 0; c < r.channels; ++c)
+    for (size_t k = 0; k < r.n; ++k)
+      if (r.valid[k] && mask[k]) {
+        const double x = res[static_cast<size_t>(c) * r.n + k] / w.sigma[static_cast<size_t>(c)];
+        s += x * x;
+        ++n;
+      }
+  if (count) *count = n;
+  return s;
+}
+
+FitResult fit_effects(const Replay& r, const std::vector<const EffectSpec*>& set, const Weights& w,
+                      const std::vector<uint8_t>& mask, const FitOptions& opts) {
+  FitResult best;
+  const std::vector<size_t> rows = fitted_rows(r, mask);
+  size_t np = 0;
+  for (const auto* s : set) np += s->params.size();
+  if (rows.size() <= np) {
+    best.message = "too few samples to fit";
+    return best;
+  }
+  // Starting points: the given ones, or the cartesian product of each effect's catalogue starts.
+  std::vector<std::vector<double>> starts;
+  if (!opts.start.empty()) {
+    std::vector<double> s;
+    for (const auto& v : opts.start) s.insert(s.end(), v.begin(), v.end());
+    starts.push_back(s);
+  } else {
+    starts.push_back({});
+    for (const auto* e : set) {
+      std::vector<std::vector<double>> next;
+      for (const auto& prefix : starts)
+        for (const auto& st : e->starts) {
+          auto v = prefix;
+          v.insert(v.end(), st.begin(), st.end());
+          next.push_back(v);
+        }
+      starts = next;
+    }
+  }
+  for (auto x : starts) {
+    ceres::Problem problem;
+    auto* cost = new ceres::DynamicNumericDiffCostFunction<ReplayCost, ceres::CENTRAL>(
+        new ReplayCost{&r, &set, &w, &rows, np, {}});
+    cost->AddParameterBlock(static_cast<int>(np));
+    cost->SetNumResiduals(static_cast<int>(rows.size()));
+    problem.AddResidualBlock(cost, nullptr, x.data());
+    size_t at = 0;
+    for (const auto* e : set)
+      for (const auto& p : e->params) {
+        problem.SetParameterLowerBound(x.data(), static_cast<int>(at), p.lower);
+        problem.SetParameterUpperBound(x.data(), static_cast<int>(at), p.upper);
+        x[at] = std::clamp(x[at], p.lower, p.upper);
+        ++at;
+      }
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = opts.max_iterations;
+    so.logging_type = ceres::SILENT;
+    so.function_tolerance = 1e-10;
+    so.parameter_tolerance = 1e-10;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    const double c2 = 2.0 * summary.final_cost;
+    if (best.ok && c2 >= best.chi2) continue;
+    best.ok = summary.IsSolutionUsable();
+    if (!best.ok) {
+      best.message = summary.message;
+      continue;
+    }
+    best.params = x;
+    best.chi2 = c2;
+    best.residuals = rows.size();
+    best.effects = effects_of(set, x);
+    best.stderr_.assign(np, std::numeric_limits<double>::quiet_NaN());
+    if (opts.covariance) {
+      ceres::Covariance::Options co;
+      co.algorithm_type = ceres::DENSE_SVD;
+      co.null_space_rank = -1;
+      ceres::Covariance cov(co);
+      std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+      if (cov.Compute(blocks, &problem)) {
+        std::vector<double> m(np * np);
+        cov.GetCovarianceBlock(x.data(), x.data(), m.data());
+        const double reduced = c2 / static_cast<double>(rows.size() - np);
+        for (size_t i = 0; i < np; ++i) best.stderr_[i] = std::sqrt(std::max(0.0, m[i * np + i]) * std::max(1.0, reduced));
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace flight::modelfit

@@ -1,0 +1,148 @@
+// flight-fit: where does a recording differ from the nominal model, which physics was left out,
+// and how much better does the model fit with it (on data the fit did not see).
+//
+//   flight-fit RECORDING.mcap --model MODEL.yaml [--json FILE] [--write-model FILE] [--report DIR]
+//   flight-fit tf INPUT.csv OUTPUT.csv [--json FILE]
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include "diagnose.hpp"
+#include "flight/model/vehicle_model.hpp"
+#include "mcap_source.hpp"
+#include "report.hpp"
+#include "summary_json.hpp"
+#include "tf_fit.hpp"
+
+namespace mf = flight::modelfit;
+
+namespace {
+
+// A signal from a CSV file: the first column is time (s); the value is the column named after the
+// colon (file.csv:name), else the second column.
+std::string read_signal(const std::string& spec, std::vector<double>& t, std::vector<double>& v) {
+  std::string path = spec, col;
+  if (const auto at = spec.rfind(':'); at != std::string::npos && at > 1) path = spec.substr(0, at), col = spec.substr(at + 1);
+  std::ifstream f(path);
+  if (!f) return "cannot open " + path;
+  std::string line;
+  size_t pick = 1;
+  bool first = true;
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (cells.size() < 2) continue;
+    char* end = nullptr;
+    const double t0 = std::strtod(cells[0].c_str(), &end);
+    if (first && end == cells[0].c_str()) {  // a header
+      first = false;
+      if (!col.empty()) {
+        pick = 0;
+        for (size_t i = 1; i < cells.size(); ++i)
+          if (cells[i] == col) pick = i;
+        if (pick == 0) return path + ": no column '" + col + "'";
+      }
+      continue;
+    }
+    first = false;
+    if (pick >= cells.size()) continue;
+    t.push_back(t0);
+    v.push_back(std::strtod(cells[pick].c_str(), nullptr));
+  }
+  return t.size() >= 20 ? "" : path + ": fewer than 20 samples";
+}
+
+int write_json(const nlohmann::json& j, const std::string& path) {
+  if (path.empty()) return 0;
+  std::ofstream f(path);
+  f << j.dump(2) << '\n';
+  if (!f) {
+    std::fprintf(stderr, "flight-fit: cannot write %s\n", path.c_str());
+    return 3;
+  }
+  return 0;
+}
+
+void progress_bar(const std::string& what, double fraction) {
+  if (!isatty(fileno(stderr))) return;
+  const int width = 30, done = static_cast<int>(fraction * width);
+  std::fprintf(stderr, "\r[%-*s] %3d%% %-50.50s", width, std::string(static_cast<size_t>(std::max(0, done)), '#').c_str(),
+               static_cast<int>(fraction * 100), what.c_str());
+  if (fraction >= 1.0) std::fprintf(stderr, "\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight-fit: locate the model mismatch in a recording, name the missing physics, fit it"};
+  std::string recording, model_path, json_path, write_model, report_dir;
+  mf::McapSourceOptions src;
+  mf::DiagnoseOptions opts;
+  bool no_speeds = false;
+  app.add_option("recording", recording, "MCAP recording (flight-recorder)");
+  app.add_option("--model", model_path, "nominal vehicle model file");
+  app.add_option("--json", json_path, "write the JSON summary here");
+  app.add_option("--write-model", write_model, "write the model file with the fitted effects enabled");
+  app.add_option("--report", report_dir, "write an HTML report and its numbers into this directory");
+  app.add_flag("--estimate", src.use_estimate, "take the state from flight/state_estimate, not the plant truth");
+  app.add_flag("--no-speeds", no_speeds, "ignore recorded rotor speeds (drive the model from the commands)");
+  app.add_option("--folds", opts.folds, "time blocks of the cross-validation")->check(CLI::Range(2, 20));
+  app.add_option("--window", opts.window_s, "averaging window of the systematic residual, s");
+  app.add_option("--max-effects", opts.max_effects, "largest set of effects to name");
+
+  auto* tf = app.add_subcommand("tf", "fit K exp(-L s) / (tau s + 1) from INPUT to OUTPUT (CSV: time, value)");
+  std::string tf_in, tf_out, tf_json;
+  tf->add_option("input", tf_in, "input signal, file.csv[:column]")->required();
+  tf->add_option("output", tf_out, "output signal, file.csv[:column]")->required();
+  tf->add_option("--json", tf_json, "write the fit here too");
+  CLI11_PARSE(app, argc, argv);
+
+  if (*tf) {
+    std::vector<double> tu, u, ty, y;
+    if (auto e = read_signal(tf_in, tu, u); !e.empty()) return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 2;
+    if (auto e = read_signal(tf_out, ty, y); !e.empty()) return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 2;
+    if (tu != ty) return std::fprintf(stderr, "flight-fit: input and output must share their time column\n"), 2;
+    const auto fit = mf::fit_fopdt(tu, u, y);
+    const auto j = mf::to_json(fit);
+    std::cout << j.dump(2) << '\n';
+    if (!fit.ok) return 4;
+    return write_json(j, tf_json);
+  }
+  if (recording.empty() || model_path.empty()) {
+    std::fprintf(stderr, "flight-fit: need RECORDING and --model (or the tf subcommand)\n%s", app.help().c_str());
+    return 2;
+  }
+  flight::model::VehicleModel nominal;
+  if (auto e = flight::model::load_vehicle_model(model_path, nominal); !e.empty())
+    return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 2;
+  if (nominal.effects.any())
+    std::fprintf(stderr, "flight-fit: note: %s already has effects enabled; the diagnosis starts from the nominal part\n",
+                 model_path.c_str());
+  src.use_speeds = !no_speeds;
+  mf::FlightLog log;
+  if (auto e = mf::load_mcap(recording, src, log); !e.empty()) return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 2;
+  opts.progress = progress_bar;
+  mf::Diagnosis d;
+  if (auto e = mf::diagnose(log, nominal, opts, d); !e.empty()) return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 4;
+  const auto j = mf::to_json(d);
+  std::cout << j.dump(2) << '\n';
+  if (int rc = write_json(j, json_path)) return rc;
+  if (!write_model.empty()) {
+    auto fitted = nominal;
+    fitted.effects = d.fitted;
+    std::ofstream f(write_model);
+    f << "# written by flight-fit from " << std::filesystem::path(recording).filename().string() << "\n"
+      << flight::model::format_vehicle_model(fitted);
+    if (!f) return std::fprintf(stderr, "flight-fit: cannot write %s\n", write_model.c_str()), 3;
+  }
+  if (!report_dir.empty())
+    if (auto e = mf::write_report(d, j, report_dir); !e.empty()) return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 3;
+  return 0;
+}

@@ -1,0 +1,192 @@
+#include "mcap_source.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <optional>
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "flight/dds/topics.hpp"
+#include "flight/msg/ActuatorCommandPubSubTypes.h"
+#include "flight/msg/MotorFeedbackPubSubTypes.h"
+#include "flight/msg/PlantTruthPubSubTypes.h"
+#include "flight/msg/StateEstimatePubSubTypes.h"
+#include "flight/rec/mcap_reader.hpp"
+#include "flight/rec/mcap_writer.hpp"
+
+namespace flight::modelfit {
+
+namespace fm = flight::msg;
+namespace topic = flight::dds::topic;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+namespace {
+
+template <typename T, typename PubSub>
+bool decode(const rec::Message& msg, T& out) {
+  if (msg.data.size() < 4 || msg.data.size() > UINT32_MAX) return false;
+  PubSub ps;
+  SerializedPayload_t payload(static_cast<uint32_t>(msg.data.size()));
+  std::memcpy(payload.data, msg.data.data(), msg.data.size());
+  payload.length = static_cast<uint32_t>(msg.data.size());
+  try {
+    return ps.deserialize(&payload, &out);
+  } catch (...) {
+    return false;  // Fast CDR throws on a short payload
+  }
+}
+
+template <typename T, typename PubSub>
+std::vector<uint8_t> encode(const T& m) {
+  PubSub ps;
+  auto* data = const_cast<T*>(&m);
+  SerializedPayload_t payload(ps.getSerializedSizeProvider(data)());
+  ps.serialize(data, &payload);
+  return {payload.data, payload.data + payload.length};
+}
+
+struct Sample {
+  double t;
+  Eigen::Vector3d p, v, w;
+  Eigen::Quaterniond q;
+  bool airborne;
+};
+
+}  // namespace
+
+std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out) {
+  rec::McapReader reader;
+  if (auto e = reader.open(path, {.allow_truncated = true}); !e.empty()) return path + ": " + e;
+  std::map<uint16_t, std::string> topics;
+  for (const auto& [id, c] : reader.channels()) topics[id] = c.topic;
+  bool has_truth = false;
+  for (const auto& [id, t] : topics) has_truth |= t == topic::plant_truth;
+  const bool estimate = opts.use_estimate || !has_truth;
+  std::map<uint64_t, Sample> state;          // by step
+  std::map<uint64_t, Rotors> commands;       // by step
+  std::map<uint64_t, Rotors> speeds;         // by stamp
+  std::map<uint64_t, uint64_t> step_of_stamp;
+  int rotors = 0;
+  for (const auto& m : reader.messages()) {
+    const std::string& tp = topics[m.channel_id];
+    if (tp == topic::plant_truth && !estimate) {
+      fm::PlantTruth s;
+      if (!decode<fm::PlantTruth, fm::PlantTruthPubSubType>(m, s)) return path + ": a PlantTruth message does not decode";
+      const auto& q = s.attitude_q();
+      state[s.step()] = {static_cast<double>(s.stamp_ns()) * 1e-9,
+                         {s.position_m()[0], s.position_m()[1], s.position_m()[2]},
+                         {s.velocity_mps()[0], s.velocity_mps()[1], s.velocity_mps()[2]},
+                         {s.angular_velocity_radps()[0], s.angular_velocity_radps()[1], s.angular_velocity_radps()[2]},
+                         Eigen::Quaterniond(q[0], q[1], q[2], q[3]),
+                         !s.landed()};
+      step_of_stamp[s.stamp_ns()] = s.step();
+      rotors = std::max(rotors, static_cast<int>(s.rotor_count()));
+    } else if (tp == topic::state_estimate && estimate) {
+      fm::StateEstimate s;
+      if (!decode<fm::StateEstimate, fm::StateEstimatePubSubType>(m, s)) return path + ": a StateEstimate message does not decode";
+      const auto& q = s.attitude_q();
+      const bool valid = (s.flags() & fm::ESTIMATE_VALID) != 0;
+      state[s.step()] = {static_cast<double>(s.stamp_ns()) * 1e-9,
+                         {s.position_m()[0], s.position_m()[1], s.position_m()[2]},
+                         {s.velocity_mps()[0], s.velocity_mps()[1], s.velocity_mps()[2]},
+                         {s.angular_velocity_radps()[0], s.angular_velocity_radps()[1], s.angular_velocity_radps()[2]},
+                         Eigen::Quaterniond(q[0], q[1], q[2], q[3]),
+                         valid && s.position_m()[2] > 0.02};  // no landed flag: judge contact by height
+      step_of_stamp[s.stamp_ns()] = s.step();
+    } else if (tp == topic::actuator_command) {
+      fm::ActuatorCommand c;
+      if (!decode<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(m, c)) return path + ": an ActuatorCommand does not decode";
+      Rotors r{};
+      for (size_t i = 0; i < r.size(); ++i) r[i] = c.armed() ? c.rotor_speed_radps()[i] : 0.0;
+      commands[c.step()] = r;
+      rotors = std::max(rotors, static_cast<int>(c.count()));
+    } else if (tp == topic::motor_feedback && opts.use_speeds) {
+      fm::MotorFeedback f;
+      if (!decode<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(m, f)) return path + ": a MotorFeedback does not decode";
+      Rotors r{};
+      for (size_t i = 0; i < r.size(); ++i) r[i] = f.rotor_speed_radps()[i];
+      speeds[f.stamp_ns()] = r;
+    }
+  }
+  if (state.empty()) return path + ": no " + std::string(estimate ? topic::state_estimate : topic::plant_truth) + " messages";
+  if (commands.empty()) return path + ": no " + std::string(topic::actuator_command) + " messages";
+  // Keep the steps that have a state and a command (and a speed when speeds are used), in order;
+  // a missing step ends the usable stretch there rather than bridging a gap.
+  out = FlightLog{};
+  bool use_speeds = opts.use_speeds && !speeds.empty();
+  std::map<uint64_t, Rotors> speed_by_step;
+  if (use_speeds)
+    for (const auto& [stamp, r] : speeds)
+      if (auto it = step_of_stamp.find(stamp); it != step_of_stamp.end()) speed_by_step[it->second] = r;
+  if (speed_by_step.size() < state.size() / 2) use_speeds = false;  // feedback not on the lockstep grid
+  std::optional<uint64_t> last;
+  for (const auto& [step, s] : state) {
+    const auto c = commands.find(step);
+    const auto w = speed_by_step.find(step);
+    if (c == commands.end() || (use_speeds && w == speed_by_step.end())) {
+      if (!out.t.empty()) break;
+      continue;
+    }
+    if (last && step != *last + 1) break;
+    last = step;
+    out.t.push_back(s.t);
+    out.position.push_back(s.p);
+    out.velocity.push_back(s.v);
+    out.attitude.push_back(s.q);
+    out.omega.push_back(s.w);
+    out.command.push_back(c->second);
+    if (use_speeds) out.speed.push_back(w->second);
+    out.airborne.push_back(s.airborne ? 1 : 0);
+  }
+  (void)rotors;
+  return out.check().empty() ? std::string() : path + ": " + out.check();
+}
+
+std::string write_mcap(const FlightLog& log, const std::string& path) {
+  rec::McapWriter w;
+  rec::WriterOptions o;
+  if (auto e = w.open(path, o); !e.empty()) return e;
+  const uint16_t s_truth = w.add_schema("flight::msg::PlantTruth", "omgidl", "");
+  const uint16_t s_cmd = w.add_schema("flight::msg::ActuatorCommand", "omgidl", "");
+  const uint16_t s_fb = w.add_schema("flight::msg::MotorFeedback", "omgidl", "");
+  const uint16_t c_truth = w.add_channel(s_truth, topic::plant_truth, "cdr");
+  const uint16_t c_cmd = w.add_channel(s_cmd, topic::actuator_command, "cdr");
+  const uint16_t c_fb = w.add_channel(s_fb, topic::motor_feedback, "cdr");
+  for (size_t k = 0; k < log.size(); ++k) {
+    const auto ns = static_cast<uint64_t>(std::llround(log.t[k] * 1e9));
+    fm::PlantTruth s;
+    s.stamp_ns(ns);
+    s.step(k);
+    s.seq(static_cast<uint32_t>(k));
+    s.landed(!log.airborne[k]);
+    for (int i = 0; i < 3; ++i) {
+      s.position_m()[static_cast<size_t>(i)] = log.position[k][i];
+      s.velocity_mps()[static_cast<size_t>(i)] = log.velocity[k][i];
+      s.angular_velocity_radps()[static_cast<size_t>(i)] = log.omega[k][i];
+    }
+    const auto& q = log.attitude[k];
+    s.attitude_q({q.w(), q.x(), q.y(), q.z()});
+    s.rotor_count(4);
+    fm::ActuatorCommand c;
+    c.stamp_ns(ns);
+    c.step(k);
+    c.armed(true);
+    c.count(4);
+    for (size_t i = 0; i < 8; ++i) c.rotor_speed_radps()[i] = log.command[k][i];
+    auto put = [&](uint16_t ch, const std::vector<uint8_t>& b) { return w.write(ch, ns, ns, b.data(), b.size()); };
+    if (auto e = put(c_truth, encode<fm::PlantTruth, fm::PlantTruthPubSubType>(s)); !e.empty()) return e;
+    if (auto e = put(c_cmd, encode<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(c)); !e.empty()) return e;
+    if (log.has_speed()) {
+      fm::MotorFeedback f;
+      f.stamp_ns(ns);
+      f.count(4);
+      for (size_t i = 0; i < 8; ++i) f.rotor_speed_radps()[i] = log.speed[k][i];
+      if (auto e = put(c_fb, encode<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(f)); !e.empty()) return e;
+    }
+  }
+  return w.close();
+}
+
+}  // namespace flight::modelfit

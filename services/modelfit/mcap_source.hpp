@@ -1,0 +1,23 @@
+#pragma once
+// Reads a FlightLog from one of our MCAP recordings (flight-recorder): the state from
+// flight/plant_truth (or flight/state_estimate when there is no truth, or when asked), the
+// commands from flight/actuator_command joined on the lockstep step (or on time otherwise), and the
+// measured rotor speeds from flight/motor_feedback.
+#include <string>
+
+#include "flight_log.hpp"
+
+namespace flight::modelfit {
+
+struct McapSourceOptions {
+  bool use_estimate = false;  // state from the estimator instead of the plant truth
+  bool use_speeds = true;     // measured rotor speeds when recorded
+};
+
+std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out);
+
+// Writes a FlightLog as an MCAP recording with the topics flight-recorder writes (truth, commands,
+// motor feedback), in lockstep steps: what a test needs to check the reader without flying.
+std::string write_mcap(const FlightLog& log, const std::string& path);
+
+}  // namespace flight::modelfit

@@ -1,0 +1,131 @@
+#include "replay.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "flight/model/effects.hpp"
+
+namespace flight::modelfit {
+
+namespace fm = flight::model;
+
+std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, Replay& r) {
+  if (auto e = log.check(); !e.empty()) return e;
+  r = Replay{};
+  r.log = &log;
+  r.nominal = nominal;
+  r.n = log.size() - 1;
+  const int rotors = nominal.rotor_count;
+  r.channels = kWrenchChannels + (log.has_speed() ? rotors : 0);
+  r.names = {"force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z"};
+  if (log.has_speed())
+    for (int i = 0; i < rotors; ++i) r.names.push_back("motor_" + std::to_string(i + 1));
+  r.dt.resize(r.n);
+  r.t_mid.resize(r.n);
+  r.z_mid.resize(r.n);
+  r.v_body.resize(r.n);
+  r.wrench_measured.resize(r.n);
+  r.valid.resize(r.n);
+  const Eigen::Vector3d j = nominal.inertia_kgm2;
+  for (size_t k = 0; k < r.n; ++k) {
+    const double h = log.t[k + 1] - log.t[k];
+    r.dt[k] = h;
+    r.t_mid[k] = 0.5 * (log.t[k] + log.t[k + 1]);
+    r.z_mid[k] = 0.5 * (log.position[k].z() + log.position[k + 1].z());
+    const Eigen::Quaterniond q = log.attitude[k].normalized().slerp(0.5, log.attitude[k + 1].normalized());
+    const Eigen::Vector3d v = 0.5 * (log.velocity[k] + log.velocity[k + 1]);
+    r.v_body[k] = q.conjugate() * v;
+    const Eigen::Vector3d a = (log.velocity[k + 1] - log.velocity[k]) / h;
+    const Eigen::Vector3d f = nominal.mass_kg * (q.conjugate() * (a + Eigen::Vector3d(0, 0, nominal.gravity_mps2)));
+    const Eigen::Vector3d w = 0.5 * (log.omega[k] + log.omega[k + 1]);
+    const Eigen::Vector3d dw = (log.omega[k + 1] - log.omega[k]) / h;
+    const Eigen::Vector3d tau = j.cwiseProduct(dw) + w.cross(j.cwiseProduct(w));
+    r.wrench_measured[k] << f, tau;
+    r.valid[k] = log.airborne[k] && log.airborne[k + 1] && f.allFinite() && tau.allFinite();
+    r.mean_dt += h;
+  }
+  r.mean_dt /= static_cast<double>(r.n);
+  return {};
+}
+
+double Replay::measured(int c, size_t k) const {
+  if (c < kWrenchChannels) return wrench_measured[k][c];
+  return log->speed[k + 1][static_cast<size_t>(c - kWrenchChannels)];
+}
+
+void simulate_rotors(const FlightLog& log, const fm::VehicleModel& m, const fm::ModelEffects& e,
+                     std::vector<Rotors>& out) {
+  const size_t n = log.size();
+  out.resize(n);
+  const int rotors = m.rotor_count;
+  auto held = [&](long j, int i) {
+    const size_t at = static_cast<size_t>(std::clamp<long>(j, 0, static_cast<long>(n) - 1));
+    return std::clamp(log.command[at][static_cast<size_t>(i)], m.rotor_speed_min_radps, m.rotor_speed_max_radps);
+  };
+  // The first sample starts from the recorded speed when there is one, else from the command.
+  for (int i = 0; i < rotors; ++i)
+    out[0][static_cast<size_t>(i)] = log.has_speed() ? log.speed[0][static_cast<size_t>(i)] : held(0, i);
+  const double delay = fm::command_delay(e);
+  for (size_t k = 0; k + 1 < n; ++k) {
+    const double h = log.t[k + 1] - log.t[k];
+    // The delayed command over [t_k, t_k+1): the command of sample k - s - 1 for the first r seconds,
+    // then that of k - s, where delay = s h + r (held commands, nearly uniform sampling).
+    const double steps = delay / h;
+    const long s = static_cast<long>(std::floor(steps));
+    const double r = (steps - static_cast<double>(s)) * h;
+    const long kk = static_cast<long>(k);
+    for (int i = 0; i < rotors; ++i) {
+      double w = out[k][static_cast<size_t>(i)];
+      auto relax = [&](double c, double span) {
+        if (span <= 0.0) return;
+        const double tau = fm::rotor_time_constant(e, m.motor_time_constant_s, c, w);
+        w = c + (w - c) * std::exp(-span / tau);
+      };
+      relax(held(kk - s - 1, i), r);
+      relax(held(kk - s, i), h - r);
+      out[k + 1][static_cast<size_t>(i)] = w;
+    }
+  }
+}
+
+void predict(const Replay& r, const fm::ModelEffects& e, std::vector<double>& out) {
+  const FlightLog& log = *r.log;
+  const fm::VehicleModel& m = r.nominal;
+  const int rotors = m.rotor_count;
+  out.assign(static_cast<size_t>(r.channels) * r.n, 0.0);
+  std::vector<Rotors> sim;
+  const bool motor_model_matters = !log.has_speed() || r.channels > kWrenchChannels;
+  if (motor_model_matters) simulate_rotors(log, m, e, sim);
+  const std::vector<Rotors>& drive = log.has_speed() ? log.speed : sim;
+  const auto alloc = m.allocation();
+  const double mass_ratio = m.mass_kg / fm::true_mass(e, m.mass_kg);
+  Eigen::VectorXd sq(rotors);
+  for (size_t k = 0; k < r.n; ++k) {
+    for (int i = 0; i < rotors; ++i) {
+      const double a = drive[k][static_cast<size_t>(i)], b = drive[k + 1][static_cast<size_t>(i)];
+      sq[i] = 0.5 * (a * a + b * b);  // mean of w^2 over the interval (trapezoid)
+    }
+    const Eigen::Vector4d u = alloc * sq;
+    const double f = fm::rotor_force_factor(e, r.z_mid[k]);
+    // m_nom (a + g) = (m_nom / m_true) f T e_z + m_nom a_drag: the measured side uses the nominal mass.
+    const Eigen::Vector3d force = Eigen::Vector3d(0, 0, mass_ratio * f * u[0]) +
+                                  m.mass_kg * fm::rotor_drag_accel_body(e, r.v_body[k]);
+    for (int c = 0; c < 3; ++c) out[static_cast<size_t>(c) * r.n + k] = force[c];
+    out[3 * r.n + k] = f * u[1];
+    out[4 * r.n + k] = f * u[2];
+    out[5 * r.n + k] = u[3];
+    for (int c = kWrenchChannels; c < r.channels; ++c)
+      out[static_cast<size_t>(c) * r.n + k] = sim[k + 1][static_cast<size_t>(c - kWrenchChannels)];
+  }
+}
+
+void residual(const Replay& r, const fm::ModelEffects& e, std::vector<double>& out) {
+  predict(r, e, out);
+  for (int c = 0; c < r.channels; ++c)
+    for (size_t k = 0; k < r.n; ++k) {
+      double& v = out[static_cast<size_t>(c) * r.n + k];
+      v = r.measured(c, k) - v;
+    }
+}
+
+}  // namespace flight::modelfit

@@ -1,0 +1,51 @@
+#pragma once
+// Replays a model against a recording: equation error for the forces and torques, simulation error
+// for the rotor speeds. The replay works on the intervals [t_k, t_k+1] between samples, where the
+// command is held: the measured force is m R^T (dv/dt + g e_z) with dv/dt = (v_k+1 - v_k) / dt and R at
+// the interval's midpoint, the measured torque J dw/dt + w x J w (Euler), and the modelled ones come
+// from the mean squared rotor speed over the interval. Rotor speeds, when recorded, drive the
+// modelled wrench directly; otherwise the commands are run through the model's motor dynamics (lag,
+// delay) first, so that those effects show in the forces.
+#include <string>
+#include <vector>
+
+#include "flight/model/vehicle_model.hpp"
+#include "flight_log.hpp"
+
+namespace flight::modelfit {
+
+// Residual channels: body force x, y, z (N), body torque x, y, z (N m), then one per rotor (rad/s)
+// when speeds were recorded.
+inline constexpr int kForceChannels = 3, kTorqueChannels = 3, kWrenchChannels = 6;
+
+struct Replay {
+  const FlightLog* log = nullptr;
+  model::VehicleModel nominal;
+  int channels = 0;
+  std::vector<std::string> names;
+  size_t n = 0;                            // intervals: log size - 1
+  std::vector<double> dt, t_mid, z_mid;
+  std::vector<Eigen::Vector3d> v_body;     // body velocity at the midpoint
+  std::vector<Eigen::Matrix<double, 6, 1>> wrench_measured;
+  std::vector<uint8_t> valid;              // both ends airborne and finite
+  double mean_dt = 0.0;
+
+  // Measured value of channel c over interval k (rotor channels: speed at t_k+1).
+  [[nodiscard]] double measured(int c, size_t k) const;
+};
+
+// Prepares the measured side. Returns an empty string on success.
+std::string make_replay(const FlightLog& log, const model::VehicleModel& nominal, Replay& out);
+
+// The model's prediction of every channel, [c][k] laid out as c * n + k.
+void predict(const Replay& r, const model::ModelEffects& effects, std::vector<double>& out);
+
+// Residual measured - predicted, same layout.
+void residual(const Replay& r, const model::ModelEffects& effects, std::vector<double>& out);
+
+// Rotor speeds the model's motor dynamics produce from the recorded commands, at every sample
+// (exact solution of the first-order response to a held, delayed command).
+void simulate_rotors(const FlightLog& log, const model::VehicleModel& nominal, const model::ModelEffects& e,
+                     std::vector<Rotors>& out);
+
+}  // namespace flight::modelfit

@@ -1,0 +1,57 @@
+#include "summary_json.hpp"
+
+#include <cmath>
+
+namespace flight::modelfit {
+
+namespace {
+// JSON has no NaN: a standard error that could not be computed is null.
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json numbers(const std::map<std::string, double>& m) {
+  nlohmann::json o = nlohmann::json::object();
+  for (const auto& [k, v] : m) o[k] = number(v);
+  return o;
+}
+}  // namespace
+
+nlohmann::json to_json(const Diagnosis& d) {
+  nlohmann::json j;
+  j["mismatch"] = nlohmann::json::array();
+  for (const auto& m : d.mismatch) {
+    nlohmann::json seg = nlohmann::json::array();
+    for (const auto& [a, b] : m.segments) seg.push_back({a, b});
+    j["mismatch"].push_back({{"channel", m.channel}, {"segments", seg}, {"regime", m.regime},
+                             {"regime_auc", m.regime_auc}, {"fraction", m.fraction}});
+  }
+  j["effects"] = nlohmann::json::array();
+  for (const auto& e : d.effects)
+    j["effects"].push_back({{"name", e.name}, {"params", numbers(e.params)}, {"stderr", numbers(e.stderr_)},
+                            {"formula", e.formula}});
+  j["heldout"] = {{"rmse_before", numbers(d.rmse_before)},
+                  {"rmse_after", numbers(d.rmse_after)},
+                  {"improvement", number(d.improvement)},
+                  {"improvement_whole_flight", number(d.improvement_whole)},
+                  {"rmse_kind", "held-out residual averaged over the detection window (its systematic part)"}};
+  j["verdict"] = d.missing_physics ? "missing_physics" : "no_missing_physics";
+  j["noise_floor"] = numbers(d.noise_floor);
+  j["candidates"] = nlohmann::json::array();
+  for (const auto& c : d.candidates)
+    j["candidates"].push_back({{"round", c.round}, {"name", c.name}, {"bic_gain", number(c.bic_gain)},
+                               {"cv_gain", number(c.cv_gain)}, {"blocks_improved", c.blocks_improved}, {"blocks_worse", c.blocks_worse},
+                               {"window_gain", number(c.window_gain)}, {"max_z", number(c.max_z)},
+                               {"accepted", c.accepted}, {"note", c.note}, {"params", numbers(c.params)}});
+  return j;
+}
+
+nlohmann::json to_json(const FopdtFit& f) {
+  return {{"model", "K exp(-L s) / (tau s + 1)"},
+          {"ok", f.ok},
+          {"message", f.message},
+          {"params", {{"K", number(f.gain)}, {"tau_s", number(f.tau_s)}, {"L_s", number(f.delay_s)}, {"offset", number(f.offset)}}},
+          {"stderr", {{"K", number(f.gain_se)}, {"tau_s", number(f.tau_se)}, {"L_s", number(f.delay_se)}}},
+          {"rmse", number(f.rmse)},
+          {"fit_percent", number(f.fit_percent)}};
+}
+
+}  // namespace flight::modelfit
