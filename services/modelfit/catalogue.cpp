@@ -50,7 +50,7 @@ std::vector<EffectSpec> catalogue(const fm::VehicleModel& m) {
   c.push_back({"ground_effect",
                "in-ground-effect thrust T_IGE/T_OGE = 1 / (1 - (R / 4z)^2) (Cheeseman and Bennett 1955)",
                {{"rotor_radius_m", 1e-3, 2.0 * arm}},
-               {{0.3 * arm}, {0.8 * arm}},
+               {{0.01}, {0.3 * arm}, {0.8 * arm}},
                [](const double* p, fm::ModelEffects& e) { e.ground_effect = {true, p[0]}; },
                [arm](const Replay& r) -> std::string {
                  // Below about two rotor radii the effect is a per cent or more; above four it is noise.

@@ -41,7 +41,8 @@ std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, R
     const Eigen::Vector3d dw = (log.omega[k + 1] - log.omega[k]) / h;
     const Eigen::Vector3d tau = j.cwiseProduct(dw) + w.cross(j.cwiseProduct(w));
     r.wrench_measured[k] << f, tau;
-    r.valid[k] = log.airborne[k] && log.airborne[k + 1] && f.allFinite() && tau.allFinite();
+    r.valid[k] = log.airborne[k] && log.airborne[k + 1] && r.z_mid[k] > kContactHeight_m && f.allFinite() &&
+                 tau.allFinite();
     r.mean_dt += h;
   }
   r.mean_dt /= static_cast<double>(r.n);

@@ -17,6 +17,9 @@ namespace flight::modelfit {
 // Residual channels: body force x, y, z (N), body torque x, y, z (N m), then one per rotor (rad/s)
 // when speeds were recorded.
 inline constexpr int kForceChannels = 3, kTorqueChannels = 3, kWrenchChannels = 6;
+// Intervals lower than this are left out: the vehicle is leaving or touching the ground, where
+// contact forces act that no effect in the catalogue models.
+inline constexpr double kContactHeight_m = 0.01;
 
 struct Replay {
   const FlightLog* log = nullptr;
@@ -27,7 +30,7 @@ struct Replay {
   std::vector<double> dt, t_mid, z_mid;
   std::vector<Eigen::Vector3d> v_body;     // body velocity at the midpoint
   std::vector<Eigen::Matrix<double, 6, 1>> wrench_measured;
-  std::vector<uint8_t> valid;              // both ends airborne and finite
+  std::vector<uint8_t> valid;              // both ends airborne, above kContactHeight_m, finite
   double mean_dt = 0.0;
 
   // Measured value of channel c over interval k (rotor channels: speed at t_k+1).

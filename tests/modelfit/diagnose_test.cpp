@@ -2,6 +2,8 @@
 // names that effect alone with parameters within 15 % and improves the held-out fit; without any
 // effect it says "no missing physics" for every seed.
 #include <cmath>
+#include <functional>
+#include <map>
 #include <cstdio>
 #include <set>
 #include <string>
@@ -16,11 +18,13 @@ namespace mf = flight::modelfit;
 
 namespace {
 
+using Params = std::map<std::string, double>;  // fitted parameter -> truth
+
 struct Case {
   std::string name;
   fm::ModelEffects effects;
-  std::map<std::string, double> expected;  // fitted parameter -> truth
-  bool speeds = true;
+  std::map<std::string, Params> expected;  // effect name -> its parameters
+  bool speeds = true;                      // rotor speeds recorded
 };
 
 fm::ModelEffects with(const std::function<void(fm::ModelEffects&)>& f) {
@@ -32,12 +36,26 @@ fm::ModelEffects with(const std::function<void(fm::ModelEffects&)>& f) {
 std::vector<Case> cases() {
   return {
       {"rotor_drag", with([](auto& e) { e.rotor_drag = {true, 0.4, 0.3, 0.2}; }),
-       {{"dx_per_s", 0.4}, {"dy_per_s", 0.3}, {"dz_per_s", 0.2}}},
-      {"motor_lag", with([](auto& e) { e.motor_lag = {true, 0.05, 0.08}; }), {{"tau_up_s", 0.05}, {"tau_down_s", 0.08}}},
-      {"transport_delay", with([](auto& e) { e.transport_delay = {true, 0.03}; }), {{"delay_s", 0.03}}},
-      {"thrust_scale", with([](auto& e) { e.thrust_scale = {true, 0.9}; }), {{"scale", 0.9}}},
-      {"mass_error", with([](auto& e) { e.mass_error = {true, 0.15}; }), {{"payload_kg", 0.15}}},
-      {"ground_effect", with([](auto& e) { e.ground_effect = {true, 0.12}; }), {{"rotor_radius_m", 0.12}}},
+       {{"rotor_drag", {{"dx_per_s", 0.4}, {"dy_per_s", 0.3}, {"dz_per_s", 0.2}}}}},
+      {"motor_lag", with([](auto& e) { e.motor_lag = {true, 0.05, 0.08}; }),
+       {{"motor_lag", {{"tau_up_s", 0.05}, {"tau_down_s", 0.08}}}}},
+      {"transport_delay", with([](auto& e) { e.transport_delay = {true, 0.03}; }), {{"transport_delay", {{"delay_s", 0.03}}}}},
+      {"thrust_scale", with([](auto& e) { e.thrust_scale = {true, 0.9}; }), {{"thrust_scale", {{"scale", 0.9}}}}},
+      {"mass_error", with([](auto& e) { e.mass_error = {true, 0.15}; }), {{"mass_error", {{"payload_kg", 0.15}}}}},
+      {"ground_effect", with([](auto& e) { e.ground_effect = {true, 0.12}; }),
+       {{"ground_effect", {{"rotor_radius_m", 0.12}}}}},
+      // Without recorded rotor speeds lag and delay show only through the forces and torques, and
+      // must still be told apart.
+      {"motor_lag_commands_only", with([](auto& e) { e.motor_lag = {true, 0.06, 0.06}; }),
+       {{"motor_lag", {{"tau_up_s", 0.06}, {"tau_down_s", 0.06}}}}, false},
+      {"transport_delay_commands_only", with([](auto& e) { e.transport_delay = {true, 0.04}; }),
+       {{"transport_delay", {{"delay_s", 0.04}}}}, false},
+      // Two at once.
+      {"rotor_drag_and_thrust_scale", with([](auto& e) {
+         e.rotor_drag = {true, 0.4, 0.4, 0.2};
+         e.thrust_scale = {true, 0.9};
+       }),
+       {{"rotor_drag", {{"dx_per_s", 0.4}, {"dy_per_s", 0.4}, {"dz_per_s", 0.2}}}, {"thrust_scale", {{"scale", 0.9}}}}},
   };
 }
 
@@ -50,6 +68,7 @@ TEST_P(OneEffect, IsNamedWithItsParameters) {
   mf::test::SyntheticOptions so;
   so.duration_s = 36.0;
   so.record_speeds = c.speeds;
+  if (!c.speeds) so.speed_noise = 0.0;
   const auto log = mf::test::synthetic_flight(truth, so);
   mf::Diagnosis d;
   ASSERT_EQ(mf::diagnose(log, fm::VehicleModel{}, {}, d), "");
@@ -64,12 +83,15 @@ TEST_P(OneEffect, IsNamedWithItsParameters) {
     std::printf("  mismatch %s: %zu segments, %.0f %%, %s (AUC %.2f)\n", m.channel.c_str(), m.segments.size(),
                 100 * m.fraction, m.regime.c_str(), m.regime_auc);
   EXPECT_TRUE(d.missing_physics);
-  ASSERT_EQ(d.effects.size(), 1u) << "named more or fewer effects than the one in the truth plant";
-  EXPECT_EQ(d.effects[0].name, c.name);
-  for (const auto& [k, v] : c.expected) {
-    ASSERT_TRUE(d.effects[0].params.count(k)) << k;
-    EXPECT_NEAR(d.effects[0].params.at(k), v, 0.15 * v) << k;
-  }
+  std::set<std::string> named, expected;
+  for (const auto& e : d.effects) named.insert(e.name);
+  for (const auto& [name, p] : c.expected) expected.insert(name);
+  ASSERT_EQ(named, expected) << "named other effects than those in the truth plant";
+  for (const auto& e : d.effects)
+    for (const auto& [k, v] : c.expected.at(e.name)) {
+      ASSERT_TRUE(e.params.count(k)) << e.name << "." << k;
+      EXPECT_NEAR(e.params.at(k), v, 0.15 * v) << e.name << "." << k;
+    }
   EXPECT_GE(d.improvement, 0.5);
   EXPECT_FALSE(d.mismatch.empty());
 }
