@@ -5,11 +5,11 @@ find_package(Ceres REQUIRED)
 # Everything but main, so that the tests drive the same code.
 add_library(flight_modelfit_core STATIC
   flight_log.cpp replay.cpp catalogue.cpp effect_fit.cpp mismatch.cpp diagnose.cpp tf_fit.cpp
-  mcap_source.cpp summary_json.cpp report.cpp)
+  mcap_source.cpp csv_source.cpp summary_json.cpp report.cpp)
 target_include_directories(flight_modelfit_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flight_modelfit_core
   PUBLIC flight::model nlohmann_json::nlohmann_json
-  PRIVATE Ceres::ceres flight::rec flight::dds flight::idl flight_warnings)
+  PRIVATE Ceres::ceres yaml-cpp flight::rec flight::dds flight::idl flight_warnings)
 
 add_executable(flight-fit flight_fit_main.cpp)
 target_link_libraries(flight-fit PRIVATE flight_modelfit_core CLI11::CLI11 flight_warnings)

@@ -25,7 +25,7 @@ std::vector<EffectSpec> catalogue(const fm::VehicleModel& m) {
   c.push_back({"motor_lag",
                "first-order rotor response w' = (c - w) / tau, tau_up speeding up, tau_down slowing down",
                {{"tau_up_s", 1e-3, 0.5}, {"tau_down_s", 1e-3, 0.5}},
-               {{0.5 * tau0, 0.5 * tau0}, {2.0 * tau0, 2.0 * tau0}, {5.0 * tau0, 5.0 * tau0}},
+               {{0.5 * tau0, 0.5 * tau0}, {2.0 * tau0, 2.0 * tau0}, {5.0 * tau0, 5.0 * tau0}, {0.03, 0.03}},
                [](const double* p, fm::ModelEffects& e) { e.motor_lag = {true, p[0], p[1]}; },
                [](const Replay&) { return std::string(); }});
   c.push_back({"transport_delay",

@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "csv_source.hpp"
 #include "diagnose.hpp"
 #include "flight/model/vehicle_model.hpp"
 #include "mcap_source.hpp"
@@ -82,11 +83,12 @@ void progress_bar(const std::string& what, double fraction) {
 
 int main(int argc, char** argv) {
   CLI::App app{"flight-fit: locate the model mismatch in a recording, name the missing physics, fit it"};
-  std::string recording, model_path, json_path, write_model, report_dir;
+  std::string recording, model_path, json_path, write_model, report_dir, columns;
   mf::McapSourceOptions src;
   mf::DiagnoseOptions opts;
   bool no_speeds = false;
-  app.add_option("recording", recording, "MCAP recording (flight-recorder)");
+  app.add_option("recording", recording, "MCAP recording (flight-recorder), or a CSV with --columns");
+  app.add_option("--columns", columns, "column map (YAML) of a CSV recording, e.g. deploy/models/columns/nanobench.yaml");
   app.add_option("--model", model_path, "nominal vehicle model file");
   app.add_option("--json", json_path, "write the JSON summary here");
   app.add_option("--write-model", write_model, "write the model file with the fitted effects enabled");
@@ -127,7 +129,9 @@ int main(int argc, char** argv) {
                  model_path.c_str());
   src.use_speeds = !no_speeds;
   mf::FlightLog log;
-  if (auto e = mf::load_mcap(recording, src, log); !e.empty()) return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 2;
+  const std::string loaded = columns.empty() ? mf::load_mcap(recording, src, log) : mf::load_csv(recording, columns, log);
+  if (!loaded.empty()) return std::fprintf(stderr, "flight-fit: %s\n", loaded.c_str()), 2;
+  if (no_speeds) log.speed.clear();
   opts.progress = progress_bar;
   mf::Diagnosis d;
   if (auto e = mf::diagnose(log, nominal, opts, d); !e.empty()) return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 4;

@@ -120,14 +120,21 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
   if (use_speeds)
     for (const auto& [stamp, r] : speeds)
       if (auto it = step_of_stamp.find(stamp); it != step_of_stamp.end()) speed_by_step[it->second] = r;
-  if (speed_by_step.size() < state.size() / 2) use_speeds = false;  // feedback not on the lockstep grid
+  // Motor feedback is best effort even in lockstep: a few lost samples are held over from the one
+  // before; if many are missing the speeds are not used at all.
+  if (speed_by_step.size() < state.size() * 95 / 100) use_speeds = false;
   std::optional<uint64_t> last;
+  Rotors held_speed{};
+  bool have_speed = false;
   for (const auto& [step, s] : state) {
     const auto c = commands.find(step);
-    const auto w = speed_by_step.find(step);
-    if (c == commands.end() || (use_speeds && w == speed_by_step.end())) {
+    if (c == commands.end()) {
       if (!out.t.empty()) break;
       continue;
+    }
+    if (use_speeds) {
+      if (const auto w = speed_by_step.find(step); w != speed_by_step.end()) held_speed = w->second, have_speed = true;
+      if (!have_speed) continue;
     }
     if (last && step != *last + 1) break;
     last = step;
@@ -137,7 +144,7 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
     out.attitude.push_back(s.q);
     out.omega.push_back(s.w);
     out.command.push_back(c->second);
-    if (use_speeds) out.speed.push_back(w->second);
+    if (use_speeds) out.speed.push_back(held_speed);
     out.airborne.push_back(s.airborne ? 1 : 0);
   }
   (void)rotors;

@@ -11,3 +11,16 @@ flight_add_test(modelfit_tf_test LABEL unit
 flight_add_test(modelfit_mcap_test LABEL unit TIMEOUT 300
   SOURCES mcap_source_test.cpp
   LIBS flight_modelfit_core flight::model)
+
+flight_add_test(modelfit_cli_test LABEL integration TIMEOUT 300
+  SOURCES flight_fit_cli_test.cpp
+  LIBS flight_modelfit_core flight::model)
+target_compile_definitions(modelfit_cli_test PRIVATE FLIGHT_FIT="$<TARGET_FILE:flight-fit>")
+add_dependencies(modelfit_cli_test flight-fit)
+
+# Whole stack in lockstep (several processes): serial, like the other flights.
+flight_add_test(modelfit_sitl_test LABEL integration TIMEOUT 900 RUN_SERIAL
+  SOURCES sitl_fit_test.cpp
+  LIBS flight_modelfit_core flight::model)
+add_dependencies(modelfit_sitl_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-recorder
+  flight_plugin_pid_cascade)

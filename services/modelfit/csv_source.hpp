@@ -1,0 +1,25 @@
+#pragma once
+// Reads a FlightLog from a CSV file (a header row, one sample per row) through a column map: a YAML
+// file naming, for each stream, its columns and how to turn them into SI units and our frames.
+//
+//   time:        {column: t, scale: 1.0}                 # s after scaling; made relative to the first row
+//   position:    {columns: [px, py, pz], scale: 1.0}     # world, z up, m
+//   orientation: {columns: [qx, qy, qz, qw], order: xyzw}  # body -> world; or order: wxyz
+//   velocity:    {columns: [vx, vy, vz], scale: 1.0}     # world, m/s
+//   body_rates:  {columns: [wx, wy, wz], scale: 1.0}     # body FLU, rad/s
+//   commands:    {columns: [m1, m4, m3, m2], gain: 0.028, offset: 426}  # rotor speed = gain x + offset, rad/s
+//   rotor_speeds: {columns: [...], scale: 1.0}           # optional, rad/s
+//   ground_height_m: 0.0                                 # optional; default: the first row's height
+//
+// Columns of commands and speeds are listed in the model's rotor order. Rows whose time does not
+// increase (streams joined on time repeat rows) are dropped. A sample counts as airborne when every
+// command is above offset and the vehicle is 3 cm above its ground height.
+#include <string>
+
+#include "flight_log.hpp"
+
+namespace flight::modelfit {
+
+std::string load_csv(const std::string& csv_path, const std::string& map_path, FlightLog& out);
+
+}  // namespace flight::modelfit

@@ -1,0 +1,96 @@
+// Closed loop through the real stack: flight-sitl flies a mission in lockstep with a truth plant
+// that has an effect the controller was not designed for, flight-recorder records it, and the
+// diagnosis of the recording against the nominal model names the effect. Case 1 of the issue: a
+// 10 % thrust loss that the position loop's integrator hides (only the commands show it).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "child_process.hpp"
+#include "diagnose.hpp"
+#include "flight/model/vehicle_model.hpp"
+#include "mcap_source.hpp"
+
+namespace fs = std::filesystem;
+namespace fm = flight::model;
+namespace mf = flight::modelfit;
+
+namespace {
+
+const std::string kBin = std::string(FLIGHT_BINARY_DIR) + "/bin/";
+const std::string kNominal = std::string(FLIGHT_SOURCE_DIR) + "/deploy/models/quadrotor.yaml";
+
+int wait_exit(pid_t pid, double timeout_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int st = 0;
+  while (waitpid(pid, &st, WNOHANG) == 0) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &st, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+// Flies the truth model and returns the recording's path.
+std::string fly(const fm::VehicleModel& truth, const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("flight-fit-sitl-" + std::to_string(getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto model = (dir / "truth.yaml").string();
+  std::ofstream(model) << fm::format_vehicle_model(truth);
+  const auto file = (dir / "flight.mcap").string();
+  const pid_t sitl = flight::test::spawn(
+      {kBin + "flight-sitl", "--lockstep", "-q", "--mission", std::string(FLIGHT_SOURCE_DIR) + "/tests/modelfit/fit_mission.yaml",
+       "--model", model, "--record", file, "--run-dir", (dir / "run").string()},
+      (dir / "sitl.log").string());
+  EXPECT_GT(sitl, 0);
+  const int rc = wait_exit(sitl, 400);
+  EXPECT_EQ(rc, 0) << flight::test::slurp((dir / "sitl.log").string());
+  return rc == 0 ? file : "";
+}
+
+}  // namespace
+
+TEST(SitlFit, ThrustLossHiddenByTheIntegratorIsNamed) {
+  fm::VehicleModel truth;
+  ASSERT_EQ(fm::load_vehicle_model(kNominal, truth), "");
+  const fm::VehicleModel nominal = truth;
+  truth.effects.thrust_scale = {true, 0.9};
+  const auto file = fly(truth, "thrust_loss");
+  ASSERT_FALSE(file.empty());
+  mf::FlightLog log;
+  ASSERT_EQ(mf::load_mcap(file, {}, log), "");
+  EXPECT_GT(log.size(), 1000u);
+  mf::Diagnosis d;
+  ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
+  for (const auto& e : d.effects)
+    for (const auto& [k, v] : e.params) std::printf("%s.%s = %.5g +- %.2g\n", e.name.c_str(), k.c_str(), v, e.stderr_.at(k));
+  std::printf("improvement %.3f\n", d.improvement);
+  ASSERT_EQ(d.effects.size(), 1u);
+  EXPECT_EQ(d.effects[0].name, "thrust_scale");
+  EXPECT_NEAR(d.effects[0].params.at("scale"), 0.9, 0.15 * 0.9);
+  EXPECT_GE(d.improvement, 0.5);
+}
+
+TEST(SitlFit, NominalPlantHasNoMissingPhysics) {
+  fm::VehicleModel nominal;
+  ASSERT_EQ(fm::load_vehicle_model(kNominal, nominal), "");
+  const auto file = fly(nominal, "nominal");
+  ASSERT_FALSE(file.empty());
+  mf::FlightLog log;
+  ASSERT_EQ(mf::load_mcap(file, {}, log), "");
+  mf::Diagnosis d;
+  ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
+  std::string named;
+  for (const auto& e : d.effects) named += e.name + " ";
+  EXPECT_FALSE(d.missing_physics) << named;
+}
