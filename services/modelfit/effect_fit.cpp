@@ -52,21 +52,35 @@ std::vector<size_t> fitted_rows(const Replay& r, const std::vector<uint8_t>& mas
 
 Weights noise_floor(const Replay& r, const std::vector<double>& res) {
   Weights w;
-  w.sigma.resize(static_cast<size_t>(r.channels));
-  for (int c = 0; c < r.channels; ++c) {
+  const auto nc = static_cast<size_t>(r.channels);
+  w.sigma.resize(nc);
+  std::vector<double> rms(nc, 0.0);
+  for (size_t c = 0; c < nc; ++c) {
     std::vector<double> d;
     double ms = 0.0;
     for (size_t k = 0; k + 1 < r.n; ++k) {
       if (!r.valid[k] || !r.valid[k + 1]) continue;
-      d.push_back(res[static_cast<size_t>(c) * r.n + k + 1] - res[static_cast<size_t>(c) * r.n + k]);
-      ms += r.measured(c, k) * r.measured(c, k);
+      d.push_back(res[c * r.n + k + 1] - res[c * r.n + k]);
+      const double m = r.measured(static_cast<int>(c), k);
+      ms += m * m;
     }
     const double med = median(d);
     for (double& x : d) x = std::abs(x - med);
-    const double rms = d.empty() ? 1.0 : std::sqrt(ms / static_cast<double>(d.size()));
-    // Noise-free data (a simulator's truth) would give zero; keep a floor at a millionth of the signal.
-    w.sigma[static_cast<size_t>(c)] = std::max(1.4826 * median(d) / std::sqrt(2.0), 1e-6 * rms + 1e-12);
+    rms[c] = d.empty() ? 1.0 : std::sqrt(ms / static_cast<double>(d.size()));
+    w.sigma[c] = 1.4826 * median(d) / std::sqrt(2.0);
   }
+  // Noise-free data (a simulator's truth) would give almost zero, and then the replay's own
+  // discretisation error (midpoint attitude, trapezoidal mean of w^2) would pass for physics. That
+  // error is of the order of 0.1 % of the largest signal of the channel's kind (a force axis that
+  // carries no load gets its floor from the one that carries the thrust).
+  auto group_floor = [&](size_t from, size_t to) {
+    double top = 0.0;
+    for (size_t c = from; c < to && c < nc; ++c) top = std::max(top, rms[c]);
+    for (size_t c = from; c < to && c < nc; ++c) w.sigma[c] = std::max(w.sigma[c], 1e-3 * top + 1e-12);
+  };
+  group_floor(0, kForceChannels);
+  group_floor(kForceChannels, kWrenchChannels);
+  group_floor(kWrenchChannels, nc);
   return w;
 }
 

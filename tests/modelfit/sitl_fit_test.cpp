@@ -8,6 +8,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -60,12 +62,22 @@ std::string fly(const fm::VehicleModel& truth, const std::string& name) {
 
 }  // namespace
 
-TEST(SitlFit, ThrustLossHiddenByTheIntegratorIsNamed) {
+struct StackCase {
+  std::string name;
+  std::function<void(fm::ModelEffects&)> set;
+  std::string effect;
+  std::map<std::string, double> expected;
+};
+
+class SitlFit : public ::testing::TestWithParam<StackCase> {};
+
+TEST_P(SitlFit, EffectInTheTruthPlantIsNamed) {
+  const auto& c = GetParam();
   fm::VehicleModel truth;
   ASSERT_EQ(fm::load_vehicle_model(kNominal, truth), "");
   const fm::VehicleModel nominal = truth;
-  truth.effects.thrust_scale = {true, 0.9};
-  const auto file = fly(truth, "thrust_loss");
+  c.set(truth.effects);
+  const auto file = fly(truth, c.name);
   ASSERT_FALSE(file.empty());
   mf::FlightLog log;
   ASSERT_EQ(mf::load_mcap(file, {}, log), "");
@@ -74,14 +86,34 @@ TEST(SitlFit, ThrustLossHiddenByTheIntegratorIsNamed) {
   ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
   for (const auto& e : d.effects)
     for (const auto& [k, v] : e.params) std::printf("%s.%s = %.5g +- %.2g\n", e.name.c_str(), k.c_str(), v, e.stderr_.at(k));
+  for (const auto& m : d.mismatch)
+    std::printf("mismatch %s: %zu segments, %.0f %%, %s\n", m.channel.c_str(), m.segments.size(), 100 * m.fraction, m.regime.c_str());
   std::printf("improvement %.3f\n", d.improvement);
+  for (const auto& k : d.candidates)
+    std::printf("cand r%d %-16s bic %.1f cv %.1f worse %d win %.3f z %.1f %s\n", k.round, k.name.c_str(), k.bic_gain, k.cv_gain,
+                k.blocks_worse, k.window_gain, k.max_z, k.note.c_str());
   ASSERT_EQ(d.effects.size(), 1u);
-  EXPECT_EQ(d.effects[0].name, "thrust_scale");
-  EXPECT_NEAR(d.effects[0].params.at("scale"), 0.9, 0.15 * 0.9);
+  EXPECT_EQ(d.effects[0].name, c.effect);
+  for (const auto& [k, v] : c.expected) EXPECT_NEAR(d.effects[0].params.at(k), v, 0.15 * v) << k;
   EXPECT_GE(d.improvement, 0.5);
 }
 
-TEST(SitlFit, NominalPlantHasNoMissingPhysics) {
+INSTANTIATE_TEST_SUITE_P(
+    Stack, SitlFit,
+    ::testing::Values(
+        // Case 1 of the issue: a 10 % thrust loss the position loop's integrator hides.
+        StackCase{"thrust_loss", [](fm::ModelEffects& e) { e.thrust_scale = {true, 0.9}; }, "thrust_scale", {{"scale", 0.9}}},
+        // Case 2: ground effect, acting only during take-off and landing.
+        StackCase{"ground_effect", [](fm::ModelEffects& e) { e.ground_effect = {true, 0.15}; }, "ground_effect",
+                  {{"rotor_radius_m", 0.15}}},
+        // Case 4: lag alone and delay alone.
+        StackCase{"motor_lag", [](fm::ModelEffects& e) { e.motor_lag = {true, 0.05, 0.05}; }, "motor_lag",
+                  {{"tau_up_s", 0.05}, {"tau_down_s", 0.05}}},
+        StackCase{"transport_delay", [](fm::ModelEffects& e) { e.transport_delay = {true, 0.02}; }, "transport_delay",
+                  {{"delay_s", 0.02}}}),
+    [](const ::testing::TestParamInfo<StackCase>& p) { return p.param.name; });
+
+TEST(SitlFitNominal, NominalPlantHasNoMissingPhysics) {
   fm::VehicleModel nominal;
   ASSERT_EQ(fm::load_vehicle_model(kNominal, nominal), "");
   const auto file = fly(nominal, "nominal");
