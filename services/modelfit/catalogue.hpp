@@ -26,6 +26,10 @@ struct EffectSpec {
   std::function<void(const double* p, model::ModelEffects& e)> apply;
   // Empty when the recording can show the effect, else why not (it is then not a candidate).
   std::function<std::string(const Replay& r)> identifiable;
+  // Effects of one group are alternatives: at most one of them is named. thrust_scale and
+  // mass_error both change the thrust-to-weight ratio that the forces show; only the torques tell
+  // them apart, and with one in the set the other merely trades against it.
+  std::string group;
 };
 
 std::vector<EffectSpec> catalogue(const model::VehicleModel& nominal);

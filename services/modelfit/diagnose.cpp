@@ -112,7 +112,6 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
   std::vector<double> cur_params;
   FitResult cur_fit;
   CrossValidation cv_cur = cross_validate(r, {}, w, {}, opts.folds);
-  double win_cur = windowed_ms(r, cv_cur.residual, w, win, nullptr, nullptr);
   for (const auto& e : cat)
     if (auto why = e.identifiable(r); !why.empty()) {
       Candidate c;
@@ -135,6 +134,9 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
       progress("round " + std::to_string(round) + ": fitting " + e.name,
                (static_cast<double>(round - 1) + static_cast<double>(i) / static_cast<double>(total)) / opts.max_effects);
       if (std::find(current.begin(), current.end(), &e) != current.end() || !e.identifiable(r).empty()) continue;
+      if (!e.group.empty() &&
+          std::any_of(current.begin(), current.end(), [&](const EffectSpec* s) { return s->group == e.group; }))
+        continue;
       auto set = current;
       set.push_back(&e);
       // Start the effects already found where they were; the new one at each of its starts.
@@ -158,6 +160,7 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
     if (tried.empty()) break;
     std::sort(tried.begin(), tried.end(), [](const Tried& a, const Tried& b) { return a.bic_gain > b.bic_gain; });
     bool accepted_any = false;
+    int validated = 0;
     for (size_t ti = 0; ti < tried.size(); ++ti) {
       const auto& t = tried[ti];
       Candidate c;
@@ -174,17 +177,40 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         const double z = std::abs(t.fit.params[at + p] - nominal_value(*t.spec, p, nominal)) / se;
         if (std::isfinite(z)) c.max_z = std::max(c.max_z, z);
       }
-      // Only the best by BIC is cross-validated; the rest are recorded with their BIC evidence.
-      if (ti > 0 || accepted_any) {
-        c.note = "lower BIC gain than " + tried[0].spec->name;
+      // Candidates are cross-validated in BIC order until one is accepted (at most three per round,
+      // which bounds the cost); the rest are recorded with their BIC evidence.
+      if (accepted_any || validated >= 3) {
+        c.note = accepted_any ? "lower BIC gain than the effect accepted in this round" : "not cross-validated (three were)";
         out.candidates.push_back(c);
         continue;
+      }
+      // A fit that ends on a physical bound (other than the nominal value, as zero drag is) has not
+      // found that effect: it is absorbing something else, typically an effect it trades off with.
+      std::string at_bound;
+      {
+        size_t q = 0;
+        std::vector<const EffectSpec*> set = current;
+        set.push_back(t.spec);
+        for (const auto* e : set)
+          for (size_t p = 0; p < e->params.size(); ++p, ++q) {
+            const auto& ps = e->params[p];
+            const double v = t.fit.params[q], span = ps.upper - ps.lower, nom = nominal_value(*e, p, nominal);
+            const bool low = v - ps.lower < 1e-6 * span && std::abs(ps.lower - nom) > 1e-9 * span;
+            const bool high = ps.upper - v < 1e-6 * span && std::abs(ps.upper - nom) > 1e-9 * span;
+            if (low || high) at_bound = e->name + "." + ps.name;
+          }
       }
       if (t.bic_gain <= 0.0) {
         c.note = "BIC does not improve";
         out.candidates.push_back(c);
         continue;
       }
+      if (!at_bound.empty()) {
+        c.note = "the fit ends on the physical bound of " + at_bound;
+        out.candidates.push_back(c);
+        continue;
+      }
+      ++validated;
       progress("round " + std::to_string(round) + ": cross-validating " + c.name, static_cast<double>(round) / opts.max_effects);
       auto set = current;
       set.push_back(t.spec);
@@ -195,8 +221,14 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         if (g > 0) ++c.blocks_improved;
         if (g < -penalty_per_param * static_cast<double>(t.spec->params.size())) ++c.blocks_worse;
       }
-      const double win_new = windowed_ms(r, cv.residual, w, win, nullptr, nullptr);
-      c.window_gain = win_cur > 0 ? 1.0 - win_new / win_cur : 0.0;
+      std::vector<double> per_new, per_cur;
+      windowed_ms(r, cv.residual, w, win, &per_new, nullptr);
+      windowed_ms(r, cv_cur.residual, w, win, &per_cur, nullptr);
+      // The channel the candidate helps most: an effect that shows on one axis (drag on x and y)
+      // must not be judged by the channels it leaves alone.
+      c.window_gain = -1.0;
+      for (size_t ch = 0; ch < per_new.size(); ++ch)
+        if (per_cur[ch] > 0) c.window_gain = std::max(c.window_gain, 1.0 - (per_new[ch] * per_new[ch]) / (per_cur[ch] * per_cur[ch]));
       const double need = penalty_per_param * static_cast<double>(t.spec->params.size());
       if (c.cv_gain <= need) c.note = "held-out chi-square does not improve by more than the BIC penalty";
       else if (c.blocks_worse > 1) c.note = "makes more than one held-out block worse";
@@ -211,7 +243,6 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
       cur_fit = t.fit;
       chi_cur = t.fit.chi2;
       cv_cur = cv;
-      win_cur = win_new;
     }
     if (!accepted_any) break;
   }

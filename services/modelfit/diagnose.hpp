@@ -8,8 +8,9 @@
 //   - the held-out chi-square falls by more than that penalty in total, and rises by more than the
 //     penalty in at most one block (an effect active only at take-off leaves the middle blocks as
 //     they were: those count neither way),
-//   - the held-out residual averaged over the detection window (its systematic part) falls by at
-//     least min_window_gain: fitting noise can win a little chi-square but cannot do that,
+//   - on some channel, the mean square of the held-out residual averaged over the detection window
+//     (its systematic part) falls by at least min_window_gain: fitting noise can win a little
+//     chi-square but cannot do that,
 //   - some parameter differs from its nominal value by more than 3 standard errors.
 // When nothing joins, the verdict is "no_missing_physics".
 #include <functional>
@@ -45,7 +46,7 @@ struct Candidate {
   double cv_gain = 0.0;        // held-out chi-square saved, summed over blocks
   int blocks_improved = 0;
   int blocks_worse = 0;
-  double window_gain = 0.0;    // fraction of the held-out windowed residual's mean square removed
+  double window_gain = 0.0;    // largest fraction of a channel's held-out windowed mean square removed
   double max_z = 0.0;          // largest |param - nominal| / stderr
   bool accepted = false;
   std::string note;

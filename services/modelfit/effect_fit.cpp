@@ -164,12 +164,12 @@ FitResult fit_effects(const Replay& r, const std::vector<const EffectSpec*>& set
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     const double c2 = 2.0 * summary.final_cost;
-    if (best.ok && c2 >= best.chi2) continue;
-    best.ok = summary.IsSolutionUsable();
-    if (!best.ok) {
-      best.message = summary.message;
+    if (!summary.IsSolutionUsable()) {
+      if (!best.ok) best.message = summary.message;
       continue;
     }
+    if (best.ok && c2 >= best.chi2) continue;
+    best.ok = true;
     best.params = x;
     best.chi2 = c2;
     best.residuals = rows.size();

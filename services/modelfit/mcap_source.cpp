@@ -52,6 +52,7 @@ struct Sample {
   Eigen::Vector3d p, v, w;
   Eigen::Quaterniond q;
   bool airborne;
+  Rotors rotor{};  // the plant's rotor speeds (truth only)
 };
 
 }  // namespace
@@ -81,6 +82,7 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
                          {s.angular_velocity_radps()[0], s.angular_velocity_radps()[1], s.angular_velocity_radps()[2]},
                          Eigen::Quaterniond(q[0], q[1], q[2], q[3]),
                          !s.landed()};
+      for (size_t i = 0; i < 8; ++i) state[s.step()].rotor[i] = s.rotor_speed_radps()[i];
       step_of_stamp[s.stamp_ns()] = s.step();
       rotors = std::max(rotors, static_cast<int>(s.rotor_count()));
     } else if (tp == topic::state_estimate && estimate) {
@@ -120,8 +122,9 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
   if (use_speeds)
     for (const auto& [stamp, r] : speeds)
       if (auto it = step_of_stamp.find(stamp); it != step_of_stamp.end()) speed_by_step[it->second] = r;
-  // Motor feedback is best effort even in lockstep: a few lost samples are held over from the one
-  // before; if many are missing the speeds are not used at all.
+  // Motor feedback is best effort even in lockstep: a lost sample is taken from the plant truth
+  // when there is one, else held over and left out of the fit; if many are missing the speeds are
+  // not used at all.
   if (speed_by_step.size() < state.size() * 95 / 100) use_speeds = false;
   std::optional<uint64_t> last;
   Rotors held_speed{};
@@ -132,8 +135,15 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
       if (!out.t.empty()) break;
       continue;
     }
+    bool speed_missing = false;
     if (use_speeds) {
-      if (const auto w = speed_by_step.find(step); w != speed_by_step.end()) held_speed = w->second, have_speed = true;
+      if (const auto w = speed_by_step.find(step); w != speed_by_step.end()) {
+        held_speed = w->second, have_speed = true;
+      } else if (!estimate) {
+        held_speed = s.rotor, have_speed = true;  // the simulator's feedback is its truth
+      } else {
+        speed_missing = true;  // held over, and the sample left out of the fit
+      }
       if (!have_speed) continue;
     }
     if (last && step != *last + 1) break;
@@ -145,7 +155,7 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
     out.omega.push_back(s.w);
     out.command.push_back(c->second);
     if (use_speeds) out.speed.push_back(held_speed);
-    out.airborne.push_back(s.airborne ? 1 : 0);
+    out.airborne.push_back(s.airborne && !speed_missing ? 1 : 0);
   }
   (void)rotors;
   return out.check().empty() ? std::string() : path + ": " + out.check();
