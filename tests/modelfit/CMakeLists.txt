@@ -24,3 +24,7 @@ flight_add_test(modelfit_sitl_test LABEL integration TIMEOUT 900 RUN_SERIAL
   LIBS flight_modelfit_core flight::model)
 add_dependencies(modelfit_sitl_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-recorder
   flight_plugin_pid_cascade)
+
+# Not a test: the length benchmark (tests/modelfit/bench_modelfit.sh prints its table).
+add_executable(modelfit_bench diagnose_bench.cpp)
+target_link_libraries(modelfit_bench PRIVATE flight_modelfit_core flight::model flight_warnings)

@@ -100,7 +100,7 @@ INSTANTIATE_TEST_SUITE_P(Synthetic, OneEffect, ::testing::ValuesIn(cases()),
                          [](const ::testing::TestParamInfo<Case>& p) { return p.param.name; });
 
 TEST(NoEffect, NoMissingPhysicsOverSeeds) {
-  for (uint64_t seed = 1; seed <= 5; ++seed) {
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
     mf::test::SyntheticOptions so;
     so.duration_s = 36.0;
     so.seed = seed;
