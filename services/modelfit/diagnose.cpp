@@ -43,6 +43,7 @@ CrossValidation cross_validate(const Replay& r, const std::vector<const EffectSp
     if (!set.empty()) {
       FitOptions fo;
       fo.covariance = false;
+      fo.max_iterations = 15;  // it starts at the whole recording's optimum, a few steps away
       size_t at = 0;
       for (const auto* s : set) {
         fo.start.emplace_back(start.begin() + static_cast<std::ptrdiff_t>(at),
