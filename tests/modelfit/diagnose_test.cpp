@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <ostream>
 #include <cstdio>
 #include <set>
 #include <string>
@@ -26,6 +27,9 @@ struct Case {
   std::map<std::string, Params> expected;  // effect name -> its parameters
   bool speeds = true;                      // rotor speeds recorded
 };
+
+// gtest names the case in test lists by this, not by its bytes.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 fm::ModelEffects with(const std::function<void(fm::ModelEffects&)>& f) {
   fm::ModelEffects e;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <ostream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -68,6 +69,8 @@ struct StackCase {
   std::string effect;
   std::map<std::string, double> expected;
 };
+
+void PrintTo(const StackCase& c, std::ostream* os) { *os << c.name; }
 
 class SitlFit : public ::testing::TestWithParam<StackCase> {};
 
