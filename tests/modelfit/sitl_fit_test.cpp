@@ -99,6 +99,7 @@ TEST_P(SitlFit, EffectInTheTruthPlantIsNamed) {
   EXPECT_EQ(d.effects[0].name, c.effect);
   for (const auto& [k, v] : c.expected) EXPECT_NEAR(d.effects[0].params.at(k), v, 0.15 * v) << k;
   EXPECT_GE(d.improvement, 0.5);
+  if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());  // keep a failed flight's logs
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -128,4 +129,5 @@ TEST(SitlFitNominal, NominalPlantHasNoMissingPhysics) {
   std::string named;
   for (const auto& e : d.effects) named += e.name + " ";
   EXPECT_FALSE(d.missing_physics) << named;
+  if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());
 }
