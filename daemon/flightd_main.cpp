@@ -330,8 +330,8 @@ int main(int argc, char** argv) {
   if (cfg.autostart) {
     // The mission's swaps are loaded and vetted before it starts, so that in lockstep each one
     // happens at its item's simulated time whatever the vetting took in wall time.
-    if (auto err = manager->prepare_mission(autostart_mission); !err.empty()) {
-      spdlog::error("{}", err);
+    if (auto why = manager->prepare_mission(autostart_mission); !why.empty()) {
+      spdlog::error("{}", why);
       return kExitConfig;
     }
     loop.set_autostart(&autostart_mission);
