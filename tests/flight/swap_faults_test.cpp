@@ -25,10 +25,7 @@ namespace {
 
 using flight::test::spawn;
 
-struct Result {
-  int code;
-  std::string out;
-};
+using Result = flight::test::RunResult;
 
 // flightd reads a config written here: plugins from a directory of this test's own, and swap
 // timings short enough for a test.
@@ -62,17 +59,7 @@ class SwapAgainstStack : public ::testing::Test {
     start({bin + "/flightd", "--config", (dir_ / "flightd.yaml").string()}, "flightd");
     flightd_pid_ = pids_.back();
   }
-  void TearDown() override {
-    for (pid_t p : pids_) kill(p, SIGTERM);
-    for (pid_t p : pids_) {
-      int st = 0;
-      for (int i = 0; i < 100 && waitpid(p, &st, WNOHANG) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      if (waitpid(p, &st, WNOHANG) == 0) {
-        kill(p, SIGKILL);
-        waitpid(p, &st, 0);
-      }
-    }
-  }
+  void TearDown() override { flight::test::stop_all(pids_); }
   void start(const std::vector<std::string>& argv, const std::string& name) {
     const pid_t p = spawn(argv, (dir_ / (name + ".log")).string());
     ASSERT_GT(p, 0) << "cannot start " << argv[0];
@@ -80,12 +67,7 @@ class SwapAgainstStack : public ::testing::Test {
   }
   Result ctl(std::vector<std::string> args) {
     args.insert(args.begin(), FLIGHT_BIN_DIR "/flightctl");
-    const std::string out = (dir_ / "ctl.txt").string();
-    const pid_t p = spawn(args, out);
-    int st = 0;
-    waitpid(p, &st, 0);
-    std::ifstream f(out);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, std::string(std::istreambuf_iterator<char>(f), {})};
+    return flight::test::run(args, (dir_ / "ctl.txt").string());
   }
   nlohmann::json json_of(const std::vector<std::string>& args) {
     const auto r = ctl(args);

@@ -1,10 +1,14 @@
 #pragma once
 // Starting the project's programs from tests: posix_spawnp with stdout and stderr in one file.
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/types.h>
+#include <sys/wait.h>
 
+#include <chrono>
 #include <fstream>
+#include <thread>
 #include <iterator>
 #include <string>
 #include <vector>
@@ -31,6 +35,32 @@ inline pid_t spawn(const std::vector<std::string>& argv, const std::string& out_
 inline std::string slurp(const std::string& path) {
   std::ifstream f(path);
   return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+// Runs a program to its end: its exit code (-1 when it did not exit normally) and its output.
+struct RunResult {
+  int code;
+  std::string out;
+};
+inline RunResult run(const std::vector<std::string>& argv, const std::string& out_path) {
+  const pid_t p = spawn(argv, out_path);
+  if (p < 0) return {-1, "cannot start " + argv[0]};
+  int st = 0;
+  waitpid(p, &st, 0);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(out_path)};
+}
+
+// SIGTERM to every process of a stack, up to 5 s each to end, then SIGKILL.
+inline void stop_all(const std::vector<pid_t>& pids) {
+  for (pid_t p : pids) kill(p, SIGTERM);
+  for (pid_t p : pids) {
+    int st = 0;
+    for (int i = 0; i < 100 && waitpid(p, &st, WNOHANG) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (waitpid(p, &st, WNOHANG) == 0) {
+      kill(p, SIGKILL);
+      waitpid(p, &st, 0);
+    }
+  }
 }
 
 }  // namespace flight::test
