@@ -42,6 +42,8 @@ add_subdirectory(lib)
 add_subdirectory(plugins)
 add_subdirectory(daemon)
 add_subdirectory(services)
+# Deployment: systemd units, /etc/flight and the Debian package.
+flight_add_subdirectories_if_present(systemd deploy)
 
 if(FLIGHT_BUILD_TESTS)
   enable_testing()

@@ -5,8 +5,16 @@ target_link_libraries(flight_daemon_core
   PUBLIC flight::model flight::mission flight::rt flight::plugin_api flight::idl nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS} flight_warnings)
 
+# systemd's notify protocol (READY=1, WATCHDOG=1): a library of its own so that the watchdog's
+# decision is tested without a service manager.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+add_library(flight_service_notify STATIC service_notify.cpp)
+target_include_directories(flight_service_notify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flight_service_notify PRIVATE PkgConfig::LIBSYSTEMD spdlog::spdlog flight_warnings)
+
 add_executable(flightd flightd_main.cpp)
-target_link_libraries(flightd PRIVATE flight_daemon_core flight::dds flight::idl CLI11::CLI11 spdlog::spdlog flight_warnings)
+target_link_libraries(flightd PRIVATE flight_service_notify flight_daemon_core flight::dds flight::idl CLI11::CLI11 spdlog::spdlog flight_warnings)
 
 add_executable(flightctl flightctl_main.cpp)
 target_link_libraries(flightctl PRIVATE flight::dds flight::idl flight::rt CLI11::CLI11 nlohmann_json::nlohmann_json flight_warnings)

@@ -28,6 +28,7 @@
 #include "flight/msg/StateEstimatePubSubTypes.h"
 #include "flight/rt/rt_thread.hpp"
 #include "plugin_loader.hpp"
+#include "service_notify.hpp"
 #include "status_json.hpp"
 
 namespace fm = flight::msg;
@@ -296,6 +297,8 @@ int main(int argc, char** argv) {
   loop.start();
   spdlog::info("running at {} Hz in {} mode on DDS domain {}", cfg.loop_rate_hz,
                cfg.time_mode == TimeMode::lockstep ? "lockstep" : "real-time", dom);
+  ServiceNotifier notifier({cfg.time_mode == TimeMode::realtime, 0.1, cfg.loop_rate_hz});
+  notifier.ready(controller_name.empty() ? "running without a controller" : "running " + controller_name);
 
   uint32_t reply_seq = 0;
   auto reply = [&](const fm::ControlRequest& r, bool ok, const std::string& msg) {
@@ -322,6 +325,8 @@ int main(int argc, char** argv) {
 
   fm::ControlRequest r;
   while (!g_stop.load()) {
+    const auto hb = loop.snapshot();
+    notifier.tick({hb.core.cycles, hb.overruns}, flight::rt::monotonic_ns());
     if (!requests.pop(r, std::chrono::milliseconds(100))) continue;
     const auto before = loop.snapshot();
     CommandEvent ev;
@@ -400,6 +405,7 @@ int main(int argc, char** argv) {
     }
   }
   spdlog::info("stopping");
+  notifier.stopping("stopping");
   participant->close(estimate_reader);
   loop.stop();
   // Last word to the motors: stop.

@@ -13,6 +13,9 @@ packages=(
   libceres-dev libzstd-dev liblz4-dev libsystemd-dev zlib1g-dev
   # measurement
   rt-tests stress-ng procps
+  # packaging and the systemd-vm test (tests/systemd/vm: a Debian guest under qemu without KVM;
+  # its kernel is fetched there with apt-get download, not installed on this machine)
+  dpkg-dev debootstrap qemu-system-x86 busybox-static cpio e2fsprogs
 )
 # The recorder's external-reader test runs node with @mcap/core (npm installs it into the build
 # tree). Only when missing: a node installed another way already brings its own npm.

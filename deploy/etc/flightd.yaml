@@ -1,0 +1,21 @@
+# flightd's configuration as installed (/etc/flight/flightd.yaml) for systemd's flightd.service.
+# Every key is documented in the source tree's deploy/config/flightd.yaml. Relative paths are
+# relative to this file.
+vehicle_model: models/quadrotor.yaml
+loop_rate_hz: 500            # flight-sim's --step-rate in flight-sim.env should match
+time_mode: realtime          # a service runs in real time; lockstep is for flight-sitl
+status_rate_hz: 10
+rt:
+  priority: 80               # SCHED_FIFO of the control thread only; flightd.service allows up to 90
+  cpu: -1                    # pin the control thread (see the cpu-affinity drop-in example)
+  lock_memory: true          # flightd.service sets LimitMEMLOCK=infinity
+plugin:
+  name: pid_cascade
+  dir: /usr/lib/flight/plugins   # the package's root-owned plugin directory
+  require_root_owned: true   # a plugin the flight user could write is refused
+  params: {}
+failsafe:
+  estimate_timeout_s: 0.1
+  descent_s: 3.0
+dds:
+  domain_id: 0               # FLIGHT_DOMAIN_ID in flight.env overrides, for every unit at once

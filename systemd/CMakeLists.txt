@@ -1,0 +1,11 @@
+# systemd units: one per process, targets for the common set, hardware and simulation.
+set(FLIGHT_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING "where the units are installed, under the prefix")
+set(FLIGHT_UNITS
+  flightd.service flight-estimator.service flight-mocap.service flight-sim.service
+  flight-recorder.service flight-motors.service
+  flight.target flight-hardware.target flight-simulation.target)
+list(TRANSFORM FLIGHT_UNITS PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE unit_files)
+install(FILES ${unit_files} DESTINATION ${FLIGHT_SYSTEMD_UNIT_DIR})
+# An example, not active: CPU affinity depends on the board.
+install(FILES examples/flightd.service.d/cpu-affinity.conf DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/flightd.service.d)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME systemd.md)

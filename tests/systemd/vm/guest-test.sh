@@ -1,0 +1,177 @@
+#!/usr/bin/env bash
+# Runs inside the systemd-vm guest (flight-vm-test.service), from the host's share. Installs the
+# package the way an operator does, starts flight-simulation.target and checks what systemd and
+# the vehicle do. Each check prints "PASS name" or "FAIL name: why" to /mnt/share/results.
+# Exit code: number of failed checks (0: all passed).
+set -uo pipefail
+share=/mnt/share
+res=$share/results
+: > "$res"
+failed=0
+rate=${FLIGHT_VM_RATE:-$(cat "$share/rate" 2> /dev/null || echo 100)}
+t_start=$(date +%s.%N)
+elapsed() { awk -v a="$t_start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
+pass() { echo "PASS $1 (t=$(elapsed) s)" | tee -a "$res"; }
+fail() { echo "FAIL $1: $2 (t=$(elapsed) s)" | tee -a "$res"; failed=$((failed + 1)); }
+note() { echo "NOTE $*" | tee -a "$res"; }
+# wait_for SECONDS COMMAND...: true as soon as the command succeeds.
+wait_for() {
+  local deadline=$(($(date +%s) + $1)); shift
+  until "$@" > /dev/null 2>&1; do
+    [ "$(date +%s)" -lt "$deadline" ] || return 1
+    sleep 0.5
+  done
+}
+prop() { systemctl show -P "$2" "$1"; }
+# flightctl runs as the units' user: Fast DDS shared-memory segments made by root would not be
+# writable for flightd.
+ctl() { runuser -u flight -- flightctl --timeout 10 "$@"; }
+units_sim="flightd flight-estimator flight-mocap flight-sim flight-recorder"
+all_active() { for u in $units_sim; do [ "$(systemctl is-active "$u")" = active ] || return 1; done; }
+# altitude SECONDS: the simulated vehicle's mean height over the last SECONDS of the recorder's
+# current file, which a restart of flight-recorder closes (SIGINT) and a new one replaces.
+altitude() {
+  local span=$1 dir f
+  systemctl restart flight-recorder
+  f=$(ls -t /var/lib/flight-recorder/*.mcap | sed -n 2p)
+  dir=$(mktemp -d)
+  flight-recorder export "$f" --csv "$dir" > /dev/null 2>&1 || { echo "nan"; return; }
+  awk -F, -v span="$span" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "position_m_2") c = i; next }
+       { t[NR] = $1; z[NR] = $c; n = NR }
+       END { if (!c || n < 2) { print "nan"; exit } s = 0; k = 0
+             for (i = n; i > 1 && t[n] - t[i] < span * 1e9; i--) { s += z[i]; k++ } printf "%.3f\n", s / k }' \
+      "$dir/flight_plant_truth.csv"
+  rm -rf "$dir"
+}
+hovering() { awk -v z="$1" 'BEGIN { exit !(z > 0.8 && z < 1.2) }'; }
+mode_is() { ctl --json status 2> /dev/null | grep -q "\"mode\":\"$1\""; }
+fly() {
+  wait_for 30 ctl arm || { echo "arm refused: $(ctl arm 2>&1)"; return 1; }
+  ctl mission /etc/flight/missions/hover_long.yaml > /dev/null 2>&1 || { echo "mission refused: $(ctl mission /etc/flight/missions/hover_long.yaml 2>&1)"; return 1; }
+}
+
+note "guest: $(uname -r), $(nproc) vCPU, boot to multi-user: $(systemd-analyze 2> /dev/null | head -1)"
+note "system state after boot: $(cat $share/system-state)"
+
+# --- install ---
+t0=$(date +%s.%N)
+if dpkg -i "$share/flightd.deb" > "$share/dpkg-install.log" 2>&1; then
+  pass "install: dpkg -i in $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') s"
+else
+  fail install "dpkg -i failed: $(tail -3 "$share/dpkg-install.log" | tr '\n' ' ')"
+  exit 1
+fi
+getent passwd flight > /dev/null && pass "install: flight system user" || fail install-user "no flight user"
+[ "$(stat -c %U /usr/lib/flight/plugins/pid_cascade.so)" = root ] && pass "install: plugin root-owned" \
+  || fail install-plugin "plugin not owned by root"
+# The emulated CPU is some ten times slower than the host: fly the whole set at a lower rate.
+sed -i "s/^loop_rate_hz: .*/loop_rate_hz: $rate/" /etc/flight/flightd.yaml
+sed -i "s/^FLIGHT_SIM_ARGS=.*/FLIGHT_SIM_ARGS=--step-rate $rate --physics-rate $((2 * rate))/" /etc/flight/flight-sim.env
+note "loop and simulator at $rate Hz"
+
+# --- start ---
+systemctl start flight-simulation.target
+if wait_for 90 all_active; then
+  pass "units: $units_sim active"
+else
+  for u in $units_sim; do echo "$u: $(systemctl is-active $u)"; done | tee -a "$res"
+  fail units "not all active"
+  journalctl -b --no-pager -n 80 > "$share/journal.txt"
+  exit "$failed"
+fi
+[ "$(prop flightd Type)" = notify ] && [ "$(prop flightd StatusText)" != "" ] \
+  && pass "units: flightd is Type=notify and said '$(prop flightd StatusText)'" || fail notify "no READY status"
+[ "$(systemctl is-active flight-motors)" != active ] && pass "units: flight-motors not started (not installed)" \
+  || fail motors "flight-motors active in simulation"
+journalctl -u flightd --no-pager -o cat | grep -q "systemd watchdog: 5000 ms" \
+  && pass "units: flightd feeds a 5 s watchdog" || fail watchdog-on "flightd did not see WATCHDOG_USEC"
+
+# --- fly ---
+if why=$(fly); then
+  sleep 12
+  z=$(altitude 3)
+  hovering "$z" && pass "flight: hovers at $z m" || fail flight "altitude $z m, not 1 m: $(ctl status 2>&1 | head -3 | tr '\n' ' ')"
+else
+  fail flight "$why"
+fi
+
+# --- kill -9 flightd: systemd restarts it, the others go on ---
+declare -A pid_before
+for u in $units_sim; do pid_before[$u]=$(prop "$u" MainPID); done
+restarts0=$(prop flightd NRestarts)
+kill -9 "${pid_before[flightd]}"
+t0=$(date +%s.%N)
+restarted() { [ "$(prop flightd NRestarts)" -gt "$restarts0" ] && [ "$(systemctl is-active flightd)" = active ]; }
+if wait_for 30 restarted; then
+  pass "kill -9: flightd restarted in $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') s (pid ${pid_before[flightd]} -> $(prop flightd MainPID))"
+else
+  fail kill9 "flightd not restarted: $(systemctl is-active flightd), NRestarts=$(prop flightd NRestarts)"
+fi
+others_same=1
+for u in flight-estimator flight-mocap flight-sim; do
+  [ "$(prop "$u" MainPID)" = "${pid_before[$u]}" ] || { others_same=0; note "$u pid ${pid_before[$u]} -> $(prop "$u" MainPID)"; }
+done
+[ $others_same = 1 ] && pass "kill -9: estimator, mocap and sim kept running" || fail kill9-others "another unit restarted"
+# Without commands the simulated ESCs stop the rotors: the vehicle comes down, and the new flightd
+# starts disarmed until told to fly again.
+sleep 3
+mode_is disarmed && pass "kill -9: new flightd starts disarmed" || fail kill9-mode "$(ctl status 2>&1 | head -2 | tr '\n' ' ')"
+if why=$(fly); then
+  sleep 12
+  z=$(altitude 3)
+  hovering "$z" && pass "kill -9: flies again after the restart, hovers at $z m" || fail recover "altitude $z m after restart"
+else
+  fail recover "$why"
+fi
+
+# --- SIGSTOP: the watchdog fires ---
+pid=$(prop flightd MainPID)
+restarts0=$(prop flightd NRestarts)
+kill -STOP "$pid"
+t0=$(date +%s.%N)
+if wait_for 40 restarted; then
+  pass "SIGSTOP: watchdog restarted flightd after $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') s"
+  journalctl -u flightd --no-pager -o cat | grep -qi "watchdog timeout" && pass "SIGSTOP: journal says watchdog timeout" \
+    || fail sigstop-journal "no watchdog message in the journal"
+else
+  fail sigstop "flightd not restarted: $(systemctl is-active flightd), NRestarts=$(prop flightd NRestarts)"
+  kill -CONT "$pid" 2> /dev/null
+fi
+
+# --- the plugin's file removed mid-flight ---
+wait_for 30 all_active
+fly > /dev/null
+sleep 6
+pid=$(prop flightd MainPID)
+mv /usr/lib/flight/plugins/pid_cascade.so /root/pid_cascade.so
+sleep 5
+if [ "$(prop flightd MainPID)" = "$pid" ] && all_active; then
+  z=$(altitude 2)
+  hovering "$z" && pass "plugin removed: nothing crashed, still hovering at $z m" || fail plugin-rm "altitude $z m"
+else
+  fail plugin-rm "a unit died: $(for u in $units_sim; do echo -n "$u=$(systemctl is-active $u) "; done)"
+fi
+mv /root/pid_cascade.so /usr/lib/flight/plugins/pid_cascade.so
+
+# --- upgrade (reinstall) restarts what runs; purge removes everything ---
+pid=$(prop flightd MainPID)
+if dpkg -i "$share/flightd.deb" > "$share/dpkg-upgrade.log" 2>&1 && wait_for 60 all_active \
+   && [ "$(prop flightd MainPID)" != "$pid" ]; then
+  pass "upgrade: dpkg -i again, units restarted and active"
+else
+  fail upgrade "$(tail -2 "$share/dpkg-upgrade.log" | tr '\n' ' ') flightd=$(systemctl is-active flightd)"
+fi
+if dpkg --purge flightd > "$share/dpkg-purge.log" 2>&1; then
+  left=""
+  [ -e /etc/flight ] && left="$left /etc/flight"
+  getent passwd flight > /dev/null && left="$left user"
+  pgrep -f /usr/bin/flight > /dev/null && left="$left processes"
+  [ -e /usr/lib/systemd/system/flightd.service ] && left="$left units"
+  [ -z "$left" ] && pass "purge: units stopped, files, user and config gone" || fail purge "left:$left"
+else
+  fail purge "$(tail -2 "$share/dpkg-purge.log" | tr '\n' ' ')"
+fi
+
+journalctl -b --no-pager > "$share/journal.txt" 2>&1
+echo "$failed failed" | tee -a "$res"
+exit "$failed"
