@@ -57,21 +57,35 @@ void ServiceNotifier::send(const std::string& state) {
   if (const int r = sd_notify(0, state.c_str()); r < 0) spdlog::warn("sd_notify failed: error {}", -r);
 }
 
-void ServiceNotifier::ready(std::string_view status) { send("READY=1\nSTATUS=" + std::string(status)); }
+void ServiceNotifier::ready(std::string_view status) {
+  ready_status_ = status;
+  ready_pending_ = true;
+}
 
 void ServiceNotifier::stopping(std::string_view status) { send("STOPPING=1\nSTATUS=" + std::string(status)); }
 
 const WatchdogVerdict& ServiceNotifier::tick(const Heartbeat& hb, int64_t now_ns) {
-  if (!watchdog_enabled()) return last_;
+  const auto half_period_ns = static_cast<int64_t>(watchdog_usec_ * 1000 / 2);
+  if (!ready_sent_) {
+    if (ready_pending_ && (hb.cycles > 0 || !policy_.require_progress)) {
+      send("READY=1\nSTATUS=" + ready_status_);
+      ready_sent_ = true;
+      ready_pending_ = false;
+      window_start_ns_ = -1;  // the first judged window starts now, with the loop running
+    } else if (watchdog_enabled() && (window_start_ns_ < 0 || now_ns - window_start_ns_ >= half_period_ns)) {
+      window_start_ns_ = now_ns;
+      send("WATCHDOG=1");
+      return last_;
+    }
+  }
+  if (!watchdog_enabled() || !ready_sent_) return last_;
   if (window_start_ns_ < 0) {
     window_start_ns_ = now_ns;
     window_start_ = hb;
-    // The loop has only just started: the first ping gives it one full window to show progress.
     last_ = {true, {}};
     send("WATCHDOG=1");
     return last_;
   }
-  const auto half_period_ns = static_cast<int64_t>(watchdog_usec_ * 1000 / 2);
   if (now_ns - window_start_ns_ < half_period_ns) return last_;
   const double window_s = static_cast<double>(now_ns - window_start_ns_) * 1e-9;
   last_ = judge_heartbeat(window_start_, hb, window_s, policy_);

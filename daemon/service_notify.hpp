@@ -45,10 +45,14 @@ class ServiceNotifier {
   bool notify_enabled() const { return notify_; }
   bool watchdog_enabled() const { return watchdog_usec_ != 0; }
 
-  void ready(std::string_view status);     // READY=1 + STATUS=
+  // Everything the loop needs is up (DDS, the plugin): READY=1 + STATUS= go out at the first tick
+  // that sees the loop's cycle counter move, so that a loop stuck before its first cycle (memory
+  // locking, RT set-up) is caught by TimeoutStartSec= and systemd never calls it ready.
+  void ready(std::string_view status);
   void stopping(std::string_view status);  // STOPPING=1 + STATUS=
   // Call often (every ≤100 ms) from a non-RT thread with the newest heartbeat; pings WATCHDOG=1 at
   // half the watchdog period when the window was healthy. Returns the verdict of the last window.
+  // Until READY=1 is sent the watchdog is pinged regardless: start-up is TimeoutStartSec='s job.
   const WatchdogVerdict& tick(const Heartbeat& hb, int64_t now_ns);
 
  private:
@@ -57,6 +61,9 @@ class ServiceNotifier {
   WatchdogPolicy policy_;
   bool notify_ = false;
   uint64_t watchdog_usec_ = 0;
+  std::string ready_status_;
+  bool ready_pending_ = false;
+  bool ready_sent_ = false;
   int64_t window_start_ns_ = -1;
   Heartbeat window_start_;
   WatchdogVerdict last_;

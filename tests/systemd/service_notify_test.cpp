@@ -118,18 +118,24 @@ TEST(ServiceNotifierTest, ReadyAndWatchdogPingsOnlyWhileHealthy) {
   ASSERT_TRUE(n.notify_enabled());
   ASSERT_TRUE(n.watchdog_enabled());
 
+  constexpr int64_t s = 1'000'000'000;
   n.ready("running pid_cascade");
+  // Not ready before the loop's first cycle; start-up keeps the watchdog quiet meanwhile.
+  n.tick({0, 0}, 8 * s);
   auto got = sock.drain();
   ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], "WATCHDOG=1");
+  n.tick({0, 0}, 8 * s + s / 2);  // inside the half period: nothing
+  EXPECT_TRUE(sock.drain().empty());
+
+  n.tick({10, 0}, 10 * s);  // the loop has cycled: READY, and the first judged window opens
+  got = sock.drain();
+  ASSERT_EQ(got.size(), 2u);
   EXPECT_NE(got[0].find("READY=1"), std::string::npos);
   EXPECT_NE(got[0].find("STATUS=running pid_cascade"), std::string::npos);
-
-  constexpr int64_t s = 1'000'000'000;
-  n.tick({0, 0}, 10 * s);  // first call: pings, opens the window
+  EXPECT_EQ(got[1], "WATCHDOG=1");
   n.tick({300, 0}, 10 * s + s / 2);  // inside the window: nothing
-  got = sock.drain();
-  ASSERT_EQ(got.size(), 1u);
-  EXPECT_EQ(got[0], "WATCHDOG=1");
+  EXPECT_TRUE(sock.drain().empty());
 
   EXPECT_TRUE(n.tick({500, 0}, 11 * s).feed);  // healthy window: ping
   got = sock.drain();
@@ -160,7 +166,8 @@ TEST(ServiceNotifierTest, OverrunRatioFromTheUnitsEnvironment) {
   setenv("FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO", "0.5", 1);
   ServiceNotifier n(realtime_500hz());
   constexpr int64_t s = 1'000'000'000;
-  n.tick({0, 0}, 0);
+  n.ready("test");
+  n.tick({1, 0}, 0);
   // 200 overruns in 1 s at 500 Hz: over the default 10 %, within the unit's 50 %.
   EXPECT_TRUE(n.tick({300, 200}, s).feed);
   unsetenv("FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO");

@@ -46,7 +46,7 @@ altitude() {
 hovering() { awk -v z="$1" 'BEGIN { exit !(z > 0.8 && z < 1.2) }'; }
 mode_is() { ctl --json status 2> /dev/null | grep -q "\"mode\":\"$1\""; }
 fly() {
-  wait_for 30 ctl arm || { echo "arm refused: $(ctl arm 2>&1)"; return 1; }
+  wait_for 30 ctl arm || { ctl --json stats > "$share/stats-$(date +%s).json" 2>&1; echo "arm refused: $(ctl arm 2>&1)"; return 1; }
   ctl mission /etc/flight/missions/hover_long.yaml > /dev/null 2>&1 || { echo "mission refused: $(ctl mission /etc/flight/missions/hover_long.yaml 2>&1)"; return 1; }
 }
 
@@ -64,10 +64,14 @@ fi
 getent passwd flight > /dev/null && pass "install: flight system user" || fail install-user "no flight user"
 [ "$(stat -c %U /usr/lib/flight/plugins/pid_cascade.so)" = root ] && pass "install: plugin root-owned" \
   || fail install-plugin "plugin not owned by root"
-# The emulated CPU is some ten times slower than the host: fly the whole set at a lower rate.
+# The emulated CPU is many times slower than the host and shares it with whatever else runs
+# there: fly the whole set at a lower rate, and allow the late cycles and the older estimates
+# that emulation brings (a real vehicle keeps the installed 10 % and 0.1 s).
 sed -i "s/^loop_rate_hz: .*/loop_rate_hz: $rate/" /etc/flight/flightd.yaml
+sed -i "s/^  estimate_timeout_s: .*/  estimate_timeout_s: 0.5/" /etc/flight/flightd.yaml
 sed -i "s/^FLIGHT_SIM_ARGS=.*/FLIGHT_SIM_ARGS=--step-rate $rate --physics-rate $((2 * rate))/" /etc/flight/flight-sim.env
-note "loop and simulator at $rate Hz"
+sed -i "s/^FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO=.*/FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO=0.5/" /etc/flight/flight.env
+note "loop and simulator at $rate Hz, estimate timeout 0.5 s, watchdog overrun ratio 0.5"
 
 # --- start ---
 systemctl start flight-simulation.target

@@ -44,6 +44,7 @@ timeout 900 qemu-system-x86_64 \
 t3=$(date +%s)
 cp "$share/console.log" "$build/systemd-vm-console.log" 2> /dev/null || true
 cp "$share/journal.txt" "$build/systemd-vm-journal.txt" 2> /dev/null || true
+cp "$share"/stats-*.json "$build/" 2> /dev/null || true
 [ $rc -eq 0 ] || echo "run-vm-test: qemu exit $rc$([ $rc -eq 124 ] && echo ' (timed out)')"
 
 echo "run-vm-test: image $((t1 - t0)) s, package $((t2 - t1)) s, guest $((t3 - t2)) s"
