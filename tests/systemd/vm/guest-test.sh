@@ -8,7 +8,7 @@ share=/mnt/share
 res=$share/results
 : > "$res"
 failed=0
-rate=${FLIGHT_VM_RATE:-$(cat "$share/rate" 2> /dev/null || echo 100)}
+rate=${FLIGHT_VM_RATE:-$(cat "$share/rate" 2> /dev/null || echo 50)}
 t_start=$(date +%s.%N)
 elapsed() { awk -v a="$t_start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
 pass() { echo "PASS $1 (t=$(elapsed) s)" | tee -a "$res"; }
@@ -44,7 +44,7 @@ altitude() {
   rm -rf "$dir"
 }
 hovering() { awk -v z="$1" 'BEGIN { exit !(z > 0.8 && z < 1.2) }'; }
-mode_is() { ctl --json status 2> /dev/null | grep -q "\"mode\":\"$1\""; }
+mode_is() { ctl --json status 2> /dev/null | grep -Eq "\"mode\": ?\"$1\""; }
 fly() {
   wait_for 30 ctl arm || { ctl --json stats > "$share/stats-$(date +%s).json" 2>&1; echo "arm refused: $(ctl arm 2>&1)"; return 1; }
   ctl mission /etc/flight/missions/hover_long.yaml > /dev/null 2>&1 || { echo "mission refused: $(ctl mission /etc/flight/missions/hover_long.yaml 2>&1)"; return 1; }
@@ -70,8 +70,12 @@ getent passwd flight > /dev/null && pass "install: flight system user" || fail i
 sed -i "s/^loop_rate_hz: .*/loop_rate_hz: $rate/" /etc/flight/flightd.yaml
 sed -i "s/^  estimate_timeout_s: .*/  estimate_timeout_s: 0.5/" /etc/flight/flightd.yaml
 sed -i "s/^FLIGHT_SIM_ARGS=.*/FLIGHT_SIM_ARGS=--step-rate $rate --physics-rate $((2 * rate))/" /etc/flight/flight-sim.env
+sed -i "s/^FLIGHT_MOCAP_ARGS=.*/FLIGHT_MOCAP_ARGS=--rate $rate/" /etc/flight/flight-mocap.env
+sed -i "s/^FLIGHT_ESTIMATOR_ARGS=.*/FLIGHT_ESTIMATOR_ARGS=--mocap-rate $rate/" /etc/flight/flight-estimator.env
+# The height is all the checks read: record that topic only.
+sed -i "s|^FLIGHT_RECORDER_ARGS=.*|FLIGHT_RECORDER_ARGS=--topics flight/plant_truth|" /etc/flight/flight-recorder.env
 sed -i "s/^FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO=.*/FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO=0.5/" /etc/flight/flight.env
-note "loop and simulator at $rate Hz, estimate timeout 0.5 s, watchdog overrun ratio 0.5"
+note "loop, simulator and mocap at $rate Hz, estimate timeout 0.5 s, watchdog overrun ratio 0.5, recorder on flight/plant_truth"
 
 # --- start ---
 systemctl start flight-simulation.target

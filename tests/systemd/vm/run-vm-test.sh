@@ -4,13 +4,13 @@
 # the units, a hover, restart on kill -9, the watchdog on SIGSTOP, a removed plugin, upgrade and
 # purge under a real systemd as PID 1.
 # Usage: run-vm-test.sh BUILD_DIR. FLIGHT_VM_CACHE (default /var/cache/flight-vm) keeps the guest
-# image between runs; FLIGHT_VM_RATE (default 100) is the loop rate in the guest.
+# image between runs; FLIGHT_VM_RATE (default 50) is the loop rate in the guest.
 # Exit: 0 all passed, 77 skipped (not root, or deploy/install-deps.sh not run), else failed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=$(cd "$1" && pwd)
 cache=${FLIGHT_VM_CACHE:-/var/cache/flight-vm}
-rate=${FLIGHT_VM_RATE:-100}
+rate=${FLIGHT_VM_RATE:-50}
 command -v qemu-system-x86_64 > /dev/null || { echo "run-vm-test: qemu-system-x86_64 missing (deploy/install-deps.sh)"; exit 77; }
 
 t0=$(date +%s)
