@@ -58,7 +58,8 @@ cat "$share/results"
 last=$(tail -1 "$share/results")
 passed=$(grep -c '^PASS' "$share/results" || true)
 nfail=$(grep -c '^FAIL' "$share/results" || true)
-echo "$passed passed, $nfail failed"
+nskip=$(grep -c '^SKIP' "$share/results" || true)
+echo "$passed passed, $nfail failed, $nskip skipped"
 [ "$last" = "0 failed" ] && [ "$nfail" -eq 0 ] && exit 0
 [ "$nfail" -gt 0 ] || echo "run-vm-test: the guest script stopped before its end (see $build/systemd-vm-journal.txt)"
 exit 1
