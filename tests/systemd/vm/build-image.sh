@@ -27,6 +27,10 @@ done
 [ "$(id -u)" -eq 0 ] || { echo "build-image: debootstrap needs root" >&2; exit 77; }
 
 t0=$(date +%s)
+# Older images (another key) are of no further use: one guest image on disk at a time.
+for old in "$cache"/*/done; do
+  [ -e "$old" ] && rm -rf "$(dirname "$old")"
+done
 rm -rf "$out" && mkdir -p "$out"
 work="$out/work"
 root="$work/root"
