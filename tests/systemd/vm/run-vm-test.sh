@@ -59,7 +59,8 @@ last=$(tail -1 "$share/results")
 passed=$(grep -c '^PASS' "$share/results" || true)
 nfail=$(grep -c '^FAIL' "$share/results" || true)
 nskip=$(grep -c '^SKIP' "$share/results" || true)
-echo "$passed passed, $nfail failed, $nskip skipped"
+nknown=$(grep -c '^KNOWN' "$share/results" || true)
+echo "$passed passed, $nfail failed, $nskip skipped ($nknown known limits)"
 [ "$last" = "0 failed" ] && [ "$nfail" -eq 0 ] && exit 0
 [ "$nfail" -gt 0 ] || echo "run-vm-test: the guest script stopped before its end (see $build/systemd-vm-journal.txt)"
 exit 1
