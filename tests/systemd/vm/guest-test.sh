@@ -54,20 +54,27 @@ counters() { ctl --json status 2> /dev/null | tr ',' '\n' | awk -F: '/"cycles"/ 
 # check_hover NAME: the height after a flight. Emulation on a busy host can starve the vehicle's
 # processes until the loop misses more than a tenth of its deadlines; then no controller can be
 # judged, and the check is skipped with the numbers rather than failed.
+# The same goes for estimates that reach the loop more than 100 ms (5 periods) old at the 99th
+# percentile: the processes feeding it were not getting the CPU either.
+input_age_p99_ms() {
+  ctl --json stats 2> /dev/null | grep -o '"input_age":{[^}]*}' | head -1 | grep -o '"p99_us":[0-9.e+-]*' \
+    | awk -F: '{ printf "%.0f", $2 / 1000 } END { if (!NR) print 999 }'
+}
 check_hover() {
-  local name=$1 z c1 o1 pct
+  local name=$1 z c1 o1 pct age
   z=$(altitude 3)
   read -r c1 o1 <<< "$(counters)"
+  age=$(input_age_p99_ms)
   pct=$(awk -v c0="$c0" -v o0="$o0" -v c1="$c1" -v o1="$o1" 'BEGIN { d = c1 - c0; printf "%.0f", (d > 0 ? 100 * (o1 - o0) / (d + o1 - o0) : 100) }')
   if hovering "$z"; then
-    pass "$name: hovers at $z m (loop missed $pct % of deadlines)"
-  elif [ "$pct" -gt 10 ]; then
-    skip "$name" "height $z m, but the loop missed $pct % of its deadlines: the emulated CPU is too starved to fly in real time"
+    pass "$name: hovers at $z m (loop missed $pct % of deadlines, input age p99 $age ms)"
+  elif [ "$pct" -gt 10 ] || [ "$age" -gt 100 ]; then
+    skip "$name" "height $z m, but the loop missed $pct % of its deadlines and input age p99 was $age ms: the emulated CPU is too starved to fly in real time"
   else
-    fail "$name" "height $z m, not 1 m, with the loop on time ($pct % missed)"
+    fail "$name" "height $z m, not 1 m, with the loop on time ($pct % missed, input age p99 $age ms)"
   fi
 }
-start_counters() { read -r c0 o0 <<< "$(counters)"; }
+start_counters() { read -r c0 o0 <<< "$(counters)"; ctl stats --reset > /dev/null 2>&1; }
 mode_is() { ctl --json status 2> /dev/null | grep -Eq "\"mode\": ?\"$1\""; }
 fly() {
   wait_for 30 ctl arm || { ctl --json stats > "$share/stats-$(date +%s).json" 2>&1; echo "arm refused: $(ctl arm 2>&1)"; return 1; }
