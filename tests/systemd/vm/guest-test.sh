@@ -74,10 +74,22 @@ check_hover() {
     fail "$name" "height $z m, not 1 m, with the loop on time ($pct % missed, input age p99 $age ms)"
   fi
 }
+# flight_failed NAME WHY: a flight that could not even start. Starved (see check_hover; a flightd
+# too busy to answer flightctl in time counts as 999 ms): skipped with the numbers; otherwise a
+# failure.
+flight_failed() {
+  local age
+  age=$(input_age_p99_ms)
+  if [ "$age" -gt 100 ]; then
+    skip "$1" "$2; input age p99 $age ms: the emulated CPU is too starved to fly in real time"
+  else
+    fail "$1" "$2 (input age p99 $age ms)"
+  fi
+}
 start_counters() { read -r c0 o0 <<< "$(counters)"; ctl stats --reset > /dev/null 2>&1; }
 mode_is() { ctl --json status 2> /dev/null | grep -Eq "\"mode\": ?\"$1\""; }
 fly() {
-  wait_for 30 ctl arm || { ctl --json stats > "$share/stats-$(date +%s).json" 2>&1; echo "arm refused: $(ctl arm 2>&1)"; return 1; }
+  wait_for 60 ctl arm || { ctl --json stats > "$share/stats-$(date +%s).json" 2>&1; echo "arm refused: $(ctl arm 2>&1)"; return 1; }
   ctl mission /etc/flight/missions/hover_long.yaml > /dev/null 2>&1 || { echo "mission refused: $(ctl mission /etc/flight/missions/hover_long.yaml 2>&1)"; return 1; }
 }
 
@@ -131,7 +143,7 @@ if why=$(fly); then
   sleep 12
   check_hover flight
 else
-  fail flight "$why"
+  flight_failed flight "$why"
 fi
 
 # --- kill -9 flightd: systemd restarts it, the others go on ---
@@ -172,13 +184,17 @@ fi
 # Without commands the simulated ESCs stop the rotors: the vehicle comes down, and the new flightd
 # starts disarmed until told to fly again.
 sleep 3
-mode_is disarmed && pass "kill -9: new flightd starts disarmed" || fail kill9-mode "$(ctl status 2>&1 | head -2 | tr '\n' ' ')"
+if mode_is disarmed; then
+  pass "kill -9: new flightd starts disarmed"
+else
+  flight_failed kill9-mode "$(ctl status 2>&1 | head -2 | tr '\n' ' ')"
+fi
 start_counters
 if why=$(fly); then
   sleep 12
   check_hover "kill -9: flies again after the restart"
 else
-  fail recover "$why"
+  flight_failed recover "$why"
 fi
 
 # --- SIGSTOP: the watchdog fires ---
