@@ -57,7 +57,7 @@ counters() { ctl --json status 2> /dev/null | tr ',' '\n' | awk -F: '/"cycles"/ 
 # The same goes for estimates that reach the loop more than 100 ms (5 periods) old at the 99th
 # percentile: the processes feeding it were not getting the CPU either.
 input_age_p99_ms() {
-  ctl --json stats 2> /dev/null | grep -o '"input_age":{[^}]*}' | head -1 | grep -o '"p99_us":[0-9.e+-]*' \
+  ctl --json stats 2> /dev/null | tr -d ' \n\t' | grep -o '"input_age":{[^}]*}' | head -1 | grep -o '"p99_us":[0-9.e+-]*' \
     | awk -F: '{ printf "%.0f", $2 / 1000 } END { if (!NR) print 999 }'
 }
 check_hover() {
@@ -65,7 +65,7 @@ check_hover() {
   z=$(altitude 3)
   read -r c1 o1 <<< "$(counters)"
   age=$(input_age_p99_ms)
-  pct=$(awk -v c0="$c0" -v o0="$o0" -v c1="$c1" -v o1="$o1" 'BEGIN { d = c1 - c0; printf "%.0f", (d > 0 ? 100 * (o1 - o0) / (d + o1 - o0) : 100) }')
+  pct=$(awk -v c0="$c0" -v o0="$o0" -v c1="$c1" -v o1="$o1" 'BEGIN { d = c1 - c0; o = o1 >= o0 ? o1 - o0 : o1; printf "%.0f", (d > 0 ? 100 * o / (d + o) : 100) }')
   if hovering "$z"; then
     pass "$name: hovers at $z m (loop missed $pct % of deadlines, input age p99 $age ms)"
   elif [ "$pct" -gt 10 ] || [ "$age" -gt 100 ]; then
