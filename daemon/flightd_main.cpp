@@ -29,6 +29,7 @@
 #include "flight/rt/rt_thread.hpp"
 #include "plugin_loader.hpp"
 #include "plugin_manager.hpp"
+#include "service_notify.hpp"
 #include "status_json.hpp"
 
 namespace fm = flight::msg;
@@ -340,6 +341,8 @@ int main(int argc, char** argv) {
   manager->start();
   spdlog::info("running at {} Hz in {} mode on DDS domain {}", cfg.loop_rate_hz,
                cfg.time_mode == TimeMode::lockstep ? "lockstep" : "real-time", dom);
+  ServiceNotifier notifier({cfg.time_mode == TimeMode::realtime, 0.1, cfg.loop_rate_hz});
+  notifier.ready(controller_name.empty() ? "running without a controller" : "running " + controller_name);
 
   uint32_t reply_seq = 0;
   std::mutex reply_m;  // swap replies come from the manager's thread
@@ -368,6 +371,8 @@ int main(int argc, char** argv) {
 
   fm::ControlRequest r;
   while (!g_stop.load()) {
+    const auto hb = loop.snapshot();
+    notifier.tick({hb.core.cycles, hb.overruns}, flight::rt::monotonic_ns());
     if (!requests.pop(r, std::chrono::milliseconds(100))) continue;
     const auto before = loop.snapshot();
     CommandEvent ev;
@@ -464,6 +469,7 @@ int main(int argc, char** argv) {
     }
   }
   spdlog::info("stopping");
+  notifier.stopping("stopping");
   manager->stop();
   participant->close(estimate_reader);
   loop.stop();
