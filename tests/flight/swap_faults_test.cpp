@@ -96,6 +96,13 @@ class SwapAgainstStack : public ::testing::Test {
       if (line.rfind(key + ":", 0) == 0) return std::stol(line.substr(key.size() + 1));
     return -1;
   }
+  // Mappings of plugin libraries in flightd's address space.
+  long plugin_mappings() {
+    std::ifstream f("/proc/" + std::to_string(flightd_pid_) + "/maps");
+    long n = 0;
+    for (std::string line; std::getline(f, line);) n += line.find(plugins_.string()) != std::string::npos;
+    return n;
+  }
   long open_fds() {
     long n = 0;
     for (const auto& e : fs::directory_iterator("/proc/" + std::to_string(flightd_pid_) + "/fd")) {
@@ -163,24 +170,31 @@ TEST_F(SwapAgainstStack, HostilePluginsAreRefusedOrRolledBackAndTheVehicleKeepsF
 TEST_F(SwapAgainstStack, TwoHundredSwapsLeakNothing) {
   start_stack("swap:\n  shadow_s: 0.02\n  blend_s: 0.02\n  window_s: 0.04\n");
   ASSERT_NO_FATAL_FAILURE(fly_to_one_metre());
-  long rss_warm = 0, fds_warm = 0;
+  long rss_warm = 0, fds_warm = 0, maps_warm = 0;
   int switched = 0;
   for (int i = 0; i < 200; ++i) {
     const auto r = ctl({"swap", i % 2 == 0 ? "lqr" : "pid_cascade"});
     switched += r.code == 0;
-    if (i == 19) {
+    // Measured after 100 swaps: by then Fast DDS has met (and, after their lease, forgotten)
+    // the dozens of short-lived flightctl participants that a swap each brings, and its pools
+    // have reached their size; what grows after that grows with the swaps.
+    if (i == 99) {
       rss_warm = proc_value("VmRSS");
       fds_warm = open_fds();
+      maps_warm = plugin_mappings();
     }
   }
   EXPECT_EQ(switched, 200) << log("flightd");
-  const long rss_end = proc_value("VmRSS"), fds_end = open_fds();
-  std::printf("flightd after 20 swaps: RSS %ld kB, %ld fds; after 200: RSS %ld kB, %ld fds\n", rss_warm, fds_warm, rss_end,
-              fds_end);
+  const long rss_end = proc_value("VmRSS"), fds_end = open_fds(), maps_end = plugin_mappings();
+  std::printf("flightd after 100 swaps: RSS %ld kB, %ld fds, %ld plugin mappings; after 200: RSS %ld kB, %ld fds, %ld plugin mappings\n",
+              rss_warm, fds_warm, maps_warm, rss_end, fds_end, maps_end);
   EXPECT_LE(fds_end, fds_warm);
-  // A few hundred kB of logging and DDS history is noise; one leaked instance per swap would be
-  // a controller's worth (tens of kB) 180 times over.
-  EXPECT_LT(rss_end - rss_warm, 2048) << "RSS grew from " << rss_warm << " to " << rss_end << " kB";
+  // A library dlopen()ed per swap and never closed would add mappings every time.
+  EXPECT_LE(maps_end, maps_warm);
+  // Loose on purpose: RSS also carries the allocator's and Fast DDS's churn from 100 flightctl
+  // clients (one measured CI run grew 6.7 MB over swaps 20..200, another shrank 3 MB). The
+  // instance count and the mappings above are the exact checks.
+  EXPECT_LT(rss_end - rss_warm, 6144) << "RSS grew from " << rss_warm << " to " << rss_end << " kB";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const auto p = json_of({"--json", "plugins"});
   EXPECT_LE(p["loaded"].size(), 2u) << p.dump(2);  // the active one and the warm one

@@ -13,7 +13,8 @@ cache=$1
 suite=bookworm
 # Runtime libraries of the flightd package (its shlibdeps), so that `dpkg -i` in the guest,
 # which has no network, finds every dependency.
-guest_packages=systemd-sysv,udev,dbus,kmod,procps,passwd,libfastrtps2.9,libfastcdr1,libyaml-cpp0.7,libspdlog1.10,libfmt9,libsystemd0,libzstd1,liblz4-1,libstdc++6
+# libceres3: flight-fit (in the package) links Ceres; debootstrap brings its own dependencies.
+guest_packages=systemd-sysv,udev,dbus,kmod,procps,passwd,libfastrtps2.9,libfastcdr1,libyaml-cpp0.7,libspdlog1.10,libfmt9,libsystemd0,libzstd1,liblz4-1,libstdc++6,libceres3
 
 key=$(cat "$0" "$here"/guest/* | sha256sum | cut -c1-16)
 out="$cache/$key"
