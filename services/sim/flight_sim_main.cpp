@@ -5,6 +5,10 @@
 // Publications:  flight/imu_sample (ImuSample), flight/plant_truth (PlantTruth),
 //                flight/motor_feedback (MotorFeedback)
 //
+// With --esc-can IFACE the rotors are driven the way a vehicle's are: simulated DroneCAN ESCs
+// (simulated_escs.hpp) on that CAN bus take RawCommand from flight-motors and answer with ESC
+// Status, and flight-motors, not the simulator, publishes MotorFeedback. Real time only.
+//
 // Lockstep: the simulator owns time. It publishes step k (stamped k * step period), waits for the
 // ActuatorCommand that answers step k, then integrates to k + 1. Real time: it integrates on a
 // CLOCK_MONOTONIC timer with the newest command, and stops the rotors when commands stop coming
@@ -14,6 +18,7 @@
 #include <csignal>
 #include <mutex>
 #include <random>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -27,7 +32,9 @@
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
+#include "flight/can/socketcan_bus.hpp"
 #include "flight/rt/rt_thread.hpp"
+#include "simulated_escs.hpp"
 
 namespace fm = flight::msg;
 using flight::model::kMaxRotors;
@@ -74,6 +81,12 @@ int main(int argc, char** argv) {
   app.add_option("--step-timeout", step_timeout_s, "lockstep: give up when a step's command takes longer (wall), s");
   app.add_option("--wait-truth-readers", wait_truth_readers, "lockstep: PlantTruth readers to wait for before step 0");
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  std::string esc_can;
+  std::vector<int> esc_nodes;
+  double esc_status_hz = 100.0;
+  app.add_option("--esc-can", esc_can, "drive the rotors through simulated DroneCAN ESCs on this CAN interface (e.g. vcan0)");
+  app.add_option("--esc-node-ids", esc_nodes, "node IDs of the simulated ESCs, one per rotor (default 20, 21, ...)");
+  app.add_option("--esc-status-rate", esc_status_hz, "ESC Status rate of each simulated ESC, Hz")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_pattern("flight-sim [%l] %v");
 
@@ -86,6 +99,20 @@ int main(int argc, char** argv) {
   if (!(step_hz > 0) || substeps < 1 || std::abs(substeps * step_hz - physics_hz) > 1e-6 * physics_hz) {
     spdlog::error("--physics-rate ({}) must be a whole multiple of --step-rate ({})", physics_hz, step_hz);
     return 2;
+  }
+  if (!esc_can.empty() && lockstep) {
+    spdlog::error("--esc-can runs in real time only: a RawCommand carries no step number to answer a lockstep step with");
+    return 2;
+  }
+  if (!esc_nodes.empty() && static_cast<int>(esc_nodes.size()) != vehicle.rotor_count) {
+    spdlog::error("--esc-node-ids: {} IDs for {} rotors", esc_nodes.size(), vehicle.rotor_count);
+    return 2;
+  }
+  for (int id : esc_nodes) {
+    if (id < 1 || id > 127) {
+      spdlog::error("--esc-node-ids: node ID {} is outside 1..127", id);
+      return 2;
+    }
   }
   const double h = 1.0 / physics_hz;
   const auto step_ns = static_cast<int64_t>(std::llround(1e9 / step_hz));
@@ -102,7 +129,10 @@ int main(int argc, char** argv) {
   const QosKind command = lockstep ? QosKind::lockstep : QosKind::command;
   auto imu_w = participant->writer<fm::ImuSample, fm::ImuSamplePubSubType>(topic::imu_sample, stream, err);
   auto truth_w = participant->writer<fm::PlantTruth, fm::PlantTruthPubSubType>(topic::plant_truth, stream, err);
-  auto motor_w = participant->writer<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(topic::motor_feedback, QosKind::sensor, err);
+  // Through CAN, MotorFeedback is what flight-motors hears from the ESCs.
+  std::unique_ptr<flight::dds::Writer<fm::MotorFeedback>> motor_w;
+  if (esc_can.empty())
+    motor_w = participant->writer<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(topic::motor_feedback, QosKind::sensor, err);
   flight::dds::StepMailbox<Command> mailbox;
   std::mutex latest_m;
   Command latest;
@@ -120,12 +150,64 @@ int main(int argc, char** argv) {
         }
       },
       err);
-  if (!imu_w || !truth_w || !motor_w || !cmd_r) {
+  if (!imu_w || !truth_w || (esc_can.empty() && !motor_w) || !cmd_r) {
     spdlog::error("{}", err);
     return 4;
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+
+  // The simulated ESCs: a receiver thread feeds them frames, the step loop asks them for the
+  // rotor commands and gives them the rotor speeds to report.
+  std::unique_ptr<flight::can::CanPort> esc_port;
+  std::unique_ptr<flight::sim::SimulatedEscs> escs;
+  std::mutex esc_m;
+  std::thread esc_rx;
+  // Joins the receiver on every way out of main, before the port and the ESCs it uses go.
+  struct Joiner {
+    std::thread& t;
+    ~Joiner() {
+      g_stop = true;
+      if (t.joinable()) t.join();
+    }
+  } joiner{esc_rx};
+  if (!esc_can.empty()) {
+    esc_port = flight::can::open_socketcan(esc_can, err);
+    if (!esc_port) {
+      spdlog::error("--esc-can: {}", err);
+      return 5;
+    }
+    flight::sim::SimulatedEscConfig ec;
+    ec.node_ids.clear();
+    for (int i = 0; i < vehicle.rotor_count; ++i)
+      ec.node_ids.push_back(static_cast<uint8_t>(esc_nodes.empty() ? 20 + i : esc_nodes[i]));
+    ec.status_rate_hz = esc_status_hz;
+    ec.command_timeout_s = command_timeout_s;
+    ec.k_drag = vehicle.k_drag;
+    ec.calibration = flight::can::EscCalibration::linear(vehicle.rotor_speed_max_radps);
+    escs = std::make_unique<flight::sim::SimulatedEscs>(ec, *esc_port, flight::rt::monotonic_ns());
+    esc_rx = std::thread([&] {
+      flight::can::CanFrame f;
+      std::string rx_err;
+      while (!g_stop.load()) {
+        const int r = esc_port->receive(f, 50, &rx_err);
+        if (r < 0) {
+          spdlog::error("ESC bus: {}", rx_err);
+          g_stop = true;
+          break;
+        }
+        if (r == 1) {
+          std::lock_guard<std::mutex> l(esc_m);
+          escs->on_frame(f, f.stamp_ns);
+        }
+      }
+    });
+    spdlog::info("rotors through {} simulated DroneCAN ESC(s) on {}", ec.node_ids.size(), esc_can);
+  }
+  auto stop_escs = [&] {
+    g_stop = true;
+    if (esc_rx.joinable()) esc_rx.join();
+  };
 
   flight::model::RigidBodyPlant plant(vehicle);
   plant.state().position_m = {start[0], start[1], start[2]};
@@ -190,7 +272,7 @@ int main(int argc, char** argv) {
     ++seq;
     truth_w->write(truth);
     imu_w->write(imu);
-    motor_w->write(fb);
+    if (motor_w) motor_w->write(fb);
     if (plant.crashed() && !reported_crash) {
       reported_crash = true;
       spdlog::error("crash at t = {:.3f} s, position ({:.2f}, {:.2f}, {:.2f})", static_cast<double>(t_ns) * 1e-9,
@@ -221,6 +303,17 @@ int main(int argc, char** argv) {
         return 6;
       }
       cmd = *c;
+    } else if (escs) {
+      flight::rt::sleep_until_ns(t_ns + step_ns);
+      const int64_t now = flight::rt::monotonic_ns();
+      std::array<double, flight::sim::kMaxEscs> measured{};
+      for (int i = 0; i < vehicle.rotor_count && i < flight::sim::kMaxEscs; ++i) measured[i] = s.rotor_radps[i];
+      std::lock_guard<std::mutex> l(esc_m);
+      escs->tick(now, measured);
+      const auto w = escs->commanded(now);
+      cmd = Command{};
+      cmd.armed = escs->armed(now);
+      for (int i = 0; i < vehicle.rotor_count && i < flight::sim::kMaxEscs; ++i) cmd.rotor[i] = w[i];
     } else {
       flight::rt::sleep_until_ns(t_ns + step_ns);
       std::lock_guard<std::mutex> l(latest_m);
@@ -230,6 +323,13 @@ int main(int argc, char** argv) {
     for (int i = 0; i < substeps; ++i) plant.step(h, cmd.rotor);
   }
   mailbox.close();
+  stop_escs();
+  if (escs) {
+    const auto& st = escs->stats();
+    const auto& rc = escs->reassembly();
+    spdlog::info("simulated ESCs: {} RawCommand, {} Status and {} NodeStatus sent, {} send errors, {} frames dropped",
+                 st.raw_commands, st.status_sent, st.node_status_sent, st.send_errors, rc.dropped());
+  }
   spdlog::info("stopped after {} steps{}", seq, resent_steps ? fmt::format(", {} sent again", resent_steps) : std::string());
   return 0;
 }

@@ -1,0 +1,122 @@
+#include "flight/can/socketcan_bus.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+namespace flight::can {
+
+namespace {
+int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+class SocketCanPort final : public CanPort {
+ public:
+  SocketCanPort(int fd, std::string name) : fd_(fd), name_(std::move(name)) {}
+  ~SocketCanPort() override { ::close(fd_); }
+
+  bool send(const CanFrame& f, std::string* err) override {
+    can_frame k{};
+    k.can_id = f.extended ? ((f.id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (f.id & CAN_SFF_MASK);
+    k.can_dlc = f.len > 8 ? 8 : f.len;
+    std::memcpy(k.data, f.data.data(), k.can_dlc);
+    const ssize_t n = ::write(fd_, &k, sizeof k);
+    if (n != static_cast<ssize_t>(sizeof k)) {
+      ++counters_.send_errors;
+      if (err) *err = name_ + ": write: " + (n < 0 ? std::strerror(errno) : std::string("short write"));
+      return false;
+    }
+    ++counters_.sent;
+    return true;
+  }
+
+  int receive(CanFrame& f, int timeout_ms, std::string* err) override {
+    for (;;) {
+      pollfd p{fd_, POLLIN, 0};
+      const int r = ::poll(&p, 1, timeout_ms);
+      if (r == 0) return 0;
+      if (r < 0) {
+        if (errno == EINTR) return 0;
+        if (err) *err = name_ + ": poll: " + std::strerror(errno);
+        return -1;
+      }
+      if (p.revents & (POLLERR | POLLHUP | POLLNVAL)) {
+        if (err) *err = name_ + ": the interface went away";
+        return -1;
+      }
+      can_frame k{};
+      const ssize_t n = ::read(fd_, &k, sizeof k);
+      if (n < 0) {
+        if (errno == EINTR || errno == EAGAIN) return 0;
+        if (err) *err = name_ + ": read: " + std::strerror(errno);
+        return -1;
+      }
+      if (n != static_cast<ssize_t>(sizeof k)) continue;
+      if (k.can_id & (CAN_ERR_FLAG | CAN_RTR_FLAG)) continue;
+      f = CanFrame{};
+      f.extended = (k.can_id & CAN_EFF_FLAG) != 0;
+      f.id = f.extended ? (k.can_id & CAN_EFF_MASK) : (k.can_id & CAN_SFF_MASK);
+      f.len = k.can_dlc > 8 ? 8 : k.can_dlc;
+      std::memcpy(f.data.data(), k.data, f.len);
+      f.stamp_ns = now_ns();
+      ++counters_.received;
+      return 1;
+    }
+  }
+
+  PortCounters counters() const override { return counters_; }
+  std::string name() const override { return name_; }
+
+ private:
+  int fd_;
+  std::string name_;
+  PortCounters counters_;
+};
+}  // namespace
+
+std::unique_ptr<CanPort> open_socketcan(const std::string& interface, std::string& err) {
+  if (interface.empty() || interface.size() >= IFNAMSIZ) {
+    err = "CAN interface name '" + interface + "' is empty or too long";
+    return nullptr;
+  }
+  const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  if (fd < 0) {
+    err = errno == EAFNOSUPPORT
+              ? "this kernel has no SocketCAN (socket(PF_CAN) failed: address family not supported); "
+                "load the can and can-raw modules"
+              : std::string("socket(PF_CAN): ") + std::strerror(errno);
+    return nullptr;
+  }
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, interface.c_str(), IFNAMSIZ - 1);
+  if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
+    err = "CAN interface " + interface + ": " + std::strerror(errno);
+    ::close(fd);
+    return nullptr;
+  }
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifr.ifr_ifindex;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) {
+    err = "bind to " + interface + ": " + std::strerror(errno);
+    ::close(fd);
+    return nullptr;
+  }
+  // Bus errors are reported by the driver counters, not as frames this node has to parse.
+  can_err_mask_t no_errors = 0;
+  ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &no_errors, sizeof no_errors);
+  return std::make_unique<SocketCanPort>(fd, interface);
+}
+
+}  // namespace flight::can

@@ -1,0 +1,204 @@
+// flight-motors: the motor driver. flightd's ActuatorCommand becomes one DroneCAN
+// uavcan.equipment.esc.RawCommand on the CAN bus per command; the ESCs' Status comes back as
+// MotorFeedback. The safety rules (disarm, command timeout, bad values, silent ESCs) are in
+// motor_driver.hpp; this file wires the driver to Fast DDS and a SocketCAN socket.
+//
+// Subscriptions: flight/actuator_command (ActuatorCommand)
+// Publications:  flight/motor_feedback (MotorFeedback)
+// CAN (raw SocketCAN, 29-bit IDs): sends RawCommand (1030) and NodeStatus (341); receives
+// esc.Status (1034) and NodeStatus.
+//
+// Exit codes: 0 stopped, 2 bad configuration, 4 DDS failure, 5 CAN bus unavailable or lost.
+#include <atomic>
+#include <csignal>
+#include <fstream>
+#include <mutex>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
+
+#include "flight/can/socketcan_bus.hpp"
+#include "flight/dds/participant.hpp"
+#include "flight/dds/topics.hpp"
+#include "flight/model/vehicle_model.hpp"
+#include "flight/msg/ActuatorCommandPubSubTypes.h"
+#include "flight/msg/MotorFeedbackPubSubTypes.h"
+#include "flight/rt/rt_thread.hpp"
+#include "motor_driver.hpp"
+
+namespace fm = flight::msg;
+using flight::motors::MotorDriver;
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+// calibration: [[rotor speed rad/s, raw], ...] in a YAML file.
+std::string load_calibration(const std::string& path, flight::can::EscCalibration& out) {
+  try {
+    const YAML::Node doc = YAML::LoadFile(path);
+    const YAML::Node pts = doc["calibration"];
+    if (!pts || !pts.IsSequence()) return path + ": no 'calibration' list of [rotor speed rad/s, raw] pairs";
+    std::vector<std::pair<double, double>> v;
+    for (const auto& p : pts) {
+      if (!p.IsSequence() || p.size() != 2) return path + ": each calibration point is a [rotor speed, raw] pair";
+      v.emplace_back(p[0].as<double>(), p[1].as<double>());
+    }
+    if (auto e = flight::can::EscCalibration::from_points(std::move(v), out); !e.empty()) return path + ": " + e;
+    return "";
+  } catch (const std::exception& e) {
+    return path + ": " + e.what();
+  }
+}
+
+nlohmann::json stats_json(const MotorDriver& d, const flight::can::PortCounters& port) {
+  const auto& s = d.stats();
+  const auto& r = d.reassembly();
+  nlohmann::json escs = nlohmann::json::array();
+  for (int i = 0; i < d.config().esc_count; ++i) {
+    const auto& e = d.escs()[i];
+    escs.push_back({{"index", i}, {"node_id", e.node_id}, {"seen", e.seen}, {"online", e.online},
+                    {"rotor_speed_radps", e.rotor_speed_radps}, {"voltage_v", e.voltage_v},
+                    {"current_a", e.current_a}, {"error_count", e.error_count}});
+  }
+  return {{"commands", s.commands}, {"raw_commands_sent", s.raw_commands_sent},
+          {"zero_commands_sent", s.zero_commands_sent}, {"send_errors", s.send_errors},
+          {"clamped", s.clamped}, {"non_finite", s.non_finite}, {"timeouts", s.timeouts},
+          {"status_received", s.status_received}, {"status_rejected", s.status_rejected},
+          {"node_status_received", s.node_status_received}, {"faults", d.faults()},
+          {"frames_received", r.frames}, {"frames_dropped", r.dropped()}, {"bad_crc", r.bad_crc},
+          {"port_sent", port.sent}, {"port_send_errors", port.send_errors}, {"escs", escs}};
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight-motors: ActuatorCommand to DroneCAN ESCs over SocketCAN"};
+  std::string interface = "can0", model_path, calibration_path, stats_path;
+  int node_id = 100, priority = 8, domain = 0;
+  double command_timeout_s = 0.1, status_timeout_s = 0.5, tick_s = 0.005;
+  app.add_option("--interface", interface, "CAN interface")->capture_default_str();
+  app.add_option("--model", model_path, "vehicle model file: rotor count and, without --calibration, the speed for raw 8191")->required();
+  app.add_option("--calibration", calibration_path, "YAML file with 'calibration: [[rotor speed rad/s, raw], ...]'");
+  app.add_option("--node-id", node_id, "this node's DroneCAN node ID (1..127)")->capture_default_str();
+  app.add_option("--priority", priority, "RawCommand transfer priority (0 highest .. 31)")->capture_default_str();
+  app.add_option("--command-timeout", command_timeout_s, "stop every ESC after this long without an ActuatorCommand, s")->capture_default_str();
+  app.add_option("--status-timeout", status_timeout_s, "report an ESC silent after this long without its Status, s")->capture_default_str();
+  app.add_option("--stats-json", stats_path, "write the driver's counters here when stopping");
+  app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_pattern("flight-motors [%l] %v");
+
+  flight::model::VehicleModel vehicle;
+  if (auto e = flight::model::load_vehicle_model(model_path, vehicle); !e.empty()) {
+    spdlog::error("{}", e);
+    return 2;
+  }
+  flight::motors::MotorDriverConfig cfg;
+  if (node_id < 1 || node_id > 127 || priority < 0 || priority > 31 || !(command_timeout_s > 0) || !(status_timeout_s > 0)) {
+    spdlog::error("--node-id must be 1..127, --priority 0..31, the timeouts positive");
+    return 2;
+  }
+  cfg.node_id = static_cast<uint8_t>(node_id);
+  cfg.priority = static_cast<uint8_t>(priority);
+  cfg.esc_count = vehicle.rotor_count;
+  cfg.command_timeout_s = command_timeout_s;
+  cfg.status_timeout_s = status_timeout_s;
+  cfg.calibration = flight::can::EscCalibration::linear(vehicle.rotor_speed_max_radps);
+  if (!calibration_path.empty()) {
+    if (auto e = load_calibration(calibration_path, cfg.calibration); !e.empty()) {
+      spdlog::error("{}", e);
+      return 2;
+    }
+  }
+
+  std::string err;
+  auto port = flight::can::open_socketcan(interface, err);
+  if (!port) {
+    spdlog::error("{}", err);
+    return 5;
+  }
+  auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-motors", err);
+  if (!participant) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  using flight::dds::QosKind;
+  namespace topic = flight::dds::topic;
+  std::mutex m;
+  MotorDriver driver(cfg, *port, flight::rt::monotonic_ns());
+  auto fb_w = participant->writer<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(topic::motor_feedback, QosKind::sensor, err);
+  auto cmd_r = participant->reader<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(
+      topic::actuator_command, QosKind::command,
+      [&](const fm::ActuatorCommand& a) {
+        flight::motors::MotorCommand c;
+        c.armed = a.armed();
+        c.count = static_cast<int>(std::min<uint32_t>(a.count(), flight::motors::kMaxMotors));
+        for (int i = 0; i < flight::motors::kMaxMotors; ++i) c.rotor_speed_radps[i] = a.rotor_speed_radps()[i];
+        std::lock_guard<std::mutex> l(m);
+        driver.on_command(c, flight::rt::monotonic_ns());
+      },
+      err);
+  if (!fb_w || !cmd_r) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  spdlog::info("{} ESC(s) on {} as node {}, raw 8191 = {:.0f} rad/s, command timeout {:.0f} ms", cfg.esc_count,
+               interface, node_id, cfg.calibration.max_speed(), command_timeout_s * 1e3);
+
+  int rc = 0;
+  uint32_t seq = 0;
+  uint64_t last_status_count = 0;
+  int64_t next_tick = flight::rt::monotonic_ns();
+  while (!g_stop.load()) {
+    flight::can::CanFrame f;
+    const int r = port->receive(f, 2, &err);
+    if (r < 0) {
+      spdlog::error("CAN bus lost: {}", err);
+      rc = 5;
+      break;
+    }
+    std::lock_guard<std::mutex> l(m);
+    if (r == 1) driver.on_frame(f, f.stamp_ns);
+    const int64_t now = flight::rt::monotonic_ns();
+    if (now < next_tick) continue;
+    next_tick = now + static_cast<int64_t>(tick_s * 1e9);
+    driver.tick(now);
+    if (const std::string changes = driver.take_fault_changes(); !changes.empty()) {
+      if (driver.faults()) spdlog::warn("{}", changes); else spdlog::info("{}", changes);
+    }
+    if (driver.stats().status_received == last_status_count) continue;
+    last_status_count = driver.stats().status_received;
+    fm::MotorFeedback fb;
+    fb.stamp_ns(static_cast<uint64_t>(now));
+    fb.seq(seq++);
+    fb.count(static_cast<uint32_t>(cfg.esc_count));
+    for (int i = 0; i < cfg.esc_count; ++i) {
+      const auto& e = driver.escs()[i];
+      fb.rotor_speed_radps()[i] = e.rotor_speed_radps;
+      fb.voltage_v()[i] = e.voltage_v;
+      fb.current_a()[i] = e.current_a;
+      fb.error_count()[i] = e.error_count;
+    }
+    fb.fault_flags(driver.faults());
+    fb.online_mask(driver.online_mask());
+    fb_w->write(fb);
+  }
+  // Leaving: the motors stop now rather than at the ESCs' own timeout.
+  {
+    std::lock_guard<std::mutex> l(m);
+    driver.on_command(flight::motors::MotorCommand{}, flight::rt::monotonic_ns());
+  }
+  const auto& s = driver.stats();
+  spdlog::info("stopped: {} commands, {} RawCommand sent ({} zero), {} clamped, {} non-finite, {} timeouts, "
+               "{} Status, {} frames dropped, {} send errors",
+               s.commands, s.raw_commands_sent + s.zero_commands_sent, s.zero_commands_sent, s.clamped, s.non_finite,
+               s.timeouts, s.status_received, driver.reassembly().dropped(), s.send_errors);
+  if (!stats_path.empty()) {
+    std::ofstream(stats_path) << stats_json(driver, port->counters()).dump(2) << "\n";
+  }
+  return rc;
+}
