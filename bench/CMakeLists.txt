@@ -7,6 +7,7 @@ add_custom_target(bench_sitl_speed
 
 # Loop jitter against cyclictest, idle and under load (issue: real-time loop you can prove).
 add_subdirectory(rt)
+add_subdirectory(can)
 add_custom_target(bench_rt
   COMMAND $<TARGET_FILE:flight-bench-rt> --json ${PROJECT_BINARY_DIR}/rt-bench.json --plot ${PROJECT_BINARY_DIR}/rt-bench.svg
   DEPENDS flight-bench-rt USES_TERMINAL COMMENT "flightd wake-up latency vs cyclictest")

@@ -16,6 +16,9 @@ packages=(
   # packaging and the systemd-vm test (tests/systemd/vm: a Debian guest under qemu without KVM;
   # its kernel is fetched there with apt-get download, not installed on this machine)
   dpkg-dev debootstrap qemu-system-x86 busybox-static cpio e2fsprogs
+  # the socketcan-vm test (tests/can/vm: a busybox guest with the CAN modules of Debian's kernel,
+  # which depmod indexes) and the CAN frame fuzz target (clang with libFuzzer)
+  can-utils kmod clang libclang-rt-14-dev
 )
 # The recorder's external-reader test runs node with @mcap/core (npm installs it into the build
 # tree). Only when missing: a node installed another way already brings its own npm.

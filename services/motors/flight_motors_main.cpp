@@ -19,7 +19,7 @@
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
-#include "flight/can/socketcan_bus.hpp"
+#include "flight/can/udp_bus.hpp"
 #include "flight/dds/participant.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/model/vehicle_model.hpp"
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   std::string interface = "can0", model_path, calibration_path, stats_path;
   int node_id = 100, priority = 8, domain = 0;
   double command_timeout_s = 0.1, status_timeout_s = 0.5, tick_s = 0.005;
-  app.add_option("--interface", interface, "CAN interface")->capture_default_str();
+  app.add_option("--interface", interface, "CAN interface, or udp:PORT for the loopback bus of a machine without CAN")->capture_default_str();
   app.add_option("--model", model_path, "vehicle model file: rotor count and, without --calibration, the speed for raw 8191")->required();
   app.add_option("--calibration", calibration_path, "YAML file with 'calibration: [[rotor speed rad/s, raw], ...]'");
   app.add_option("--node-id", node_id, "this node's DroneCAN node ID (1..127)")->capture_default_str();
@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
   }
 
   std::string err;
-  auto port = flight::can::open_socketcan(interface, err);
+  auto port = flight::can::open_can_port(interface, err);
   if (!port) {
     spdlog::error("{}", err);
     return 5;

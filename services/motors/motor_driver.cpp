@@ -115,8 +115,11 @@ void MotorDriver::tick(int64_t now_ns) {
   if (since > seconds_ns(cfg_.command_timeout_s)) {
     if (!(faults_ & kFaultCommandTimeout) && had_command_) ++stats_.timeouts;
     if (had_command_) faults_ |= kFaultCommandTimeout;
-    send_raw({}, cfg_.esc_count);
-    ++stats_.zero_commands_sent;
+    if (now_ns - last_zero_ns_ >= seconds_ns(cfg_.zero_period_s)) {
+      last_zero_ns_ = now_ns;
+      send_raw({}, cfg_.esc_count);
+      ++stats_.zero_commands_sent;
+    }
   }
   const bool grace = now_ns - start_ns_ < seconds_ns(cfg_.startup_grace_s);
   bool silent = false;

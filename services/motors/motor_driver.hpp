@@ -33,6 +33,8 @@ struct MotorDriverConfig {
   double status_timeout_s = 0.5;
   double node_offline_s = 3.0;
   double startup_grace_s = 3.0;    // ESCs boot slower than we do: silence is not a fault before this
+  double zero_period_s = 0.02;     // while timed out, zero commands at 50 Hz: enough to hold every
+                                   // ESC stopped, without filling the bus
   can::EscCalibration calibration = can::EscCalibration::linear(900.0);
 };
 
@@ -95,7 +97,7 @@ class MotorDriver {
   can::TransferIdCounter raw_tid_, node_tid_;
   std::array<EscFeedback, kMaxMotors> escs_{};
   MotorDriverStats stats_;
-  int64_t start_ns_, last_command_ns_ = 0, last_node_status_ns_ = 0;
+  int64_t start_ns_, last_command_ns_ = 0, last_node_status_ns_ = 0, last_zero_ns_ = 0;
   bool had_command_ = false;
   uint32_t faults_ = 0, reported_faults_ = 0;
   uint32_t reported_online_ = 0;

@@ -32,7 +32,7 @@
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
-#include "flight/can/socketcan_bus.hpp"
+#include "flight/can/udp_bus.hpp"
 #include "flight/rt/rt_thread.hpp"
 #include "simulated_escs.hpp"
 
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   std::string esc_can;
   std::vector<int> esc_nodes;
   double esc_status_hz = 100.0;
-  app.add_option("--esc-can", esc_can, "drive the rotors through simulated DroneCAN ESCs on this CAN interface (e.g. vcan0)");
+  app.add_option("--esc-can", esc_can, "drive the rotors through simulated DroneCAN ESCs on this CAN interface (vcan0, or udp:PORT)");
   app.add_option("--esc-node-ids", esc_nodes, "node IDs of the simulated ESCs, one per rotor (default 20, 21, ...)");
   app.add_option("--esc-status-rate", esc_status_hz, "ESC Status rate of each simulated ESC, Hz")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
     }
   } joiner{esc_rx};
   if (!esc_can.empty()) {
-    esc_port = flight::can::open_socketcan(esc_can, err);
+    esc_port = flight::can::open_can_port(esc_can, err);
     if (!esc_port) {
       spdlog::error("--esc-can: {}", err);
       return 5;

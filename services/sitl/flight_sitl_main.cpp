@@ -27,6 +27,7 @@
 #include "flight/mission/mission.hpp"
 #include "flight/model/vehicle_model.hpp"
 #include "flight/msg/ControllerStatusPubSubTypes.h"
+#include "flight/msg/MotorFeedbackPubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
 #include "flight/msg/SetpointPubSubTypes.h"
 #include "flight/msg/StateEstimatePubSubTypes.h"
@@ -104,6 +105,15 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-latency", mocap_latency, "motion-capture latency, s")->capture_default_str();
   app.add_option("--timeout", timeout_s, "give up after this much wall time, s")->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "no progress lines");
+  std::string can_if;
+  double motor_timeout_s = 0.1;
+  app.add_option("--can", can_if, "fly through CAN: flight-motors and flight-sim's simulated DroneCAN ESCs on this interface (real time)");
+  app.add_option("--motor-timeout", motor_timeout_s, "with --can: flight-motors' command timeout, s")->capture_default_str();
+  // A slow machine (an emulated guest) keeps the flight alive with a lower camera rate and a more
+  // patient estimator; the defaults are what a vehicle uses.
+  double mocap_rate = 0, mocap_timeout_s = 0;
+  app.add_option("--mocap-rate", mocap_rate, "motion-capture rate, Hz (default: flight-mocap's own)");
+  app.add_option("--mocap-timeout", mocap_timeout_s, "the estimator's motion-capture timeout, s (default: its own)");
   app.add_option("--record", record_path, "record every topic (PlantTruth included) to this MCAP file with flight-recorder");
   CLI11_PARSE(app, argc, argv);
 
@@ -191,7 +201,23 @@ int main(int argc, char** argv) {
         }
       },
       err);
-  if (!truth_r || !sp_r || !status_r || !est_r) {
+  // Through CAN, MotorFeedback is flight-motors' account of what the ESCs said.
+  uint64_t fb_count = 0;
+  uint32_t fb_online_all = 0xFFFFFFFFu, fb_faults = 0, fb_last_online = 0;
+  double fb_speed_sum = 0;
+  std::unique_ptr<flight::dds::Reader<fm::MotorFeedback>> fb_r;
+  if (!can_if.empty()) fb_r = participant->reader<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(
+      topic::motor_feedback, QosKind::sensor,
+      [&](const fm::MotorFeedback& f) {
+        std::lock_guard<std::mutex> l(m);
+        ++fb_count;
+        fb_faults |= f.fault_flags();
+        fb_last_online = f.online_mask();
+        if (fb_count > 50) fb_online_all &= f.online_mask();  // after the ESCs have all reported once
+        for (uint32_t i = 0; i < f.count() && i < 8; ++i) fb_speed_sum += f.rotor_speed_radps()[i] / f.count();
+      },
+      err);
+  if (!truth_r || !sp_r || !status_r || !est_r || (!can_if.empty() && !fb_r)) {
     std::cerr << "flight-sitl: " << err << "\n";
     return 4;
   }
@@ -209,6 +235,21 @@ int main(int argc, char** argv) {
                    "--domain", dom_s}},
   };
   if (!params.empty()) procs[3].second.insert(procs[3].second.end(), {"--params", params});
+  if (mocap_rate > 0) {
+    procs[1].second.insert(procs[1].second.end(), {"--rate", std::to_string(mocap_rate)});
+    procs[2].second.insert(procs[2].second.end(), {"--mocap-rate", std::to_string(mocap_rate)});
+  }
+  if (mocap_timeout_s > 0) procs[2].second.insert(procs[2].second.end(), {"--mocap-timeout", std::to_string(mocap_timeout_s)});
+  if (!can_if.empty()) {
+    if (lockstep) {
+      std::cerr << "flight-sitl: --can flies in real time only (a RawCommand carries no lockstep step)\n";
+      return 2;
+    }
+    procs[0].second.insert(procs[0].second.end(), {"--esc-can", can_if});
+    procs.push_back({"flight-motors", {(bin / "flight-motors").string(), "--interface", can_if, "--model", model, "--domain", dom_s,
+                                       "--command-timeout", std::to_string(motor_timeout_s),
+                                       "--stats-json", (fs::path(run_dir) / "motors-stats.json").string()}});
+  }
   if (lockstep) {
     for (auto& p : procs) p.second.push_back("--lockstep");
     // mocap and us, and the recorder: in lockstep the sim waits until all have matched
@@ -310,6 +351,7 @@ int main(int argc, char** argv) {
   participant->close(sp_r);
   participant->close(status_r);
   participant->close(est_r);
+  if (fb_r) participant->close(fb_r);
   for (const auto& k : killed) std::fprintf(stderr, "flight-sitl: %s did not stop on SIGTERM and was killed\n", k.c_str());
 
   // Join truth with the reference flightd tracked at the same time (same clock in both modes).
@@ -422,6 +464,14 @@ int main(int argc, char** argv) {
                             {"flightd", loop},
                             {"swaps", swaps},
                             {"phases", j_phases}};
+  if (!can_if.empty()) {
+    summary["motors"] = {{"interface", can_if}, {"feedback_samples", fb_count},
+                         {"online_mask_throughout", fb_count > 50 ? fb_online_all : 0u}, {"online_mask_last", fb_last_online},
+                         {"fault_flags_seen", fb_faults},
+                         {"mean_rotor_speed_radps", fb_count ? fb_speed_sum / static_cast<double>(fb_count) : 0.0}};
+    std::printf("motors over %s: %llu MotorFeedback, ESCs online throughout %#x, faults seen %#x\n", can_if.c_str(),
+                static_cast<unsigned long long>(fb_count), fb_count > 50 ? fb_online_all : 0u, fb_faults);
+  }
   for (const auto& p : phases) summary[p.name] = to_json(p);  // hover.rms_m, step.overshoot_pct ...
   if (!json_path.empty()) {
     std::ofstream f(json_path);

@@ -7,6 +7,9 @@
 #include "flight/can/crc16.hpp"
 #include "flight/can/memory_bus.hpp"
 #include "flight/can/transfer.hpp"
+#include "flight/can/udp_bus.hpp"
+
+#include <unistd.h>
 
 using namespace flight::can;
 namespace dc = flight::can::dronecan;
@@ -218,4 +221,29 @@ TEST(BusLoad, FrameLengthsOnTheWire) {
   const int zeros = frame_bits_on_wire(f);
   f.data.fill(0x55);
   EXPECT_GT(zeros, frame_bits_on_wire(f) + 10);  // 64 zero bits carry ~12 stuff bits; 0101.. none
+}
+
+TEST(UdpBus, FramesCrossBetweenPortsAndNotBackToTheSender) {
+  std::string err;
+  const int port = 30000 + getpid() % 20000;
+  auto a = open_can_port("udp:" + std::to_string(port), err);
+  ASSERT_TRUE(a) << err;
+  auto b = open_udp_bus(port, err), c = open_udp_bus(port, err);
+  ASSERT_TRUE(b && c) << err;
+  CanFrame f;
+  f.id = make_message_id(8, 1030, 100);
+  f.len = 8;
+  f.data = {1, 2, 3, 4, 5, 6, 7, 0xC0};
+  ASSERT_TRUE(a->send(f, &err)) << err;
+  for (auto* p : {b.get(), c.get()}) {
+    CanFrame g;
+    ASSERT_EQ(p->receive(g, 1000), 1);
+    EXPECT_EQ(g.id, f.id);
+    EXPECT_EQ(g.data, f.data);
+    EXPECT_TRUE(g.extended);
+  }
+  CanFrame g;
+  EXPECT_EQ(a->receive(g, 50), 0);
+  EXPECT_FALSE(open_can_port("udp:80", err));
+  EXPECT_FALSE(open_can_port("udp:x", err));
 }

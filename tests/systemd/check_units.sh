@@ -15,9 +15,8 @@ units=$(cd "$unitdir" && ls flight*.service flight*.target)
 # verify resolves dependencies (sysinit.target, network.target ...) inside the root: give it the
 # host's own units, which take no precedence over ours (-n: no overwrite).
 cp -an /usr/lib/systemd/system/. "$unitdir/"
-# ExecStart's programs must exist in the root. flight-motors is not written yet: a placeholder
-# stands in, so that its unit is still checked.
-[ -e "$root/usr/bin/flight-motors" ] || { printf '#!/bin/sh\nexit 1\n' > "$root/usr/bin/flight-motors"; chmod +x "$root/usr/bin/flight-motors"; }
+# ExecStart's programs must exist in the root (the build installs them all, flight-motors too).
+[ -x "$root/usr/bin/flight-motors" ] || { echo "check_units: flight-motors was not installed"; exit 1; }
 mkdir -p "$root/bin" && cp /bin/sh "$root/bin/sh"
 
 status=0

@@ -56,7 +56,23 @@ class SocketCanPort final : public CanPort {
         return -1;
       }
       can_frame k{};
-      const ssize_t n = ::read(fd_, &k, sizeof k);
+      // SO_RXQ_OVFL: the kernel attaches how many frames it has dropped on this socket so far
+      // because its receive queue was full; the difference is our overrun count.
+      iovec iov{&k, sizeof k};
+      alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t))];
+      msghdr msg{};
+      msg.msg_iov = &iov;
+      msg.msg_iovlen = 1;
+      msg.msg_control = control;
+      msg.msg_controllen = sizeof control;
+      const ssize_t n = ::recvmsg(fd_, &msg, 0);
+      for (cmsghdr* c = CMSG_FIRSTHDR(&msg); n >= 0 && c; c = CMSG_NXTHDR(&msg, c)) {
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+          uint32_t dropped = 0;
+          std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+          counters_.overruns = dropped;
+        }
+      }
       if (n < 0) {
         if (errno == EINTR || errno == EAGAIN) return 0;
         if (err) *err = name_ + ": read: " + std::strerror(errno);
@@ -116,6 +132,8 @@ std::unique_ptr<CanPort> open_socketcan(const std::string& interface, std::strin
   // Bus errors are reported by the driver counters, not as frames this node has to parse.
   can_err_mask_t no_errors = 0;
   ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &no_errors, sizeof no_errors);
+  const int on = 1;
+  ::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on);
   return std::make_unique<SocketCanPort>(fd, interface);
 }
 

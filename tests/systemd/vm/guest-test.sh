@@ -132,7 +132,7 @@ else
 fi
 [ "$(prop flightd Type)" = notify ] && [ "$(prop flightd StatusText)" != "" ] \
   && pass "units: flightd is Type=notify and said '$(prop flightd StatusText)'" || fail notify "no READY status"
-[ "$(systemctl is-active flight-motors)" != active ] && pass "units: flight-motors not started (not installed)" \
+[ "$(systemctl is-active flight-motors)" != active ] && pass "units: flight-motors installed but not started (the simulation target conflicts with it)" \
   || fail motors "flight-motors active in simulation"
 journalctl -u flightd --no-pager -o cat | grep -q "systemd watchdog: 5000 ms" \
   && pass "units: flightd feeds a 5 s watchdog" || fail watchdog-on "flightd did not see WATCHDOG_USEC"
