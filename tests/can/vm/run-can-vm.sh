@@ -77,5 +77,6 @@ if [ -z "$last" ]; then
 fi
 nfail=$(grep -c '^FLIGHT-CAN-VM FAIL' "$work/console.log" || true)
 npass=$(grep -c '^FLIGHT-CAN-VM PASS' "$work/console.log" || true)
-echo "run-can-vm: $npass passed, $nfail failed"
+nknown=$(grep -c '^FLIGHT-CAN-VM KNOWN' "$work/console.log" || true)
+echo "run-can-vm: $npass passed, $nfail failed, $nknown known limits of the emulated guest"
 [ "$last" = "FLIGHT-CAN-VM DONE 0 failed" ] && [ "$nfail" -eq 0 ]
