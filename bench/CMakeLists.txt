@@ -11,3 +11,9 @@ add_subdirectory(can)
 add_custom_target(bench_rt
   COMMAND $<TARGET_FILE:flight-bench-rt> --json ${PROJECT_BINARY_DIR}/rt-bench.json --plot ${PROJECT_BINARY_DIR}/rt-bench.svg
   DEPENDS flight-bench-rt USES_TERMINAL COMMENT "flightd wake-up latency vs cyclictest")
+
+# Seed 004's packet-loss sweep on the motion-capture link (issue: networked control).
+add_custom_target(bench_loss_sweep
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/loss_sweep.sh ${PROJECT_BINARY_DIR} lqr 3
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_lqr
+  USES_TERMINAL COMMENT "hover under motion-capture packet loss, 0 to 95 %")

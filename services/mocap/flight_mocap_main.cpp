@@ -5,10 +5,14 @@
 // Subscriptions: flight/plant_truth (PlantTruth)
 // Publications:  flight/mocap_pose (MocapPose)
 //
+// --link FILE puts a link model between camera and estimator (lib/link: delay, loss, bursts,
+// reordering, range from a ground station), as over seed 001's network or seed 004's radio.
+//
 // Lockstep: one MocapPose per simulator step, `valid` false when no sample is delivered at that
 // step, so that the estimator can tell "no sample yet" from "not arrived yet".
 #include <atomic>
 #include <csignal>
+#include <algorithm>
 #include <deque>
 #include <random>
 #include <thread>
@@ -19,6 +23,7 @@
 #include <spdlog/spdlog.h>
 
 #include "flight/dds/lockstep.hpp"
+#include "flight/link/link_model.hpp"
 #include "flight/dds/participant.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/msg/MocapPosePubSubTypes.h"
@@ -51,8 +56,19 @@ int main(int argc, char** argv) {
   app.add_option("--attitude-noise", att_noise, "attitude noise std per axis, rad");
   app.add_option("--seed", seed, "random seed of the noise");
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  std::string link_path;
+  app.add_option("--link", link_path, "link model between camera and estimator (YAML with a 'link:' mapping)");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_pattern("flight-mocap [%l] %v");
+  flight::link::LinkConfig link_cfg;
+  if (!link_path.empty()) {
+    if (auto e = flight::link::load_link_config(link_path, link_cfg); !e.empty()) {
+      spdlog::error("{}", e);
+      return 2;
+    }
+  }
+  // Its own random stream, so that adding a link does not change the noise of the samples.
+  flight::link::LinkModel link(link_cfg, seed * 7919 + 13);
   if (!(rate_hz > 0.0) || !(latency_s >= 0.0) || !(pos_noise >= 0.0) || !(att_noise >= 0.0)) {
     spdlog::error("--rate must be positive; --latency and the noise levels must be >= 0");
     return 2;
@@ -109,7 +125,14 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d e(an(rng), an(rng), an(rng));
       const Eigen::Quaterniond noisy = (q * Eigen::Quaterniond(Eigen::AngleAxisd(e.norm(), e.norm() > 0 ? e.normalized() : Eigen::Vector3d::UnitZ()))).normalized();
       p.q = {noisy.w(), noisy.x(), noisy.y(), noisy.z()};
-      in_flight.push_back(p);
+      const auto at = link.transmit(now + latency_ns, {t.position_m()[0], t.position_m()[1], t.position_m()[2]});
+      if (at) {
+        p.deliver_ns = *at;
+        // Delivered in arrival order: with random delays a later sample can overtake.
+        const auto pos = std::upper_bound(in_flight.begin(), in_flight.end(), p.deliver_ns,
+                                          [](uint64_t d, const Pending& x) { return d < x.deliver_ns; });
+        in_flight.insert(pos, p);
+      }
     }
     bool sent = false;
     while (!in_flight.empty() && in_flight.front().deliver_ns <= now) {
@@ -147,5 +170,10 @@ int main(int argc, char** argv) {
   spdlog::info("{} Hz, latency {} ms, noise {} mm / {} mrad", rate_hz, latency_s * 1e3, pos_noise * 1e3, att_noise * 1e3);
   while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   participant->close(reader);
+  if (!link_path.empty()) {
+    const auto& ls = link.stats();
+    spdlog::info("link: {} samples, {} delivered, lost {} (random {}, burst {}, out of range {}), {} reordered", ls.sent,
+                 ls.delivered, ls.lost(), ls.lost_random, ls.lost_burst, ls.lost_range, ls.reordered);
+  }
   return 0;
 }

@@ -112,6 +112,8 @@ int main(int argc, char** argv) {
   // A slow machine (an emulated guest) keeps the flight alive with a lower camera rate and a more
   // patient estimator; the defaults are what a vehicle uses.
   double mocap_rate = 0, mocap_timeout_s = 0;
+  std::string mocap_link;
+  app.add_option("--mocap-link", mocap_link, "link model between flight-mocap and the estimator (YAML, see lib/link)");
   app.add_option("--mocap-rate", mocap_rate, "motion-capture rate, Hz (default: flight-mocap's own)");
   app.add_option("--mocap-timeout", mocap_timeout_s, "the estimator's motion-capture timeout, s (default: its own)");
   app.add_option("--record", record_path, "record every topic (PlantTruth included) to this MCAP file with flight-recorder");
@@ -239,6 +241,7 @@ int main(int argc, char** argv) {
     procs[1].second.insert(procs[1].second.end(), {"--rate", std::to_string(mocap_rate)});
     procs[2].second.insert(procs[2].second.end(), {"--mocap-rate", std::to_string(mocap_rate)});
   }
+  if (!mocap_link.empty()) procs[1].second.insert(procs[1].second.end(), {"--link", mocap_link});
   if (mocap_timeout_s > 0) procs[2].second.insert(procs[2].second.end(), {"--mocap-timeout", std::to_string(mocap_timeout_s)});
   if (!can_if.empty()) {
     if (lockstep) {
