@@ -86,7 +86,7 @@ void columns(const fm::ActuatorCommand& m, Row r) {
   F(stamp_ns); F(sample_stamp_ns); F(seq); F(step); F(armed); F(count); F(rotor_speed_radps);
 }
 void columns(const fm::MotorFeedback& m, Row r) {
-  F(stamp_ns); F(seq); F(count); F(rotor_speed_radps); F(voltage_v); F(current_a); F(error_count);
+  F(stamp_ns); F(seq); F(count); F(rotor_speed_radps); F(voltage_v); F(current_a); F(error_count); F(fault_flags); F(online_mask);
 }
 void columns(const fm::ControlRequest& m, Row r) {
   F(stamp_ns); F(seq); F(request_id); F(client_id); F(kind); F(position_m); F(yaw_rad); F(argument);
