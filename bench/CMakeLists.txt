@@ -17,3 +17,7 @@ add_custom_target(bench_loss_sweep
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/loss_sweep.sh ${PROJECT_BINARY_DIR} lqr 3
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_lqr
   USES_TERMINAL COMMENT "hover under motion-capture packet loss, 0 to 95 %")
+add_custom_target(bench_seed001_network
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/seed001_network.sh ${PROJECT_BINARY_DIR} 3
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_state_feedback_observer
+  USES_TERMINAL COMMENT "seed 001's network: 35 ms poses, exponential 30 ms delay, with and without delay compensation")

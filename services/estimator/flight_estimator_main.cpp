@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-rate", mocap_rate, "nominal mocap rate, Hz (sets the per-sample gains)");
   app.add_option("--gravity", gravity, "m/s^2");
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  // For comparison only (seed 001's networked study): fuse each pose as if it were seen when it
+  // arrived, which is what a filter without the history does.
+  bool no_delay_compensation = false;
+  app.add_flag("--no-delay-compensation", no_delay_compensation, "fuse poses at their arrival time, not when they were seen");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_pattern("flight-estimator [%l] %v");
   if (!(mocap_rate > 0.0) || !(mocap_timeout_s > 0.0)) {
@@ -113,7 +117,7 @@ int main(int argc, char** argv) {
   auto apply_mocap = [&](const fm::MocapPose& m) {
     if (!m.valid()) return;
     const Eigen::Quaterniond q(m.attitude_q()[0], m.attitude_q()[1], m.attitude_q()[2], m.attitude_q()[3]);
-    filter.mocap(static_cast<int64_t>(m.sample_stamp_ns()),
+    filter.mocap(static_cast<int64_t>(no_delay_compensation ? m.stamp_ns() : m.sample_stamp_ns()),
                  Eigen::Vector3d(m.position_m()[0], m.position_m()[1], m.position_m()[2]), q);
   };
 

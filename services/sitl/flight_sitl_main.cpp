@@ -113,6 +113,8 @@ int main(int argc, char** argv) {
   // patient estimator; the defaults are what a vehicle uses.
   double mocap_rate = 0, mocap_timeout_s = 0;
   std::string mocap_link;
+  bool no_delay_compensation = false;
+  app.add_flag("--no-delay-compensation", no_delay_compensation, "the estimator fuses poses at arrival (comparison only)");
   app.add_option("--mocap-link", mocap_link, "link model between flight-mocap and the estimator (YAML, see lib/link)");
   app.add_option("--mocap-rate", mocap_rate, "motion-capture rate, Hz (default: flight-mocap's own)");
   app.add_option("--mocap-timeout", mocap_timeout_s, "the estimator's motion-capture timeout, s (default: its own)");
@@ -241,6 +243,7 @@ int main(int argc, char** argv) {
     procs[1].second.insert(procs[1].second.end(), {"--rate", std::to_string(mocap_rate)});
     procs[2].second.insert(procs[2].second.end(), {"--mocap-rate", std::to_string(mocap_rate)});
   }
+  if (no_delay_compensation) procs[2].second.push_back("--no-delay-compensation");
   if (!mocap_link.empty()) procs[1].second.insert(procs[1].second.end(), {"--link", mocap_link});
   if (mocap_timeout_s > 0) procs[2].second.insert(procs[2].second.end(), {"--mocap-timeout", std::to_string(mocap_timeout_s)});
   if (!can_if.empty()) {
