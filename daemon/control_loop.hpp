@@ -119,7 +119,9 @@ class ControlLoop {
   rt::SpscQueue<CommandEvent, 64> commands_;
   rt::SpscQueue<PublishItem, 1024> outbox_;
   std::mutex offer_mutex_;  // producers' side only: the RT thread pops without it
-  rt::SpscQueue<SwapOffer, 16> offers_;
+  // A mission's swaps are all offered before the loop starts: room for as many as FlightCore
+  // prepares (kMaxMissionSwaps), not only for flightctl's one at a time.
+  rt::SpscQueue<SwapOffer, 64> offers_;
   rt::SpscQueue<const LoadedPlugin*, 64> released_;
   rt::SpscQueue<SwapReport, 64> swap_reports_;
   rt::SpscQueue<VetSample, 512> samples_;

@@ -2,7 +2,8 @@
 flight_add_test(control_design_test LABEL unit SOURCES design_test.cpp LIBS flight::control)
 flight_add_test(control_papers_test LABEL papers SOURCES papers_test.cpp LIBS flight::control flight::model)
 
-set(_flight_ctl_plugins flight_plugin_lqr flight_plugin_state_feedback_observer flight_plugin_pid_cascade)
+set(_flight_ctl_plugins flight_plugin_lqr flight_plugin_state_feedback_observer flight_plugin_pid_cascade
+  flight_plugin_lpf_pid)
 flight_add_test(control_plugins_test LABEL unit SOURCES plugins_test.cpp LIBS flight_daemon_core flight::plugin_api flight::model ${CMAKE_DL_LIBS})
 target_compile_definitions(control_plugins_test PRIVATE FLIGHT_PLUGIN_BUILD_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
 add_dependencies(control_plugins_test ${_flight_ctl_plugins})

@@ -120,8 +120,8 @@ TEST(PluginCycleNoAlloc, CounterSeesAnAllocation) {
 
 TEST(PluginCycleNoAlloc, EveryPluginInTheBuild) {
   const auto plugins = plugins_in_build();
-  // The three of this tree at least: a plugin missing from the directory would pass silently.
-  ASSERT_GE(plugins.size(), 3u);
+  // The four of this tree at least: a plugin missing from the directory would pass silently.
+  ASSERT_GE(plugins.size(), 4u);
   for (const auto& path : plugins) {
     for (double period : {0.002, 0.035}) {
       std::string failure;

@@ -1,4 +1,4 @@
-// The lqr and state_feedback_observer plugins through the C ABI: defaults create at the rates
+// The lqr, state_feedback_observer and lpf_pid plugins through the C ABI: defaults create at the rates
 // flightd accepts (10..2000 Hz, and seed 001's 35 ms), bad params fail create() with a reason,
 // and at hover on the reference the output is the hover thrust and no torque.
 #include <gtest/gtest.h>
@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <string>
+
+#include <Eigen/Geometry>
 
 #include "flight/model/vehicle_model.hpp"
 #include "flight/plugin_api.h"
@@ -100,7 +102,7 @@ TEST_P(Plugins, PushesBackTowardTheReference) {
   p.entry->destroy(inst);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, Plugins, ::testing::Values("lqr", "state_feedback_observer"));
+INSTANTIATE_TEST_SUITE_P(Seeds, Plugins, ::testing::Values("lqr", "state_feedback_observer", "lpf_pid"));
 
 TEST(PluginParams, BadParamsFailCreateWithAReason) {
   const flight_vehicle v = vehicle();
@@ -117,6 +119,11 @@ TEST(PluginParams, BadParamsFailCreateWithAReason) {
       {"state_feedback_observer", "attitude: {poles: [-1, -2]}", "9 poles"},
       {"state_feedback_observer", "position: {c_xdot: 0.1}", "wrong sign"},
       {"state_feedback_observer", "attitude: {observer_poles: [[-20, 5], -25, -30]}", "conjugate"},
+      {"lpf_pid", "attitude: {kd: 1, n_s: 0}", "filter time constant"},
+      {"lpf_pid", "altitude: {kp: -1}", "altitude"},
+      {"lpf_pid", "yaw: {tf_s: -0.1}", "tf_s"},
+      {"lpf_pid", "speed: {ti_s: 0}", "speed"},
+      {"lpf_pid", "max_tilt_rad: 0", "max_tilt_rad"},
   };
   for (const auto& c : cases) {
     Plugin p(c.plugin);
@@ -154,7 +161,8 @@ TEST(PluginHandover, TheNextStepContinuesTheAppliedOutput) {
   };
   for (const Case& c : {Case{"state_feedback_observer", "", true},
                         Case{"state_feedback_observer", "attitude: {use_measured_rates: true}", true},
-                        Case{"lqr", "integral: {enabled: true}", false}}) {
+                        Case{"lqr", "integral: {enabled: true}", false},
+                        Case{"lpf_pid", "", true}}) {
     Plugin p(c.plugin);
     ASSERT_NE(p.entry, nullptr);
     char err[256] = "";
@@ -181,4 +189,52 @@ TEST(PluginHandover, TheNextStepContinuesTheAppliedOutput) {
     }
     p.entry->destroy(inst);
   }
+}
+
+TEST(PluginHandover, LpfPidContinuesExactlyWhileMoving) {
+  // Tilted, turning, climbing and drifting, off the reference: the first output after handover
+  // is the applied one (every axis has an integral to take the difference), and the next ones
+  // move on from it smoothly rather than jumping to where the new law would have been.
+  Plugin p("lpf_pid");
+  ASSERT_NE(p.entry, nullptr);
+  const flight_vehicle v = vehicle();
+  char err[256] = "";
+  flight_plugin_instance* inst = p.entry->create(&v, "", 0.002, err, sizeof err);
+  ASSERT_NE(inst, nullptr) << err;
+  flight_plugin_input in = hover_input(0.002);
+  in.position_m[0] = 0.3;
+  in.position_m[2] = 0.95;
+  in.velocity_mps[0] = 0.4;
+  in.velocity_mps[2] = 0.2;
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(2.5, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(-0.05, Eigen::Vector3d::UnitX());
+  in.attitude_q[0] = q.w();
+  in.attitude_q[1] = q.x();
+  in.attitude_q[2] = q.y();
+  in.attitude_q[3] = q.z();
+  in.angular_velocity_radps[0] = 0.3;
+  in.angular_velocity_radps[1] = -0.2;
+  in.angular_velocity_radps[2] = 0.5;
+  in.ref_yaw_rad = -3.0;  // across +-pi from the heading: the short way round
+  flight_plugin_output applied{};
+  applied.struct_size = sizeof(applied);
+  applied.count = 4;
+  applied.values[0] = 1.05 * v.mass_kg * v.gravity_mps2;
+  applied.values[1] = 0.02;
+  applied.values[2] = -0.03;
+  applied.values[3] = 0.004;
+  ASSERT_EQ(p.entry->handover(inst, &in, &applied), FLIGHT_PLUGIN_OK);
+  flight_plugin_output out{};
+  out.struct_size = sizeof(out);
+  ASSERT_EQ(p.entry->step(inst, &in, &out), FLIGHT_PLUGIN_OK);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.values[i], applied.values[i], 1e-9) << i;
+  // One period later, the state moved on by its rates: a small change, not a jump.
+  flight_plugin_output prev = out;
+  in.position_m[0] += in.velocity_mps[0] * 0.002;
+  in.position_m[2] += in.velocity_mps[2] * 0.002;
+  ASSERT_EQ(p.entry->step(inst, &in, &out), FLIGHT_PLUGIN_OK);
+  EXPECT_NEAR(out.values[0], prev.values[0], 0.01 * applied.values[0]);
+  for (int i = 1; i < 4; ++i) EXPECT_NEAR(out.values[i], prev.values[i], 0.01) << i;
+  p.entry->destroy(inst);
 }

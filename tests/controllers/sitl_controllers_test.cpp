@@ -1,4 +1,4 @@
-// lqr and state_feedback_observer fly the default mission (take off, hover 10 s, 1 m step,
+// lqr, state_feedback_observer and lpf_pid fly the default mission (take off, hover 10 s, 1 m step,
 // square, return, land) in lockstep through flight-sitl: every process, over Fast DDS, with 1 mm
 // mocap noise, as tests/flight/sitl_flight_test.cpp does for pid_cascade.
 #include <gtest/gtest.h>
@@ -115,4 +115,17 @@ TEST(ControllerFlight, LqrAt35ms) {
   EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
   EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
   EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0) << r.output;
+}
+
+TEST(ControllerFlight, LpfPidMeetsTheTargets) {
+  // Seed 002's LPF-PID on the attitude axes and altitude, with its default quadrotor gains.
+  const FlightRun r = fly("lpf", {"--controller", "lpf_pid"});
+  ASSERT_NO_FATAL_FAILURE(expect_mission_flown(r));
+  const auto& s = r.summary;
+  EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << r.output;
+  EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << r.output;
+  EXPECT_TRUE(s["step"]["settled"].get<bool>()) << r.output;
+  EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0) << r.output;
+  EXPECT_LT(s["square"]["max_m"].get<double>(), 1.1) << r.output;
+  EXPECT_LT(s["takeoff"]["max_m"].get<double>(), 0.2) << r.output;
 }

@@ -11,13 +11,13 @@ target_compile_definitions(flightctl_test PRIVATE FLIGHT_BIN_DIR="${CMAKE_RUNTIM
   FLIGHT_PLUGIN_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
 add_dependencies(flightctl_test flightctl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade)
 
-# Hot-swap through every ordered pair of the three quadrotor controllers (deploy/missions/swap_tour.yaml).
+# Hot-swap through every ordered pair of the four quadrotor controllers (deploy/missions/swap_tour.yaml).
 flight_add_test(swap_flight_test LABEL integration SOURCES swap_flight_test.cpp
   LIBS nlohmann_json::nlohmann_json TIMEOUT 900 RUN_SERIAL)
 target_compile_definitions(swap_flight_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>"
   FLIGHT_PLUGIN_BUILD_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
 add_dependencies(swap_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-plugin-vet
-  flight_plugin_pid_cascade flight_plugin_lqr flight_plugin_state_feedback_observer)
+  flight_plugin_pid_cascade flight_plugin_lqr flight_plugin_state_feedback_observer flight_plugin_lpf_pid)
 
 # Hot-swap with hostile plugins and 200 swaps in a row, against a real-time stack.
 flight_add_test(swap_faults_test LABEL faults SOURCES swap_faults_test.cpp

@@ -1,6 +1,6 @@
 // Hot-swap in flight, through every process in lockstep: deploy/missions/swap_tour.yaml swaps
-// through all six ordered pairs of pid_cascade, lqr and state_feedback_observer while hovering at
-// 1 m, then again while flying circles. flight-sitl's summary lists each swap with what flightd
+// through all twelve ordered pairs of pid_cascade, lqr, state_feedback_observer and lpf_pid while
+// hovering at 1 m, then again while flying circles. flight-sitl's summary lists each swap with what flightd
 // measured and what the true position says.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -38,16 +38,19 @@ TEST(SwapFlight, EveryOrderedPairHoveringAndOnACircle) {
   EXPECT_TRUE(s["mission_complete"].get<bool>()) << out;
   EXPECT_FALSE(s["crashed"].get<bool>()) << out;
   const auto& swaps = s["swaps"];
-  ASSERT_EQ(swaps.size(), 12u) << out;
+  ASSERT_EQ(swaps.size(), 24u) << out;
   const std::vector<std::pair<std::string, std::string>> order = {
       {"pid_cascade", "lqr"}, {"lqr", "state_feedback_observer"}, {"state_feedback_observer", "pid_cascade"},
-      {"pid_cascade", "state_feedback_observer"}, {"state_feedback_observer", "lqr"}, {"lqr", "pid_cascade"}};
+      {"pid_cascade", "state_feedback_observer"}, {"state_feedback_observer", "lqr"}, {"lqr", "pid_cascade"},
+      {"pid_cascade", "lpf_pid"}, {"lpf_pid", "lqr"}, {"lqr", "lpf_pid"},
+      {"lpf_pid", "state_feedback_observer"}, {"state_feedback_observer", "lpf_pid"}, {"lpf_pid", "pid_cascade"}};
+  const size_t pairs = order.size();
   for (size_t i = 0; i < swaps.size(); ++i) {
     const auto& w = swaps[i];
-    const bool hovering = i < 6;
+    const bool hovering = i < pairs;
     SCOPED_TRACE("swap " + std::to_string(i + 1) + (hovering ? " hovering: " : " on the circle: ") + w.dump());
-    EXPECT_EQ(w["from"].get<std::string>(), order[i % 6].first);
-    EXPECT_EQ(w["to"].get<std::string>(), order[i % 6].second);
+    EXPECT_EQ(w["from"].get<std::string>(), order[i % pairs].first);
+    EXPECT_EQ(w["to"].get<std::string>(), order[i % pairs].second);
     EXPECT_EQ(w["result"].get<std::string>(), "switched");
     EXPECT_LT(w["output_step"].get<double>(), 0.01);
     EXPECT_EQ(w["missed_cycles"].get<uint64_t>(), 0u);

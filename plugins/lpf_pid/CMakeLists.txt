@@ -1,0 +1,1 @@
+flight_add_plugin(lpf_pid lpf_pid.cpp)
