@@ -23,7 +23,7 @@ for p in pid_cascade lqr state_feedback_observer lpf_pid; do need "usr/lib/fligh
 need usr/lib/flight/plugins root/root
 for u in flightd flight-estimator flight-mocap flight-sim flight-recorder flight-motors; do need "usr/lib/systemd/system/$u.service"; done
 for t in flight flight-hardware flight-simulation; do need "usr/lib/systemd/system/$t.target"; done
-for f in flightd.yaml flight.env flight-sim.env models/quadrotor.yaml missions/default.yaml; do need "etc/flight/$f" root/root; done
+for f in flightd.yaml flight.env flight-sim.env models/quadrotor.yaml models/heli2dof.yaml missions/default.yaml; do need "etc/flight/$f" root/root; done
 # No plugin directory the flight user could write to, and nothing writable by others.
 if awk '$1 ~ /^.......w/ || $1 ~ /^....w/' "$out/contents" | grep -q .; then
   echo "group- or world-writable entries:"; awk '$1 ~ /^.......w/ || $1 ~ /^....w/' "$out/contents"; status=1

@@ -1,6 +1,6 @@
 # Unit tests: one binary per library in lib/ (flight::dds is covered by the integration tests).
 flight_add_test(model_test LABEL unit
-  SOURCES vehicle_model_test.cpp rigid_body_test.cpp mixer_test.cpp effects_test.cpp
+  SOURCES vehicle_model_test.cpp rigid_body_test.cpp mixer_test.cpp effects_test.cpp heli2dof_test.cpp
   LIBS flight::model)
 
 flight_add_test(control_test LABEL unit
