@@ -17,5 +17,10 @@ flight_add_test(rt_test LABEL unit
   LIBS flight::rt)
 
 flight_add_test(mission_test LABEL unit
-  SOURCES mission_test.cpp
+  SOURCES mission_test.cpp attitude_steps_test.cpp
   LIBS flight::mission)
+
+# Seed 002's decoupled LPF-PID on the nonlinear 2-DOF helicopter, in process.
+flight_add_test(heli2dof_closed_loop_test LABEL unit
+  SOURCES heli2dof_closed_loop_test.cpp
+  LIBS flight::control flight::model flight::mission)
