@@ -1,5 +1,6 @@
-// flight-sim: the simulated plant. Integrates the nonlinear multirotor (lib/model/rigid_body.hpp)
-// with RK4 at the physics rate and publishes what sensors and tools see at the step rate.
+// flight-sim: the simulated plant. Integrates the nonlinear multirotor (lib/model/rigid_body.hpp),
+// or with --plant heli2dof seed 002's 2-DOF helicopter (lib/model/heli2dof.hpp), with RK4 at the
+// physics rate and publishes what sensors and tools see at the step rate (sim_plant.hpp).
 //
 // Subscriptions: flight/actuator_command (ActuatorCommand)
 // Publications:  flight/imu_sample (ImuSample), flight/plant_truth (PlantTruth),
@@ -23,6 +24,7 @@
 #include "flight/dds/topics.hpp"
 #include "flight/dds/wait.hpp"
 #include "flight/model/rigid_body.hpp"
+#include "sim_plant.hpp"
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
@@ -44,24 +46,29 @@ struct Command {
   std::array<double, kMaxRotors> rotor{};
 };
 
-Command from_msg(const fm::ActuatorCommand& m, int rotors) {
+// The command array carries rotor speeds for a multirotor and motor voltages for the helicopter.
+Command from_msg(const fm::ActuatorCommand& m, int actuators) {
   Command c;
   c.armed = m.armed();
-  for (int i = 0; i < rotors && i < kMaxRotors; ++i) c.rotor[i] = m.armed() ? m.rotor_speed_radps()[i] : 0.0;
+  for (int i = 0; i < actuators && i < kMaxRotors; ++i) c.rotor[i] = m.armed() ? m.rotor_speed_radps()[i] : 0.0;
   return c;
 }
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"flight-sim: simulated multirotor plant"};
-  std::string model_path;
+  std::string model_path, plant_kind = "multirotor", disturbance_path;
   bool lockstep = false;
   double physics_hz = 1000.0, step_hz = 500.0, duration_s = 0.0, gyro_noise = 0.002, accel_noise = 0.02;
   double command_timeout_s = 0.2, step_timeout_s = 10.0;
   uint64_t seed = 1;
   int domain = 0, wait_truth_readers = 1;
   std::array<double, 3> start{0, 0, 0};
-  app.add_option("--model", model_path, "vehicle model file")->required();
+  app.add_option("--model", model_path, "vehicle model file (deploy/models)")->required();
+  app.add_option("--plant", plant_kind, "multirotor, or heli2dof (seed 002; the model file is then a heli2dof one)")
+      ->check(CLI::IsMember({"multirotor", "heli2dof"}));
+  app.add_option("--disturbance", disturbance_path,
+                 "heli2dof: a pitch/yaw reference file whose torque pulses the physics applies");
   app.add_flag("--lockstep", lockstep, "simulator owns time: wait for each step's command");
   app.add_option("--physics-rate", physics_hz, "RK4 integration rate, Hz");
   app.add_option("--step-rate", step_hz, "publication rate (one lockstep step), Hz; divides the physics rate");
@@ -77,11 +84,35 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   spdlog::set_pattern("flight-sim [%l] %v");
 
-  flight::model::VehicleModel vehicle;
-  if (auto err = flight::model::load_vehicle_model(model_path, vehicle); !err.empty()) {
-    spdlog::error("{}", err);
-    return 2;
+  std::unique_ptr<flight::sim::SimPlant> plant;
+  flight::mission::AttitudeSteps disturbance;
+  const Eigen::Vector3d start_v(start[0], start[1], start[2]);
+  if (plant_kind == "heli2dof") {
+    flight::model::Heli2DofModel heli;
+    if (auto err = flight::model::load_heli2dof_model(model_path, heli); !err.empty()) {
+      spdlog::error("{}", err);
+      return 2;
+    }
+    if (!disturbance_path.empty()) {
+      if (auto err = flight::mission::AttitudeSteps::load(disturbance_path, disturbance); !err.empty()) {
+        spdlog::error("{}", err);
+        return 2;
+      }
+    }
+    plant = flight::sim::make_heli2dof(heli, start_v, disturbance_path.empty() ? nullptr : &disturbance);
+  } else {
+    flight::model::VehicleModel vehicle;
+    if (auto err = flight::model::load_vehicle_model(model_path, vehicle); !err.empty()) {
+      spdlog::error("{}", err);
+      return 2;
+    }
+    if (!disturbance_path.empty()) {
+      spdlog::error("--disturbance applies to --plant heli2dof only");
+      return 2;
+    }
+    plant = flight::sim::make_multirotor(vehicle, start_v);
   }
+  const int actuators = plant->actuator_count();
   const int substeps = static_cast<int>(std::lround(physics_hz / step_hz));
   if (!(step_hz > 0) || substeps < 1 || std::abs(substeps * step_hz - physics_hz) > 1e-6 * physics_hz) {
     spdlog::error("--physics-rate ({}) must be a whole multiple of --step-rate ({})", physics_hz, step_hz);
@@ -110,7 +141,7 @@ int main(int argc, char** argv) {
   auto cmd_r = participant->reader<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(
       topic::actuator_command, command,
       [&](const fm::ActuatorCommand& m) {
-        const Command c = from_msg(m, vehicle.rotor_count);
+        const Command c = from_msg(m, actuators);
         if (lockstep) {
           mailbox.put(m.step(), c);
         } else {
@@ -127,8 +158,6 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
-  flight::model::RigidBodyPlant plant(vehicle);
-  plant.state().position_m = {start[0], start[1], start[2]};
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> gyro_n(0.0, gyro_noise), accel_n(0.0, accel_noise);
 
@@ -143,8 +172,8 @@ int main(int argc, char** argv) {
       return 5;
     }
   }
-  spdlog::info("{} at {} Hz (physics {} Hz), vehicle '{}', hover {:.1f} rad/s", lockstep ? "lockstep" : "real time",
-               step_hz, physics_hz, vehicle.name, vehicle.hover_rotor_speed());
+  spdlog::info("{} at {} Hz (physics {} Hz), {}", lockstep ? "lockstep" : "real time", step_hz, physics_hz,
+               plant->describe());
 
   const int64_t t0_wall = flight::rt::monotonic_ns();
   Command cmd;
@@ -154,47 +183,30 @@ int main(int argc, char** argv) {
   for (uint64_t k = 0; !g_stop.load(); ++k) {
     const int64_t t_ns = lockstep ? static_cast<int64_t>(k) * step_ns : t0_wall + static_cast<int64_t>(k) * step_ns;
     if (duration_s > 0 && static_cast<double>(k) * (1.0 / step_hz) > duration_s) break;
-    const auto& s = plant.state();
     fm::ImuSample imu;
     imu.stamp_ns(static_cast<uint64_t>(t_ns));
     imu.sample_stamp_ns(static_cast<uint64_t>(t_ns));
     imu.seq(seq);
     imu.step(k);
-    const Eigen::Vector3d f = plant.specific_force();
-    for (int i = 0; i < 3; ++i) {
-      imu.gyro_radps()[i] = s.omega_radps[i] + gyro_n(rng);
-      imu.accel_mps2()[i] = f[i] + accel_n(rng);
-    }
     fm::PlantTruth truth;
     truth.stamp_ns(static_cast<uint64_t>(t_ns));
     truth.seq(seq);
     truth.step(k);
-    truth.landed(plant.landed());
-    truth.crashed(plant.crashed());
-    for (int i = 0; i < 3; ++i) {
-      truth.position_m()[i] = s.position_m[i];
-      truth.velocity_mps()[i] = s.velocity_mps[i];
-      truth.angular_velocity_radps()[i] = s.omega_radps[i];
-      truth.acceleration_mps2()[i] = plant.acceleration()[i];
-    }
-    truth.attitude_q({s.attitude.w(), s.attitude.x(), s.attitude.y(), s.attitude.z()});
-    truth.rotor_count(static_cast<uint32_t>(vehicle.rotor_count));
     fm::MotorFeedback fb;
     fb.stamp_ns(static_cast<uint64_t>(t_ns));
     fb.seq(seq);
-    fb.count(static_cast<uint32_t>(vehicle.rotor_count));
-    for (int i = 0; i < kMaxRotors; ++i) {
-      truth.rotor_speed_radps()[i] = s.rotor_radps[i];
-      fb.rotor_speed_radps()[i] = s.rotor_radps[i];
+    const flight::sim::Sensed sensed = plant->fill(truth, fb);
+    for (int i = 0; i < 3; ++i) {
+      imu.gyro_radps()[i] = sensed.gyro_radps[i] + gyro_n(rng);
+      imu.accel_mps2()[i] = sensed.specific_force[i] + accel_n(rng);
     }
     ++seq;
     truth_w->write(truth);
     imu_w->write(imu);
     motor_w->write(fb);
-    if (plant.crashed() && !reported_crash) {
+    if (plant->crashed() && !reported_crash) {
       reported_crash = true;
-      spdlog::error("crash at t = {:.3f} s, position ({:.2f}, {:.2f}, {:.2f})", static_cast<double>(t_ns) * 1e-9,
-                    s.position_m.x(), s.position_m.y(), s.position_m.z());
+      spdlog::error("crash at t = {:.3f} s, {}", static_cast<double>(t_ns) * 1e-9, plant->where());
     }
 
     if (lockstep) {
@@ -227,7 +239,7 @@ int main(int argc, char** argv) {
       cmd = latest;
       if (flight::rt::monotonic_ns() - latest_ns > static_cast<int64_t>(command_timeout_s * 1e9)) cmd = Command{};
     }
-    for (int i = 0; i < substeps; ++i) plant.step(h, cmd.rotor);
+    for (int i = 0; i < substeps; ++i) plant->step(h, cmd.rotor);
   }
   mailbox.close();
   spdlog::info("stopped after {} steps{}", seq, resent_steps ? fmt::format(", {} sent again", resent_steps) : std::string());

@@ -11,3 +11,10 @@ flight_add_test(dds_roundtrip_test LABEL integration
 add_dependencies(dds_roundtrip_test flight-test-dds-echo)
 target_compile_definitions(dds_roundtrip_test PRIVATE
   FLIGHT_DDS_ECHO_PATH="$<TARGET_FILE:flight-test-dds-echo>")
+
+# flight-sim's 2-DOF helicopter plant in lockstep, answered over DDS by the test.
+flight_add_test(heli_sim_test LABEL integration
+  SOURCES heli_sim_test.cpp
+  LIBS flight::dds flight::idl flight::model TIMEOUT 120)
+add_dependencies(heli_sim_test flight-sim)
+target_compile_definitions(heli_sim_test PRIVATE FLIGHT_SIM="$<TARGET_FILE:flight-sim>")
