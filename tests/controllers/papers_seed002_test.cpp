@@ -1,0 +1,139 @@
+// Seed 002's numbers (Mohammed, Mary): the linearisation of Table I, the decoupled plants it
+// gives, and Tables II-III's step figures from the printed models (17)-(18) and gains, each
+// against the paper with the interpretation that reproduces it, or the reason none does.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "child_process.hpp"
+#include "papers_seed002.hpp"
+
+namespace fd = flight::design;
+
+namespace {
+
+std::map<std::string, fd::PaperRow> rows() {
+  std::map<std::string, fd::PaperRow> m;
+  for (auto& r : fd::seed002_rows()) m[r.key] = r;
+  return m;
+}
+
+double ours(const std::map<std::string, fd::PaperRow>& m, const std::string& key) {
+  const auto it = m.find(key);
+  if (it == m.end() || it->second.ours.empty()) {
+    ADD_FAILURE() << "no row " << key;
+    return NAN;
+  }
+  return it->second.ours[0];
+}
+
+const char* const kStepKeys[] = {"overshoot_pct", "rise_s", "settling_s"};
+
+TEST(Seed002, EveryNumberOfTheListHasARowWithANote) {
+  const auto m = rows();
+  std::vector<std::string> keys = {"linearised.a33", "linearised.a44", "linearised.b",
+                                   "decoupled_from_table.pitch.gain", "decoupled_from_table.pitch.pole",
+                                   "decoupled_from_table.yaw.gain", "decoupled_from_table.yaw.pole"};
+  for (const char* c : {"proposed", "optimal_pid", "hinf"})
+    for (const char* axis : {"pitch", "yaw"})
+      for (const char* k : kStepKeys) keys.push_back(std::string(c) + "." + axis + ".step." + k);
+  for (const auto& k : keys) {
+    ASSERT_TRUE(m.count(k)) << k;
+    EXPECT_FALSE(m.at(k).note.empty()) << k;
+    EXPECT_FALSE(m.at(k).ours.empty()) << k;
+  }
+  EXPECT_EQ(m.at("linearised.b").ours.size(), 4u);
+}
+
+TEST(Seed002, LinearisationAndDecoupledPlantsFromTableI) {
+  const auto m = rows();
+  EXPECT_NEAR(ours(m, "linearised.a33"), -9.3040, 1e-4);
+  EXPECT_NEAR(ours(m, "linearised.a44"), -3.4951, 1e-4);
+  const auto& b = m.at("linearised.b").ours;
+  EXPECT_NEAR(b[0], 2.3725, 1e-4);
+  EXPECT_NEAR(b[1], 0.06978, 1e-5);
+  EXPECT_NEAR(b[2], 0.23081, 1e-5);
+  EXPECT_NEAR(b[3], 0.79134, 1e-5);
+  EXPECT_NEAR(ours(m, "decoupled_from_table.pitch.gain"), 2.3521, 1e-4);
+  EXPECT_NEAR(ours(m, "decoupled_from_table.yaw.gain"), 0.78455, 1e-5);
+  // The paper's (17) has a double pole at -14.76 (s^2 + 29.52 s + 217.9), not Table I's -9.30.
+  EXPECT_GT(std::abs(ours(m, "decoupled_from_table.pitch.pole") - (-14.76)), 5.0);
+}
+
+TEST(Seed002, ProposedLpfPidHasNoOvershootAsPrintedButIsSlower) {
+  const auto m = rows();
+  for (const char* axis : {"pitch", "yaw"}) {
+    const std::string p = std::string("proposed.") + axis + ".step.";
+    EXPECT_LT(ours(m, p + "overshoot_pct"), 0.1) << axis;
+    for (const char* k : {"rise_s", "settling_s"}) {
+      const double paper = m.at(p + k).paper[0], us = ours(m, p + k);
+      EXPECT_GT(us, paper) << p + k;
+      EXPECT_LT(us, 1.35 * paper) << p + k;
+    }
+  }
+}
+
+TEST(Seed002, OptimalPidPitchReproducesTableIIWithNAsAFilterCoefficient) {
+  const auto m = rows();
+  for (const char* k : kStepKeys) {
+    const std::string key = std::string("optimal_pid.pitch.step.") + k;
+    EXPECT_NEAR(ours(m, key), m.at(key).paper[0], 0.03 * m.at(key).paper[0]) << key;
+  }
+  // The other reading of N (a time constant, as for the proposed controller) does not.
+  const double dt = 1e-5;
+  const auto y = fd::seed002_step(fd::Seed002Controller::optimal_pid_n_as_time_constant, true, dt, 3.0);
+  EXPECT_GT(flight::control::step_metrics(y, dt).overshoot_pct, 40.0);
+}
+
+TEST(Seed002, OptimalPidYawGainsCannotBeTheOnesOfTableIII) {
+  for (auto c : {fd::Seed002Controller::optimal_pid, fd::Seed002Controller::optimal_pid_n_as_time_constant}) {
+    const auto y = fd::seed002_step(c, false, 1e-4, 5.0);
+    EXPECT_LT(y.back(), 0.1);
+  }
+  const auto m = rows();
+  for (const char* k : kStepKeys) EXPECT_TRUE(std::isnan(ours(m, std::string("optimal_pid.yaw.step.") + k)));
+}
+
+TEST(Seed002, HinfPitchSettlesAtItsDcGainAndOvershootsOneAsPrinted) {
+  // K has a zero at s = 0 that cancels G's integrator: L(0) = G(s)K(s)|s->0 is finite.
+  const double g0 = 13.64 / 217.9;                               // s G(s) at 0
+  const double k0 = 3.59e6 * 42.31 * 21.0 / (14.76 * 25.0 * 4.304e4);  // K(s)/s at 0
+  const double dc = g0 * k0 / (1.0 + g0 * k0);
+  const double dt = 1e-5;
+  const auto y = fd::seed002_step(fd::Seed002Controller::hinf, true, dt, 10.0);
+  EXPECT_NEAR(y.back(), dc, 1e-3);
+  double peak = 0.0;
+  for (double v : y) peak = std::max(peak, v);
+  EXPECT_NEAR((peak - 1.0) * 100.0, 43.5204, 1.0);  // Table II's Mp, read against 1
+  const auto m = rows();
+  EXPECT_NEAR(ours(m, "hinf.pitch.step.rise_s"), 0.0115, 0.0005);
+  EXPECT_NEAR(ours(m, "hinf.yaw.step.settling_s"), 0.0838, 0.02 * 0.0838);  // Table III
+}
+
+TEST(Seed002, FlightDesignPapersWritesTheJson) {
+  const auto dir = std::filesystem::temp_directory_path() / ("flight-design-papers-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const auto r = flight::test::run({FLIGHT_DESIGN, "papers", "--json", (dir / "p.json").string()},
+                                   (dir / "out.txt").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("optimal_pid.pitch.step.rise_s"), std::string::npos);
+  std::ifstream f(dir / "p.json");
+  const auto j = nlohmann::json::parse(f, nullptr, false);
+  ASSERT_TRUE(j.is_object());
+  const auto& s = j["seed002"];
+  EXPECT_EQ(s.size(), rows().size());
+  EXPECT_TRUE(s["linearised.b"]["ours"].is_array());
+  EXPECT_TRUE(s["linearised.a33"]["paper"].is_null());
+  EXPECT_NEAR(s["optimal_pid.pitch.step.overshoot_pct"]["paper"].get<double>(), 10.1429, 1e-9);
+  EXPECT_TRUE(s["optimal_pid.yaw.step.rise_s"]["ours"].is_null());
+  EXPECT_FALSE(s["hinf.pitch.step.settling_s"]["note"].get<std::string>().empty());
+}
+
+}  // namespace
