@@ -3,7 +3,7 @@ flight_add_test(control_design_test LABEL unit SOURCES design_test.cpp LIBS flig
 flight_add_test(control_papers_test LABEL papers SOURCES papers_test.cpp LIBS flight::control flight::model)
 # Seed 002's numbers (services/design/papers_seed002.hpp) and flight-design papers --json.
 flight_add_test(papers_seed002_test LABEL papers SOURCES papers_seed002_test.cpp
-  LIBS flight_papers nlohmann_json::nlohmann_json)
+  LIBS flight_papers flight::control flight::model nlohmann_json::nlohmann_json)
 target_compile_definitions(papers_seed002_test PRIVATE FLIGHT_DESIGN="$<TARGET_FILE:flight-design>")
 add_dependencies(papers_seed002_test flight-design)
 

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -13,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
+#include "flight/control/heli2dof_lpf_pid.hpp"
+#include "flight/model/heli2dof.hpp"
 #include "papers_seed002.hpp"
 
 namespace fd = flight::design;
@@ -115,6 +118,41 @@ TEST(Seed002, HinfPitchSettlesAtItsDcGainAndOvershootsOneAsPrinted) {
   const auto m = rows();
   EXPECT_NEAR(ours(m, "hinf.pitch.step.rise_s"), 0.0115, 0.0005);
   EXPECT_NEAR(ours(m, "hinf.yaw.step.settling_s"), 0.0838, 0.02 * 0.0838);  // Table III
+}
+
+// The proposed gains on the nonlinear Table I helicopter (eq. 1-4, decoupled by eq. 15-16, with
+// the trim voltages fed forward), 0.2 rad steps at 10 kHz, the paper's error-form derivative:
+// pitch follows without overshoot (the 24 V amplifier limit sets the pace: the printed gains ask
+// for thousands of volts at the step), but yaw does not follow at all, because with Kp = 0.00353
+// the yaw gains are a rate damper on Table I's yaw (0.78/(s(s + 3.5))): they rely on model (18),
+// which has a zero almost on its pole pair and is not what Table I gives.
+TEST(Seed002, ProposedGainsOnTheNonlinearTableIHelicopter) {
+  const flight::model::Heli2DofModel m;
+  const auto l = flight::model::linearise_heli2dof(m);
+  const Eigen::Matrix2d b = l.B.bottomRows<2>();
+  const double period = 1e-4;
+  flight::control::Heli2DofLpfPid c({1.26e3, 0.000126, 112.0, 209e-6, 0.2e-3, 1.0}, {0.00353, 0.000216, 27.3, 463e-7, 1e-4, 1.0},
+                                    flight::control::static_decoupler(b), l.trim_v, period);
+  flight::model::Heli2DofPlant plant(m);
+  std::vector<double> pitch, yaw;
+  double max_cmd = 0.0;
+  for (int k = 0; k < static_cast<int>(4.0 / period); ++k) {
+    const double t = k * period;
+    const Eigen::Vector2d u = c.update(t >= 0.5 ? 0.2 : 0.0, t >= 2.0 ? 0.2 : 0.0, plant.state()[0], plant.state()[1]);
+    max_cmd = std::max(max_cmd, u.cwiseAbs().maxCoeff());
+    plant.step(period, u);
+    if (t >= 0.5 && t < 2.0) pitch.push_back(plant.state()[0]);
+    if (t >= 2.0) yaw.push_back(plant.state()[1]);
+  }
+  const auto mp = flight::control::step_metrics(pitch, period, 0.2);
+  EXPECT_NEAR(mp.final_value, 0.2, 0.002);
+  EXPECT_LT(mp.overshoot_pct, 1.0);
+  EXPECT_TRUE(mp.settled);
+  EXPECT_GT(max_cmd, 1000.0);  // clipped to 24 V by the plant
+  EXPECT_LT(std::abs(yaw.back()), 0.1);  // 2 s after a 0.2 rad yaw step: nowhere near it
+  std::printf("nonlinear Table I plant, printed gains: pitch 0.2 rad step rise %.3f s, settling %.3f s, overshoot "
+              "%.1f %%; yaw 2 s after a 0.2 rad step: %.3f rad; largest command %.0f V\n",
+              mp.rise_s, mp.settling_s, mp.overshoot_pct, yaw.back(), max_cmd);
 }
 
 TEST(Seed002, FlightDesignPapersWritesTheJson) {
