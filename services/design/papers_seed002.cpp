@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include "flight/control/heli2dof_lpf_pid.hpp"
 #include "flight/model/heli2dof.hpp"
@@ -44,8 +45,10 @@ void add_step(std::vector<PaperRow>& rows, const std::string& prefix, const std:
 TransferFunction seed002_pitch_model() { return {{0.924, 13.64}, {1.0, 29.52, 217.9, 0.0}}; }
 TransferFunction seed002_yaw_model() { return {{3.677, 0.04055}, {1.0, 0.02206, 0.0001217, 0.0}}; }
 
-std::vector<double> seed002_step(Seed002Controller c, bool pitch, double dt, double t_end) {
-  const TransferFunction g = pitch ? seed002_pitch_model() : seed002_yaw_model();
+namespace {
+
+// The controller K and the measurement filter F of one row of Tables II-III.
+std::pair<TransferFunction, TransferFunction> controller(Seed002Controller c, bool pitch) {
   TransferFunction k, f = control::lowpass_tf(0.0);
   switch (c) {
     case Seed002Controller::proposed:
@@ -63,7 +66,25 @@ std::vector<double> seed002_step(Seed002Controller c, bool pitch, double dt, dou
       k = pitch ? hinf_pitch() : hinf_yaw();
       break;
   }
+  return {k, f};
+}
+
+}  // namespace
+
+std::vector<double> seed002_step(Seed002Controller c, bool pitch, double dt, double t_end) {
+  const auto [k, f] = controller(c, pitch);
+  const TransferFunction g = pitch ? seed002_pitch_model() : seed002_yaw_model();
   return control::step_response(control::closed_loop(g, k, f), dt, t_end);
+}
+
+double seed002_gamma(Seed002Controller c, bool pitch, double* at_rad_s) {
+  const auto [k, f] = controller(c, pitch);
+  // (25)-(27): W1 = (s + 6)^2 / ((s + 0.0006)(s + 0.6)), W2 = 0.0001, W3 = 2000 (s + 10)(s + 50) / (s + 1000)^2.
+  const TransferFunction w1{control::poly_mul({1.0, 6.0}, {1.0, 6.0}), control::poly_mul({1.0, 0.0006}, {1.0, 0.6})};
+  const TransferFunction w2{{0.0001}, {1.0}};
+  const TransferFunction w3{control::poly_mul({2000.0, 20000.0}, {1.0, 50.0}), control::poly_mul({1.0, 1000.0}, {1.0, 1000.0})};
+  return control::mixed_sensitivity_norm(pitch ? seed002_pitch_model() : seed002_yaw_model(), k, f, w1, w2, w3, 1e-5,
+                                         1e5, 20001, at_rad_s);
 }
 
 std::vector<PaperRow> seed002_rows() {
@@ -113,6 +134,17 @@ std::vector<PaperRow> seed002_rows() {
                   "settling to 2 %% of the final value takes %.2f s, not 0.085 s",
                   hm.final_value, (peak - 1.0) * 100.0, hm.overshoot_pct, hm.settling_s);
     add_step(rows, "hinf.pitch.step", y, dt, p_hinf, note);
+  }
+  for (const bool pitch : {true, false}) {
+    double at = 0.0;
+    const double gamma = seed002_gamma(Seed002Controller::proposed, pitch, &at);
+    char note[400];
+    std::snprintf(note, sizeof note,
+                  "eq. 24 claims gamma < 1 (the paper's value is that bound); with the printed weights (25)-(27), gains "
+                  "and model the norm is %.1f, at %.0f rad/s, where W3 (2000 at high frequency) meets a loop whose "
+                  "bandwidth is about 100 rad/s: the printed controller does not satisfy (24)",
+                  gamma, at);
+    rows.push_back({std::string("proposed.") + (pitch ? "pitch" : "yaw") + ".gamma", {1.0}, {gamma}, note});
   }
   add_step(rows, "hinf.yaw.step", seed002_step(Seed002Controller::hinf, false, dt, 2.0), dt, y_hinf,
            "as printed (final value 0.993)" + metrics + "; settling as printed, overshoot 4 points above it");

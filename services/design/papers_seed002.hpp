@@ -29,6 +29,9 @@ enum class Seed002Controller { proposed, optimal_pid, optimal_pid_n_as_time_cons
 // controller, sampled every dt for t_end seconds.
 std::vector<double> seed002_step(Seed002Controller c, bool pitch, double dt, double t_end);
 
+// gamma of eq. 24 with the paper's weights (25)-(27) for one controller and axis.
+double seed002_gamma(Seed002Controller c, bool pitch, double* at_rad_s = nullptr);
+
 std::vector<PaperRow> seed002_rows();
 
 }  // namespace flight::design

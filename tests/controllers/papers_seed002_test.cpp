@@ -70,6 +70,20 @@ TEST(Seed002, LinearisationAndDecoupledPlantsFromTableI) {
   EXPECT_GT(std::abs(ours(m, "decoupled_from_table.pitch.pole") - (-14.76)), 5.0);
 }
 
+// Eq. 24 claims gamma < 1; the printed gains, weights (25)-(27) and models give about 100,
+// from W3 T near 1000 rad/s.
+TEST(Seed002, ProposedGainsDoNotMeetTheirOwnMixedSensitivityBound) {
+  for (const bool pitch : {true, false}) {
+    double at = 0.0;
+    const double gamma = fd::seed002_gamma(fd::Seed002Controller::proposed, pitch, &at);
+    EXPECT_GT(gamma, 50.0) << pitch;
+    EXPECT_GT(at, 300.0) << pitch;
+    EXPECT_LT(at, 3000.0) << pitch;
+  }
+  const auto m = rows();
+  EXPECT_NEAR(ours(m, "proposed.pitch.gamma"), fd::seed002_gamma(fd::Seed002Controller::proposed, true), 1e-12);
+}
+
 TEST(Seed002, ProposedLpfPidHasNoOvershootAsPrintedButIsSlower) {
   const auto m = rows();
   for (const char* axis : {"pitch", "yaw"}) {

@@ -43,6 +43,18 @@ TEST(SisoLoop, ClosedLoopIsGKOverOnePlusGKF) {
   EXPECT_NEAR(y.back(), 1.0, 1e-6);
 }
 
+// G = 1/s, K = 1, F = 1: S = s/(s + 1), T = 1/(s + 1), so |S|^2 + |T|^2 = 1 at every frequency
+// and |S| alone approaches 1 from below; U = S here, so W2 = 1 adds it again.
+TEST(SisoLoop, MixedSensitivityNormOfATextbookLoop) {
+  const fc::TransferFunction g{{1.0}, {1.0, 0.0}}, k{{1.0}, {1.0}}, f{{1.0}, {1.0}}, one{{1.0}, {1.0}}, zero{{0.0}, {1.0}};
+  EXPECT_NEAR(fc::mixed_sensitivity_norm(g, k, f, one, zero, one, 1e-3, 1e3, 601), 1.0, 1e-12);
+  double at = 0.0;
+  const double s_only = fc::mixed_sensitivity_norm(g, k, f, one, zero, zero, 1e-3, 1e3, 601, &at);
+  EXPECT_NEAR(s_only, 1.0 / std::sqrt(1.0 + 1e-6), 1e-9);  // |S(j 1000)|
+  EXPECT_NEAR(at, 1e3, 1e-6);
+  EXPECT_NEAR(fc::mixed_sensitivity_norm(g, k, f, one, one, zero, 1e-3, 1e3, 601), std::sqrt(2.0) * s_only, 1e-9);
+}
+
 TEST(SisoLoop, LpfPidTransferFunctionIsEq19) {
   // At s = j w the realisation equals Kp + Ki/s + Kd s/(N s + 1).
   const double kp = 2.0, ki = 3.0, kd = 0.5, n = 0.1;

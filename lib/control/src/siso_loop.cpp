@@ -7,6 +7,37 @@
 
 namespace flight::control {
 
+std::complex<double> evaluate(const std::vector<double>& poly, std::complex<double> s) {
+  std::complex<double> v = 0.0;
+  for (double c : poly) v = v * s + c;
+  return v;
+}
+
+std::complex<double> evaluate(const TransferFunction& tf, std::complex<double> s) {
+  return evaluate(tf.num, s) / evaluate(tf.den, s);
+}
+
+double mixed_sensitivity_norm(const TransferFunction& g, const TransferFunction& k, const TransferFunction& f,
+                              const TransferFunction& w1, const TransferFunction& w2, const TransferFunction& w3,
+                              double w_min, double w_max, int points, double* at_rad_s) {
+  if (!(w_min > 0.0) || !(w_max > w_min) || points < 2) throw std::invalid_argument("mixed_sensitivity_norm: grid");
+  double best = 0.0;
+  for (int i = 0; i < points; ++i) {
+    const double w = w_min * std::pow(w_max / w_min, static_cast<double>(i) / (points - 1));
+    const std::complex<double> s(0.0, w);
+    const std::complex<double> gk = evaluate(g, s) * evaluate(k, s);
+    const std::complex<double> sens = 1.0 / (1.0 + gk * evaluate(f, s));
+    // A column of three SISO functions: its largest singular value is its Euclidean norm.
+    const double n = std::sqrt(std::norm(evaluate(w1, s) * sens) + std::norm(evaluate(w2, s) * evaluate(k, s) * sens) +
+                               std::norm(evaluate(w3, s) * gk * sens));
+    if (n > best) {
+      best = n;
+      if (at_rad_s) *at_rad_s = w;
+    }
+  }
+  return best;
+}
+
 std::vector<double> poly_mul(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.empty() || b.empty()) return {};
   std::vector<double> c(a.size() + b.size() - 1, 0.0);

@@ -2,6 +2,7 @@
 // Design-time SISO transfer functions and the feedback loop of seed 002's Fig. 3: the controller
 // K acts on e = r - F y, the plant G gives y, so that r -> y is G K / (1 + G K F) (eq. 23). Used to
 // reproduce the paper's step responses from its printed models and gains; allocates, not for step().
+#include <complex>
 #include <vector>
 
 #include "flight/control/lti.hpp"
@@ -12,6 +13,17 @@ namespace flight::control {
 struct TransferFunction {
   std::vector<double> num, den;
 };
+
+// Value at a complex frequency s (Horner).
+std::complex<double> evaluate(const std::vector<double>& poly, std::complex<double> s);
+std::complex<double> evaluate(const TransferFunction& tf, std::complex<double> s);
+
+// The mixed-sensitivity norm of eq. 24, || [W1 S; W2 U; W3 T] ||_inf with S = 1/(1 + G K F),
+// U = K S, T = G K S (eq. 21-23), as the largest value on a logarithmic grid of frequencies
+// (w_min..w_max rad/s). `at_rad_s` (optional) receives where it is reached.
+double mixed_sensitivity_norm(const TransferFunction& g, const TransferFunction& k, const TransferFunction& f,
+                              const TransferFunction& w1, const TransferFunction& w2, const TransferFunction& w3,
+                              double w_min, double w_max, int points, double* at_rad_s = nullptr);
 
 std::vector<double> poly_mul(const std::vector<double>& a, const std::vector<double>& b);
 
