@@ -77,14 +77,24 @@ std::vector<double> seed002_step(Seed002Controller c, bool pitch, double dt, dou
   return control::step_response(control::closed_loop(g, k, f), dt, t_end);
 }
 
+Weights seed002_weights() {
+  // (25)-(27): W1 = (s + 6)^2 / ((s + 0.0006)(s + 0.6)), W2 = 0.0001, W3 = 2000 (s + 10)(s + 50) / (s + 1000)^2.
+  return {{control::poly_mul({1.0, 6.0}, {1.0, 6.0}), control::poly_mul({1.0, 0.0006}, {1.0, 0.6})},
+          {{0.0001}, {1.0}},
+          {control::poly_mul({2000.0, 20000.0}, {1.0, 50.0}), control::poly_mul({1.0, 1000.0}, {1.0, 1000.0})}};
+}
+
 double seed002_gamma(Seed002Controller c, bool pitch, double* at_rad_s) {
   const auto [k, f] = controller(c, pitch);
-  // (25)-(27): W1 = (s + 6)^2 / ((s + 0.0006)(s + 0.6)), W2 = 0.0001, W3 = 2000 (s + 10)(s + 50) / (s + 1000)^2.
-  const TransferFunction w1{control::poly_mul({1.0, 6.0}, {1.0, 6.0}), control::poly_mul({1.0, 0.0006}, {1.0, 0.6})};
-  const TransferFunction w2{{0.0001}, {1.0}};
-  const TransferFunction w3{control::poly_mul({2000.0, 20000.0}, {1.0, 50.0}), control::poly_mul({1.0, 1000.0}, {1.0, 1000.0})};
-  return control::mixed_sensitivity_norm(pitch ? seed002_pitch_model() : seed002_yaw_model(), k, f, w1, w2, w3, 1e-5,
-                                         1e5, 20001, at_rad_s);
+  const Weights w = seed002_weights();
+  return control::mixed_sensitivity_norm(pitch ? seed002_pitch_model() : seed002_yaw_model(), k, f, w.w1, w.w2, w.w3,
+                                         1e-5, 1e5, 20001, at_rad_s);
+}
+
+HinfTuning seed002_tuned(bool pitch) {
+  const LpfPidParams start = pitch ? LpfPidParams{20.0, 10.0, 1.0, 0.01, 0.001}
+                                   : LpfPidParams{0.00353, 0.000216, 27.3, 463e-7, 1e-4};
+  return tune_lpf_pid_hinf(pitch ? seed002_pitch_model() : seed002_yaw_model(), seed002_weights(), start);
 }
 
 std::vector<PaperRow> seed002_rows() {
@@ -145,6 +155,18 @@ std::vector<PaperRow> seed002_rows() {
                   "bandwidth is about 100 rad/s: the printed controller does not satisfy (24)",
                   gamma, at);
     rows.push_back({std::string("proposed.") + (pitch ? "pitch" : "yaw") + ".gamma", {1.0}, {gamma}, note});
+  }
+  for (const bool pitch : {true, false}) {
+    const HinfTuning t = seed002_tuned(pitch);
+    const auto& q = t.params;
+    char note[500];
+    std::snprintf(note, sizeof note,
+                  "ours: Kp, Ki, Kd, N, Tf tuned for the smallest gamma of eq. 24 with the printed weights (L-BFGS on "
+                  "a p-norm over frequency, closed loop kept stable) from gamma %.2f: Kp %.4g, Ki %.4g, Kd %.4g, "
+                  "N %.4g s, Tf %.3g s; gamma stays above 1, so (24) cannot be met with this structure from here, "
+                  "and the weights give the filter no work (Tf shrinks toward 0)",
+                  t.gamma_start, q.kp, q.ki, q.kd, q.n_s, q.tf_s);
+    rows.push_back({std::string("hinf_tuned.") + (pitch ? "pitch" : "yaw") + ".gamma", {1.0}, {t.gamma}, note});
   }
   add_step(rows, "hinf.yaw.step", seed002_step(Seed002Controller::hinf, false, dt, 2.0), dt, y_hinf,
            "as printed (final value 0.993)" + metrics + "; settling as printed, overshoot 4 points above it");

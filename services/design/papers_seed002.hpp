@@ -8,6 +8,7 @@
 
 #include "flight/control/siso_loop.hpp"
 #include "flight/control/step_metrics.hpp"
+#include "lpf_pid_hinf.hpp"
 
 namespace flight::design {
 
@@ -31,6 +32,13 @@ std::vector<double> seed002_step(Seed002Controller c, bool pitch, double dt, dou
 
 // gamma of eq. 24 with the paper's weights (25)-(27) for one controller and axis.
 double seed002_gamma(Seed002Controller c, bool pitch, double* at_rad_s = nullptr);
+
+// The weights (25)-(27).
+Weights seed002_weights();
+// Our fixed-structure H-infinity tuning of the LPF-PID on (17) / (18) with those weights, from a
+// stated start (pitch: a stable low-gain PID, since the printed gains end in a poor local
+// minimum; yaw: the printed gains).
+HinfTuning seed002_tuned(bool pitch);
 
 std::vector<PaperRow> seed002_rows();
 

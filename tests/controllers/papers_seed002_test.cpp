@@ -84,6 +84,21 @@ TEST(Seed002, ProposedGainsDoNotMeetTheirOwnMixedSensitivityBound) {
   EXPECT_NEAR(ours(m, "proposed.pitch.gamma"), fd::seed002_gamma(fd::Seed002Controller::proposed, true), 1e-12);
 }
 
+// Our fixed-structure tuning with the printed weights lowers gamma from its start by a large
+// factor and keeps the loop stable, but not below 1: on these models and weights an LPF-PID
+// meets (24) nowhere we found.
+TEST(Seed002, HinfTuningOfTheLpfPidWithThePrintedWeights) {
+  for (const bool pitch : {true, false}) {
+    const fd::HinfTuning t = fd::seed002_tuned(pitch);
+    EXPECT_TRUE(t.stable) << pitch << " " << t.message;
+    EXPECT_LT(t.gamma, 0.5 * t.gamma_start) << pitch << " " << t.message;
+    EXPECT_GT(t.gamma, 1.0) << pitch;
+    EXPECT_LT(t.gamma, 2.0) << pitch;
+    std::printf("%s: gamma %.3f -> %.3f (Kp %.4g Ki %.4g Kd %.4g N %.4g Tf %.3g)\n", pitch ? "pitch" : "yaw",
+                t.gamma_start, t.gamma, t.params.kp, t.params.ki, t.params.kd, t.params.n_s, t.params.tf_s);
+  }
+}
+
 TEST(Seed002, ProposedLpfPidHasNoOvershootAsPrintedButIsSlower) {
   const auto m = rows();
   for (const char* axis : {"pitch", "yaw"}) {
