@@ -52,9 +52,9 @@ TEST(CanFlight, HoverAndStepThroughTheBus) {
   EXPECT_EQ(st["send_errors"].get<int>(), 0);
   EXPECT_EQ(st["non_finite"].get<int>(), 0);
   EXPECT_GT(st["raw_commands_sent"].get<int>(), 3000);  // 250 Hz for ~25 s armed
-  // Every armed command became one RawCommand; the zeros are the disarmed commands, the one at exit
-  // and any sent at the command timeout (none in a flight where flightd never stalls).
-  EXPECT_LE(st["commands"].get<int>() - st["raw_commands_sent"].get<int>() + 1, st["zero_commands_sent"].get<int>());
+  // Every armed command became one RawCommand; the zeros are the disarmed commands, the one at
+  // exit, and those sent at 50 Hz before flightd's first command (the start counts as a timeout).
+  EXPECT_LE(st["commands"].get<int>() - st["raw_commands_sent"].get<int>(), st["zero_commands_sent"].get<int>());
   EXPECT_EQ(st["timeouts"].get<int>(), 0);
   EXPECT_LT(st["frames_dropped"].get<double>(), 0.001 * st["frames_received"].get<double>() + 3);
   fs::remove_all(dir);

@@ -1,10 +1,11 @@
 # Unit tests: one binary per library in lib/ (flight::dds is covered by the integration tests).
 flight_add_test(model_test LABEL unit
-  SOURCES vehicle_model_test.cpp rigid_body_test.cpp mixer_test.cpp effects_test.cpp
+  SOURCES vehicle_model_test.cpp rigid_body_test.cpp mixer_test.cpp effects_test.cpp heli2dof_test.cpp
   LIBS flight::model)
 
 flight_add_test(control_test LABEL unit
-  SOURCES pid_test.cpp sliding_mode_altitude_test.cpp ziegler_nichols_test.cpp attitude_test.cpp
+  SOURCES pid_test.cpp sliding_mode_altitude_test.cpp ziegler_nichols_test.cpp attitude_test.cpp lpf_pid_test.cpp siso_loop_test.cpp
+    position_cascade_test.cpp
   LIBS flight::control)
 
 # The numbers printed in seed 000 (Ziegler-Nichols for its speed loop), labelled `papers`.
@@ -17,5 +18,10 @@ flight_add_test(rt_test LABEL unit
   LIBS flight::rt)
 
 flight_add_test(mission_test LABEL unit
-  SOURCES mission_test.cpp
+  SOURCES mission_test.cpp attitude_steps_test.cpp
   LIBS flight::mission)
+
+# Seed 002's decoupled LPF-PID on the nonlinear 2-DOF helicopter, in process.
+flight_add_test(heli2dof_closed_loop_test LABEL unit
+  SOURCES heli2dof_closed_loop_test.cpp
+  LIBS flight::control flight::model flight::mission)

@@ -62,6 +62,8 @@ timeout 600 qemu-system-x86_64 -machine q35 -accel tcg,thread=multi -cpu max -sm
   -append "console=ttyS0 quiet loglevel=3 panic=-1 rdinit=/init" \
   -nic none -nographic -no-reboot -monitor none -serial "file:$work/console.log" || rc=$?
 t2=$(date +%s)
+# The serial console ends its lines with CR LF.
+tr -d '\r' < "$work/console.log" > "$work/console.txt" && mv "$work/console.txt" "$work/console.log"
 cp "$work/console.log" "$build/can-vm-console.log"
 [ $rc -eq 0 ] || echo "run-can-vm: qemu exit $rc$([ $rc -eq 124 ] && echo ' (timed out)')"
 echo "run-can-vm: prepare $((t1 - t0)) s, guest $((t2 - t1)) s"
