@@ -1,17 +1,10 @@
 #include "flight/can/memory_bus.hpp"
 
 #include <chrono>
-#include <time.h>
+
+#include "port_util.hpp"
 
 namespace flight::can {
-
-namespace {
-int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-}  // namespace
 
 struct MemoryBus::State {
   struct Queue {
@@ -45,7 +38,7 @@ class MemoryPort final : public CanPort {
     {
       std::lock_guard<std::mutex> l(s_->m);
       CanFrame g = f;
-      g.stamp_ns = now_ns();
+      g.stamp_ns = detail::monotonic_ns();
       s_->tap.push_back(g);
       for (auto& q : s_->queues) {
         if (q == q_ || !q->open) continue;

@@ -12,15 +12,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "port_util.hpp"
+
 namespace flight::can {
 
 namespace {
-int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 class SocketCanPort final : public CanPort {
  public:
   SocketCanPort(int fd, std::string name) : fd_(fd), name_(std::move(name)) {}
@@ -43,18 +39,7 @@ class SocketCanPort final : public CanPort {
 
   int receive(CanFrame& f, int timeout_ms, std::string* err) override {
     for (;;) {
-      pollfd p{fd_, POLLIN, 0};
-      const int r = ::poll(&p, 1, timeout_ms);
-      if (r == 0) return 0;
-      if (r < 0) {
-        if (errno == EINTR) return 0;
-        if (err) *err = name_ + ": poll: " + std::strerror(errno);
-        return -1;
-      }
-      if (p.revents & (POLLERR | POLLHUP | POLLNVAL)) {
-        if (err) *err = name_ + ": the interface went away";
-        return -1;
-      }
+      if (const int r = detail::wait_readable(fd_, timeout_ms, name_, err); r <= 0) return r;
       can_frame k{};
       // SO_RXQ_OVFL: the kernel attaches how many frames it has dropped on this socket so far
       // because its receive queue was full; the difference is our overrun count.
@@ -85,7 +70,7 @@ class SocketCanPort final : public CanPort {
       f.id = f.extended ? (k.can_id & CAN_EFF_MASK) : (k.can_id & CAN_SFF_MASK);
       f.len = k.can_dlc > 8 ? 8 : k.can_dlc;
       std::memcpy(f.data.data(), k.data, f.len);
-      f.stamp_ns = now_ns();
+      f.stamp_ns = detail::monotonic_ns();
       ++counters_.received;
       return 1;
     }

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "flight/can/socketcan_bus.hpp"
+#include "port_util.hpp"
 
 namespace flight::can {
 
@@ -29,12 +30,6 @@ struct Datagram {
   uint8_t len;
   uint8_t data[8];
 };
-
-int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 class UdpPort final : public CanPort {
  public:
@@ -56,14 +51,7 @@ class UdpPort final : public CanPort {
 
   int receive(CanFrame& f, int timeout_ms, std::string* err) override {
     for (;;) {
-      pollfd p{fd_, POLLIN, 0};
-      const int r = ::poll(&p, 1, timeout_ms);
-      if (r == 0) return 0;
-      if (r < 0) {
-        if (errno == EINTR) return 0;
-        if (err) *err = name_ + ": poll: " + std::strerror(errno);
-        return -1;
-      }
+      if (const int r = detail::wait_readable(fd_, timeout_ms, name_, err); r <= 0) return r;
       Datagram d{};
       const ssize_t n = ::recv(fd_, &d, sizeof d, 0);
       if (n < 0) {
@@ -77,7 +65,7 @@ class UdpPort final : public CanPort {
       f.extended = d.flags & 1;
       f.len = d.len;
       std::memcpy(f.data.data(), d.data, d.len);
-      f.stamp_ns = now_ns();
+      f.stamp_ns = detail::monotonic_ns();
       ++counters_.received;
       return 1;
     }
