@@ -14,6 +14,10 @@ namespace flight::modelfit {
 struct ParamSpec {
   std::string name;  // the key in the model file, e.g. dx_per_s
   double lower, upper;
+  double nominal = 0.0;  // its value when the nominal model is right (the effect is absent)
+  // Held at its start value, not fitted: a choice (which motor) made by trying each start, or a
+  // constant that only sets a unit (a battery's voltage).
+  bool fixed = false;
 };
 
 struct EffectSpec {
@@ -30,6 +34,11 @@ struct EffectSpec {
   // mass_error both change the thrust-to-weight ratio that the forces show; only the torques tell
   // them apart, and with one in the set the other merely trades against it.
   std::string group;
+  // A candidate only once one of these is in the set (wind pushes only through a drag effect).
+  std::vector<std::string> needs_one_of = {};
+  // Effects whose signature resembles this one's on some data (reported; the tests check that the
+  // right one of them is named).
+  std::vector<std::string> look_alikes = {};
 };
 
 std::vector<EffectSpec> catalogue(const model::VehicleModel& nominal);

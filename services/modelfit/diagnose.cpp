@@ -10,12 +10,7 @@ namespace fm = flight::model;
 namespace {
 
 // Nominal value of a parameter: what the effect has when the nominal model is right.
-double nominal_value(const EffectSpec& e, size_t i, const fm::VehicleModel& m) {
-  if (e.name == "motor_lag") return m.motor_time_constant_s;
-  if (e.name == "thrust_scale") return 1.0;
-  (void)i;
-  return 0.0;  // drag, delay, payload, ground-effect radius: none
-}
+double nominal_value(const EffectSpec& e, size_t i, const fm::VehicleModel&) { return e.params[i].nominal; }
 
 std::vector<uint8_t> block_mask(size_t n, int folds, int fold, bool inside) {
   std::vector<uint8_t> m(n);
@@ -138,6 +133,19 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
       if (!e.group.empty() &&
           std::any_of(current.begin(), current.end(), [&](const EffectSpec* s) { return s->group == e.group; }))
         continue;
+      if (!e.needs_one_of.empty() &&
+          std::none_of(current.begin(), current.end(), [&](const EffectSpec* s) {
+            return std::find(e.needs_one_of.begin(), e.needs_one_of.end(), s->name) != e.needs_one_of.end();
+          })) {
+        Candidate c;
+        c.round = round;
+        c.name = e.name;
+        c.note = "not a candidate yet: needs one of";
+        for (const auto& n : e.needs_one_of) c.note += " " + n;
+        c.note += " in the set";
+        out.candidates.push_back(c);
+        continue;
+      }
       auto set = current;
       set.push_back(&e);
       // Start the effects already found where they were; the new one at each of its starts.
@@ -195,6 +203,7 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         for (const auto* e : set)
           for (size_t p = 0; p < e->params.size(); ++p, ++q) {
             const auto& ps = e->params[p];
+            if (ps.fixed) continue;
             const double v = t.fit.params[q], span = ps.upper - ps.lower, nom = nominal_value(*e, p, nominal);
             const bool low = v - ps.lower < 1e-6 * span && std::abs(ps.lower - nom) > 1e-9 * span;
             const bool high = ps.upper - v < 1e-6 * span && std::abs(ps.upper - nom) > 1e-9 * span;

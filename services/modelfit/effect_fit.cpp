@@ -26,11 +26,13 @@ struct ReplayCost {
   const std::vector<const EffectSpec*>* set;
   const Weights* w;
   const std::vector<size_t>* rows;  // flattened (channel * n + k) indices that count
-  size_t params;
+  std::vector<double> full;         // every parameter; the free ones are overwritten from p
+  std::vector<size_t> free;         // indices of the fitted ones in full
   mutable std::vector<double> res;
 
   bool operator()(double const* const* p, double* out) const {
-    const std::vector<double> v(p[0], p[0] + params);
+    std::vector<double> v = full;
+    for (size_t i = 0; i < free.size(); ++i) v[free[i]] = p[0][i];
     residual(*r, effects_of(*set, v), res);
     for (size_t i = 0; i < rows->size(); ++i) {
       const size_t at = (*rows)[i];
@@ -140,21 +142,28 @@ FitResult fit_effects(const Replay& r, const std::vector<const EffectSpec*>& set
       starts = next;
     }
   }
+  // Held parameters (a motor's index, a battery's voltage) keep their start value; the rest are fitted.
+  std::vector<size_t> free;
+  std::vector<const ParamSpec*> specs;
+  for (const auto* e : set)
+    for (const auto& p : e->params) specs.push_back(&p);
+  for (size_t i = 0; i < specs.size(); ++i)
+    if (!specs[i]->fixed) free.push_back(i);
   for (auto x : starts) {
+    for (size_t i : free) x[i] = std::clamp(x[i], specs[i]->lower, specs[i]->upper);
+    std::vector<double> y(free.size());
+    for (size_t i = 0; i < free.size(); ++i) y[i] = x[free[i]];
+    const size_t nf = free.size();
     ceres::Problem problem;
     auto* cost = new ceres::DynamicNumericDiffCostFunction<ReplayCost, ceres::CENTRAL>(
-        new ReplayCost{&r, &set, &w, &rows, np, {}});
-    cost->AddParameterBlock(static_cast<int>(np));
+        new ReplayCost{&r, &set, &w, &rows, x, free, {}});
+    cost->AddParameterBlock(static_cast<int>(nf));
     cost->SetNumResiduals(static_cast<int>(rows.size()));
-    problem.AddResidualBlock(cost, nullptr, x.data());
-    size_t at = 0;
-    for (const auto* e : set)
-      for (const auto& p : e->params) {
-        problem.SetParameterLowerBound(x.data(), static_cast<int>(at), p.lower);
-        problem.SetParameterUpperBound(x.data(), static_cast<int>(at), p.upper);
-        x[at] = std::clamp(x[at], p.lower, p.upper);
-        ++at;
-      }
+    problem.AddResidualBlock(cost, nullptr, y.data());
+    for (size_t i = 0; i < nf; ++i) {
+      problem.SetParameterLowerBound(y.data(), static_cast<int>(i), specs[free[i]]->lower);
+      problem.SetParameterUpperBound(y.data(), static_cast<int>(i), specs[free[i]]->upper);
+    }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
     so.max_num_iterations = opts.max_iterations;
@@ -169,23 +178,27 @@ FitResult fit_effects(const Replay& r, const std::vector<const EffectSpec*>& set
       continue;
     }
     if (best.ok && c2 >= best.chi2) continue;
+    for (size_t i = 0; i < nf; ++i) x[free[i]] = y[i];
     best.ok = true;
     best.params = x;
     best.chi2 = c2;
     best.residuals = rows.size();
     best.effects = effects_of(set, x);
-    best.stderr_.assign(np, std::numeric_limits<double>::quiet_NaN());
-    if (opts.covariance) {
+    // A held parameter has no error: it was not estimated.
+    best.stderr_.assign(np, 0.0);
+    for (size_t i : free) best.stderr_[i] = std::numeric_limits<double>::quiet_NaN();
+    if (opts.covariance && nf > 0) {
       ceres::Covariance::Options co;
       co.algorithm_type = ceres::DENSE_SVD;
       co.null_space_rank = -1;
       ceres::Covariance cov(co);
-      std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+      std::vector<std::pair<const double*, const double*>> blocks = {{y.data(), y.data()}};
       if (cov.Compute(blocks, &problem)) {
-        std::vector<double> m(np * np);
-        cov.GetCovarianceBlock(x.data(), x.data(), m.data());
-        const double reduced = c2 / static_cast<double>(rows.size() - np);
-        for (size_t i = 0; i < np; ++i) best.stderr_[i] = std::sqrt(std::max(0.0, m[i * np + i]) * std::max(1.0, reduced));
+        std::vector<double> m(nf * nf);
+        cov.GetCovarianceBlock(y.data(), y.data(), m.data());
+        const double reduced = c2 / static_cast<double>(rows.size() - nf);
+        for (size_t i = 0; i < nf; ++i)
+          best.stderr_[free[i]] = std::sqrt(std::max(0.0, m[i * nf + i]) * std::max(1.0, reduced));
       }
     }
   }

@@ -24,6 +24,8 @@ std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, R
   r.t_mid.resize(r.n);
   r.z_mid.resize(r.n);
   r.v_body.resize(r.n);
+  r.q_mid.resize(r.n);
+  r.omega_mid.resize(r.n);
   r.wrench_measured.resize(r.n);
   r.valid.resize(r.n);
   const Eigen::Vector3d j = nominal.inertia_kgm2;
@@ -35,10 +37,12 @@ std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, R
     const Eigen::Quaterniond q = log.attitude[k].normalized().slerp(0.5, log.attitude[k + 1].normalized());
     const Eigen::Vector3d v = 0.5 * (log.velocity[k] + log.velocity[k + 1]);
     r.v_body[k] = q.conjugate() * v;
+    r.q_mid[k] = q;
     const Eigen::Vector3d a = (log.velocity[k + 1] - log.velocity[k]) / h;
     const Eigen::Vector3d f = nominal.mass_kg * (q.conjugate() * (a + Eigen::Vector3d(0, 0, nominal.gravity_mps2)));
     const Eigen::Vector3d w = 0.5 * (log.omega[k] + log.omega[k + 1]);
     const Eigen::Vector3d dw = (log.omega[k + 1] - log.omega[k]) / h;
+    r.omega_mid[k] = w;
     const Eigen::Vector3d tau = j.cwiseProduct(dw) + w.cross(j.cwiseProduct(w));
     r.wrench_measured[k] << f, tau;
     r.valid[k] = log.airborne[k] && log.airborne[k + 1] && r.z_mid[k] > kContactHeight_m && f.allFinite() &&
@@ -67,6 +71,7 @@ void simulate_rotors(const FlightLog& log, const fm::VehicleModel& m, const fm::
   for (int i = 0; i < rotors; ++i)
     out[0][static_cast<size_t>(i)] = log.has_speed() ? log.speed[0][static_cast<size_t>(i)] : held(0, i);
   const double delay = fm::command_delay(e);
+  double charge_ah = 0.0;  // battery_sag: drawn since the recording began, as in the plant
   for (size_t k = 0; k + 1 < n; ++k) {
     const double h = log.t[k + 1] - log.t[k];
     // The delayed command over [t_k, t_k+1): the command of sample k - s - 1 for the first r seconds,
@@ -77,15 +82,19 @@ void simulate_rotors(const FlightLog& log, const fm::VehicleModel& m, const fm::
     const long kk = static_cast<long>(k);
     for (int i = 0; i < rotors; ++i) {
       double w = out[k][static_cast<size_t>(i)];
+      const double gain = fm::command_gain(e, i, charge_ah);
       auto relax = [&](double c, double span) {
         if (span <= 0.0) return;
         const double tau = fm::rotor_time_constant(e, m.motor_time_constant_s, c, w);
         w = c + (w - c) * std::exp(-span / tau);
       };
-      relax(held(kk - s - 1, i), r);
-      relax(held(kk - s, i), h - r);
+      relax(gain * held(kk - s - 1, i), r);
+      relax(gain * held(kk - s, i), h - r);
       out[k + 1][static_cast<size_t>(i)] = w;
     }
+    charge_ah += 0.5 * h *
+                 (fm::battery_current_ah_per_s(e, m.k_drag, out[k].data(), rotors) +
+                  fm::battery_current_ah_per_s(e, m.k_drag, out[k + 1].data(), rotors));
   }
 }
 
@@ -95,11 +104,23 @@ void predict(const Replay& r, const fm::ModelEffects& e, std::vector<double>& ou
   const int rotors = m.rotor_count;
   out.assign(static_cast<size_t>(r.channels) * r.n, 0.0);
   std::vector<Rotors> sim;
-  const bool motor_model_matters = !log.has_speed() || r.channels > kWrenchChannels;
+  const bool motor_model_matters = !log.has_speed() || r.channels > kWrenchChannels || e.rotor_gyro.enabled;
   if (motor_model_matters) simulate_rotors(log, m, e, sim);
   const std::vector<Rotors>& drive = log.has_speed() ? log.speed : sim;
   const auto alloc = m.allocation();
-  const double mass_ratio = m.mass_kg / fm::true_mass(e, m.mass_kg);
+  const double mass_true = fm::true_mass(e, m.mass_kg);
+  const double mass_ratio = m.mass_kg / mass_true;
+  const Eigen::Vector3d wind = fm::mean_wind(e);
+  // W = sum(s_i w_i) of rotor_gyro, from the simulated speeds: differences of measured speeds
+  // would be mostly noise, which biases a fit towards no effect.
+  std::vector<double> w_sum;
+  if (e.rotor_gyro.enabled) {
+    w_sum.resize(log.size());
+    for (size_t k = 0; k < log.size(); ++k) {
+      w_sum[k] = 0.0;
+      for (int i = 0; i < rotors; ++i) w_sum[k] += (alloc(3, i) >= 0.0 ? 1.0 : -1.0) * sim[k][static_cast<size_t>(i)];
+    }
+  }
   Eigen::VectorXd sq(rotors);
   for (size_t k = 0; k < r.n; ++k) {
     for (int i = 0; i < rotors; ++i) {
@@ -109,12 +130,17 @@ void predict(const Replay& r, const fm::ModelEffects& e, std::vector<double>& ou
     const Eigen::Vector4d u = alloc * sq;
     const double f = fm::rotor_force_factor(e, r.z_mid[k]);
     // m_nom (a + g) = (m_nom / m_true) f T e_z + m_nom a_drag: the measured side uses the nominal mass.
+    const Eigen::Vector3d air_body =
+        wind.isZero() ? r.v_body[k] : Eigen::Vector3d(r.v_body[k] - r.q_mid[k].conjugate() * wind);
     const Eigen::Vector3d force = Eigen::Vector3d(0, 0, mass_ratio * f * u[0]) +
-                                  m.mass_kg * fm::rotor_drag_accel_body(e, r.v_body[k]);
+                                  m.mass_kg * fm::drag_accel_body(e, air_body, mass_true);
     for (int c = 0; c < 3; ++c) out[static_cast<size_t>(c) * r.n + k] = force[c];
-    out[3 * r.n + k] = f * u[1];
-    out[4 * r.n + k] = f * u[2];
-    out[5 * r.n + k] = u[3];
+    Eigen::Vector3d torque(f * u[1], f * u[2], u[3]);
+    torque += fm::cog_offset_torque(e, f * u[0]);
+    if (e.rotor_gyro.enabled)
+      torque += fm::rotor_gyro_torque(e, r.omega_mid[k], 0.5 * (w_sum[k] + w_sum[k + 1]),
+                                      (w_sum[k + 1] - w_sum[k]) / r.dt[k]);
+    for (int c = 0; c < 3; ++c) out[static_cast<size_t>(3 + c) * r.n + k] = torque[c];
     for (int c = kWrenchChannels; c < r.channels; ++c)
       out[static_cast<size_t>(c) * r.n + k] = sim[k + 1][static_cast<size_t>(c - kWrenchChannels)];
   }

@@ -29,6 +29,8 @@ struct Replay {
   size_t n = 0;                            // intervals: log size - 1
   std::vector<double> dt, t_mid, z_mid;
   std::vector<Eigen::Vector3d> v_body;     // body velocity at the midpoint
+  std::vector<Eigen::Quaterniond> q_mid;   // attitude at the midpoint (body -> world)
+  std::vector<Eigen::Vector3d> omega_mid;  // body rates at the midpoint
   std::vector<Eigen::Matrix<double, 6, 1>> wrench_measured;
   std::vector<uint8_t> valid;              // both ends airborne, above kContactHeight_m, finite
   double mean_dt = 0.0;

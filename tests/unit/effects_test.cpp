@@ -160,4 +160,111 @@ TEST(Effects, GroundEffectFollowsCheesemanBennett) {
   EXPECT_LT(std::abs(high.derivative(high.state(), high.state().rotor_radps).dvelocity.z()), 1e-3);
 }
 
+// Seed 000 eq. 8 per body axis: at 3 m/s along x, F = 1/2 rho CdS v^2 against the motion.
+TEST(Effects, QuadraticDragIsQuadraticInAirspeed) {
+  fm::VehicleModel m;
+  m.effects.quadratic_drag = {true, 0.04, 0.05, 0.06, 1.2};
+  auto p = hovering(m);
+  p.state().velocity_mps = {3.0, 0.0, -2.0};
+  const auto d = p.derivative(p.state(), p.state().rotor_radps);
+  EXPECT_NEAR(d.dvelocity.x(), -0.5 * 1.2 * 0.04 * 9.0 / m.mass_kg, 1e-9);
+  EXPECT_NEAR(d.dvelocity.z(), +0.5 * 1.2 * 0.06 * 4.0 / m.mass_kg, 1e-9);
+}
+
+// A centre of gravity at (1 cm, -2 cm) from the rotors' centre: the hovering thrust T makes the
+// torque (-y T, x T, 0) = (0.02 T, 0.01 T, 0) and no force.
+TEST(Effects, CogOffsetMakesTorqueProportionalToThrust) {
+  fm::VehicleModel m;
+  m.effects.cog_offset = {true, 0.01, -0.02};
+  auto p = hovering(m);
+  const auto d = p.derivative(p.state(), p.state().rotor_radps);
+  const double t = m.mass_kg * m.gravity_mps2;
+  EXPECT_NEAR(d.domega.x() * m.inertia_kgm2.x(), 0.02 * t, 1e-9);
+  EXPECT_NEAR(d.domega.y() * m.inertia_kgm2.y(), 0.01 * t, 1e-9);
+  EXPECT_NEAR(d.domega.z(), 0.0, 1e-12);
+  EXPECT_NEAR(d.dvelocity.z(), 0.0, 1e-9);  // no force
+}
+
+// The charge drawn follows the shaft power; the rotors settle at (1 - loss q) times the command.
+TEST(Effects, BatterySagLowersTheSpeedWithChargeDrawn) {
+  fm::VehicleModel m;
+  m.effects.battery_sag = {true, 2.0, 11.1, 0.7};
+  auto p = hovering(m, 50.0);
+  const double w = m.hover_rotor_speed();
+  for (int k = 0; k < 10000; ++k) p.step(1e-3, uniform(w));
+  // The current falls with the speed: the charge lies between what the first and the last speed draw.
+  auto amps = [&](double s) { return 4 * m.k_drag * s * s * s / (0.7 * 11.1); };
+  const double q = p.charge_drawn_ah(), w_end = p.state().rotor_radps[0];
+  EXPECT_LT(q, amps(w) * 10.0 / 3600.0);
+  EXPECT_GT(q, amps(w_end) * 10.0 / 3600.0);
+  EXPECT_NEAR(w_end, w * (1.0 - 2.0 * q), 0.5);
+  EXPECT_LT(p.state().rotor_radps[0], w - 5.0);
+}
+
+TEST(Effects, WeakMotorReachesItsGainTimesTheCommand) {
+  fm::VehicleModel m;
+  m.effects.weak_motor = {true, 3, 0.8};
+  auto p = hovering(m, 50.0);
+  for (int k = 0; k < 300; ++k) p.step(1e-3, uniform(500.0));
+  EXPECT_NEAR(p.state().rotor_radps[2], 400.0, 0.1);
+  EXPECT_NEAR(p.state().rotor_radps[0], 500.0, 0.1);
+}
+
+// Rotor inertia: accelerating rotors 1 and 3 (drag torque +z) turns the body by J_r w' about +z;
+// spinning those rotors faster while rolling makes the gyroscopic torque J_r W (w_y, -w_x, 0).
+TEST(Effects, RotorGyroReactionAndGyroscopicTorque) {
+  fm::VehicleModel m;
+  m.effects.rotor_gyro = {true, 5e-5};
+  auto p = hovering(m);
+  const double w = m.hover_rotor_speed();
+  auto cmd = uniform(w);
+  cmd[0] += 40.0;
+  cmd[2] += 40.0;
+  const auto d = p.derivative(p.state(), cmd);
+  const double accel = 40.0 / m.motor_time_constant_s;
+  const double drag_yaw = 0.0;  // speeds are still equal: no drag torque yet
+  EXPECT_NEAR(d.domega.z() * m.inertia_kgm2.z(), drag_yaw + 5e-5 * 2.0 * accel, 1e-9);
+  p.state().rotor_radps[0] += 30.0;
+  p.state().omega_radps = {0.5, 0.0, 0.0};
+  const auto e = p.derivative(p.state(), p.state().rotor_radps);
+  fm::VehicleModel plain;
+  auto q = hovering(plain);
+  q.state().rotor_radps = p.state().rotor_radps;
+  q.state().omega_radps = p.state().omega_radps;
+  const auto f = q.derivative(q.state(), q.state().rotor_radps);
+  // W = +30 rad/s: extra torque about y is -J_r W w_x.
+  EXPECT_NEAR((e.domega.y() - f.domega.y()) * m.inertia_kgm2.y(), -5e-5 * 30.0 * 0.5, 1e-9);
+}
+
+// Wind acts through drag on the airspeed: standing still in a 2 m/s wind along x is pushed like
+// flying at -2 m/s; gusts have the stated spread.
+TEST(Effects, WindPushesThroughDragAndGusts) {
+  fm::VehicleModel m;
+  m.effects.rotor_drag = {true, 0.4, 0.4, 0.2};
+  m.effects.wind = {true, 2.0, 0.0, 0.0, 0.0, 1.0, 1};
+  auto p = hovering(m);
+  const auto d = p.derivative(p.state(), p.state().rotor_radps);
+  EXPECT_NEAR(d.dvelocity.x(), 0.4 * 2.0, 1e-9);
+
+  m.effects.wind = {true, 0.0, 0.0, 0.0, 0.5, 0.2, 7};
+  auto g = hovering(m, 1000.0);
+  double s2 = 0.0;
+  const int steps = 200000;
+  for (int k = 0; k < steps; ++k) {
+    g.step(1e-3, uniform(m.hover_rotor_speed()));
+    s2 += g.gust().squaredNorm() / 3.0;
+  }
+  EXPECT_NEAR(std::sqrt(s2 / steps), 0.5, 0.05);
+
+  fm::VehicleModel bad;
+  EXPECT_NE(fm::parse_vehicle_model("effects:\n  wind: {enabled: true, vx_mps: 2}\n", bad), "");
+  EXPECT_NE(fm::parse_vehicle_model("effects:\n  weak_motor: {enabled: true, motor: 5, gain: 0.9}\n", bad), "");
+  EXPECT_EQ(fm::parse_vehicle_model("effects:\n  weak_motor: {enabled: true, motor: 2, gain: 0.9}\n", bad), "");
+  EXPECT_EQ(bad.effects.weak_motor.motor, 2);
+  fm::VehicleModel back;
+  ASSERT_EQ(fm::parse_vehicle_model(fm::format_vehicle_model(bad), back), "");
+  EXPECT_EQ(back.effects.weak_motor.motor, 2);
+  EXPECT_DOUBLE_EQ(back.effects.weak_motor.gain, 0.9);
+}
+
 }  // namespace

@@ -6,7 +6,9 @@
 namespace flight::model {
 
 RigidBodyPlant::RigidBodyPlant(const VehicleModel& m)
-    : m_(m), alloc_(m.allocation()), mass_true_(true_mass(m.effects, m.mass_kg)) {}
+    : m_(m), alloc_(m.allocation()), mass_true_(true_mass(m.effects, m.mass_kg)), gust_rng_(static_cast<uint64_t>(m.effects.wind.seed)) {
+  for (int i = 0; i < m_.rotor_count; ++i) spin_[static_cast<size_t>(i)] = alloc_(3, i) >= 0.0 ? 1.0 : -1.0;
+}
 
 Eigen::Vector4d RigidBodyPlant::wrench(const std::array<double, kMaxRotors>& w) const {
   Eigen::VectorXd sq(m_.rotor_count);
@@ -26,22 +28,33 @@ Eigen::Vector4d RigidBodyPlant::effective_wrench(const std::array<double, kMaxRo
 PlantDerivative RigidBodyPlant::derivative(const PlantState& s,
                                            const std::array<double, kMaxRotors>& cmd) const {
   PlantDerivative d;
+  // Rotors first: their acceleration makes the reaction torque of rotor_gyro.
+  double w_sum = 0.0, w_sum_rate = 0.0;
+  for (int i = 0; i < m_.rotor_count; ++i) {
+    const auto ii = static_cast<size_t>(i);
+    const double target = command_gain(m_.effects, i, charge_ah_) * cmd[ii];
+    d.drotor[ii] = (target - s.rotor_radps[ii]) /
+                   rotor_time_constant(m_.effects, m_.motor_time_constant_s, target, s.rotor_radps[ii]);
+    w_sum += spin_[ii] * s.rotor_radps[ii];
+    w_sum_rate += spin_[ii] * d.drotor[ii];
+  }
   const Eigen::Vector4d u = effective_wrench(s.rotor_radps, s.position_m.z());
   const Eigen::Matrix3d r = s.attitude.normalized().toRotationMatrix();
   const Eigen::Vector3d thrust_world = r * Eigen::Vector3d(0, 0, u[0]);
   d.dposition = s.velocity_mps;
-  const Eigen::Vector3d drag_world = r * rotor_drag_accel_body(m_.effects, r.transpose() * s.velocity_mps);
+  const Eigen::Vector3d air_body = r.transpose() * (s.velocity_mps - mean_wind(m_.effects) - gust_);
+  const Eigen::Vector3d drag_world = r * drag_accel_body(m_.effects, air_body, mass_true_);
   d.dvelocity = thrust_world / mass_true_ + drag_world - Eigen::Vector3d(0, 0, m_.gravity_mps2);
-  // Euler's equation J w' = tau - w x (J w).
+  // Euler's equation J w' = tau - w x (J w), with the torques of a centre-of-gravity offset and of
+  // the rotors' inertia.
   const Eigen::Vector3d jw = m_.inertia_kgm2.cwiseProduct(s.omega_radps);
-  d.domega = (u.tail<3>() - s.omega_radps.cross(jw)).cwiseQuotient(m_.inertia_kgm2);
+  const Eigen::Vector3d tau = u.tail<3>() + cog_offset_torque(m_.effects, u[0]) +
+                              rotor_gyro_torque(m_.effects, s.omega_radps, w_sum, w_sum_rate);
+  d.domega = (tau - s.omega_radps.cross(jw)).cwiseQuotient(m_.inertia_kgm2);
   // q' = 1/2 q (x) [0, w]
   const Eigen::Quaterniond& q = s.attitude;
   const Eigen::Quaterniond dq = q * Eigen::Quaterniond(0, s.omega_radps.x(), s.omega_radps.y(), s.omega_radps.z());
   d.dattitude = 0.5 * Eigen::Vector4d(dq.w(), dq.x(), dq.y(), dq.z());
-  for (int i = 0; i < m_.rotor_count; ++i)
-    d.drotor[i] = (cmd[i] - s.rotor_radps[i]) /
-                  rotor_time_constant(m_.effects, m_.motor_time_constant_s, cmd[i], s.rotor_radps[i]);
   return d;
 }
 
@@ -80,6 +93,8 @@ void RigidBodyPlant::step(double dt, const std::array<double, kMaxRotors>& comma
                  ? std::clamp(command[i], m_.rotor_speed_min_radps, m_.rotor_speed_max_radps)
                  : 0.0;
   cmd = delayed(cmd);
+  update_gust(dt);
+  const std::array<double, kMaxRotors> w_before = s_.rotor_radps;
   const PlantDerivative k1 = derivative(s_, cmd);
   const PlantDerivative k2 = derivative(add(s_, k1, dt / 2), cmd);
   const PlantDerivative k3 = derivative(add(s_, k2, dt / 2), cmd);
@@ -94,9 +109,22 @@ void RigidBodyPlant::step(double dt, const std::array<double, kMaxRotors>& comma
   for (int i = 0; i < m_.rotor_count; ++i)
     n.rotor_radps[i] += dt / 6 * (k1.drotor[i] + 2 * k2.drotor[i] + 2 * k3.drotor[i] + k4.drotor[i]);
   accel_world_ = (n.velocity_mps - s_.velocity_mps) / dt;
+  // The charge changes slowly: the trapezoid over the step is plenty.
+  charge_ah_ += 0.5 * dt *
+                (battery_current_ah_per_s(m_.effects, m_.k_drag, w_before.data(), m_.rotor_count) +
+                 battery_current_ah_per_s(m_.effects, m_.k_drag, n.rotor_radps.data(), m_.rotor_count));
   s_ = n;
   t_ += dt;
   apply_ground_contact();
+}
+
+void RigidBodyPlant::update_gust(double dt) {
+  const Wind& w = m_.effects.wind;
+  if (!w.enabled || !(w.gust_mps > 0.0)) return;
+  // Exact discretisation of the first-order Gauss-Markov process: stationary deviation gust_mps.
+  const double a = std::exp(-dt / std::max(w.gust_time_s, 1e-3));
+  const double b = w.gust_mps * std::sqrt(1.0 - a * a);
+  for (int i = 0; i < 3; ++i) gust_[i] = a * gust_[i] + b * gust_noise_(gust_rng_);
 }
 
 void RigidBodyPlant::apply_ground_contact() {

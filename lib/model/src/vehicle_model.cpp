@@ -55,6 +55,7 @@ struct EffectKeys {
   const char* name;
   bool* enabled;
   std::vector<std::pair<const char*, double*>> params;
+  std::vector<std::pair<const char*, int*>> ints = {};  // whole-number parameters (an index, a seed)
 };
 
 std::vector<EffectKeys> effect_keys(ModelEffects& e) {
@@ -66,6 +67,19 @@ std::vector<EffectKeys> effect_keys(ModelEffects& e) {
       {"thrust_scale", &e.thrust_scale.enabled, {{"scale", &e.thrust_scale.scale}}},
       {"mass_error", &e.mass_error.enabled, {{"payload_kg", &e.mass_error.payload_kg}}},
       {"ground_effect", &e.ground_effect.enabled, {{"rotor_radius_m", &e.ground_effect.rotor_radius_m}}},
+      {"quadratic_drag", &e.quadratic_drag.enabled,
+       {{"cd_area_x_m2", &e.quadratic_drag.cd_area_x_m2}, {"cd_area_y_m2", &e.quadratic_drag.cd_area_y_m2},
+        {"cd_area_z_m2", &e.quadratic_drag.cd_area_z_m2}, {"air_density_kgpm3", &e.quadratic_drag.air_density_kgpm3}}},
+      {"cog_offset", &e.cog_offset.enabled, {{"x_m", &e.cog_offset.x_m}, {"y_m", &e.cog_offset.y_m}}},
+      {"battery_sag", &e.battery_sag.enabled,
+       {{"loss_per_ah", &e.battery_sag.loss_per_ah}, {"pack_voltage_v", &e.battery_sag.pack_voltage_v},
+        {"efficiency", &e.battery_sag.efficiency}}},
+      {"rotor_gyro", &e.rotor_gyro.enabled, {{"rotor_inertia_kgm2", &e.rotor_gyro.rotor_inertia_kgm2}}},
+      {"wind", &e.wind.enabled,
+       {{"vx_mps", &e.wind.vx_mps}, {"vy_mps", &e.wind.vy_mps}, {"vz_mps", &e.wind.vz_mps},
+        {"gust_mps", &e.wind.gust_mps}, {"gust_time_s", &e.wind.gust_time_s}},
+       {{"seed", &e.wind.seed}}},
+      {"weak_motor", &e.weak_motor.enabled, {{"gain", &e.weak_motor.gain}}, {{"motor", &e.weak_motor.motor}}},
   };
 }
 
@@ -87,8 +101,11 @@ std::string parse_effects(const YAML::Node& n, ModelEffects& out) {
         }
         const auto param = std::find_if(it->params.begin(), it->params.end(),
                                         [&](const auto& q) { return key == q.first; });
-        if (param == it->params.end()) return "effects." + name + ": unknown key '" + key + "'";
-        *param->second = p.second.as<double>();
+        const auto whole = std::find_if(it->ints.begin(), it->ints.end(),
+                                        [&](const auto& q) { return key == q.first; });
+        if (param != it->params.end()) *param->second = p.second.as<double>();
+        else if (whole != it->ints.end()) *whole->second = p.second.as<int>();
+        else return "effects." + name + ": unknown key '" + key + "'";
       } catch (const YAML::Exception& ex) {
         return "effects." + name + "." + key + ": " + ex.what();
       }
@@ -100,7 +117,7 @@ std::string parse_effects(const YAML::Node& n, ModelEffects& out) {
 
 }  // namespace
 
-std::string validate_effects(const ModelEffects& e, double nominal_mass_kg) {
+std::string validate_effects(const ModelEffects& e, double nominal_mass_kg, int rotor_count) {
   auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
   if (e.rotor_drag.enabled && !(finite_nonneg(e.rotor_drag.dx_per_s) && finite_nonneg(e.rotor_drag.dy_per_s) &&
                                 finite_nonneg(e.rotor_drag.dz_per_s)))
@@ -116,6 +133,28 @@ std::string validate_effects(const ModelEffects& e, double nominal_mass_kg) {
     return "effects.mass_error: payload_kg must leave a positive mass";
   if (e.ground_effect.enabled && !(e.ground_effect.rotor_radius_m > 0.0 && std::isfinite(e.ground_effect.rotor_radius_m)))
     return "effects.ground_effect: rotor_radius_m must be positive";
+  const auto& qd = e.quadratic_drag;
+  if (qd.enabled && !(finite_nonneg(qd.cd_area_x_m2) && finite_nonneg(qd.cd_area_y_m2) && finite_nonneg(qd.cd_area_z_m2) &&
+                      qd.air_density_kgpm3 > 0.0 && std::isfinite(qd.air_density_kgpm3)))
+    return "effects.quadratic_drag: drag areas must be >= 0 and air_density_kgpm3 positive";
+  if (e.cog_offset.enabled && !(std::isfinite(e.cog_offset.x_m) && std::isfinite(e.cog_offset.y_m)))
+    return "effects.cog_offset: x_m and y_m must be finite";
+  const auto& b = e.battery_sag;
+  if (b.enabled && !(finite_nonneg(b.loss_per_ah) && b.pack_voltage_v > 0.0 && std::isfinite(b.pack_voltage_v) &&
+                     b.efficiency > 0.0 && b.efficiency <= 1.0))
+    return "effects.battery_sag: loss_per_ah >= 0, pack_voltage_v > 0 and efficiency in (0, 1]";
+  if (e.rotor_gyro.enabled && !finite_nonneg(e.rotor_gyro.rotor_inertia_kgm2))
+    return "effects.rotor_gyro: rotor_inertia_kgm2 must be >= 0";
+  const auto& w = e.wind;
+  if (w.enabled && !(std::isfinite(w.vx_mps) && std::isfinite(w.vy_mps) && std::isfinite(w.vz_mps) &&
+                     finite_nonneg(w.gust_mps) && w.gust_time_s > 0.0 && std::isfinite(w.gust_time_s)))
+    return "effects.wind: finite velocities, gust_mps >= 0 and gust_time_s > 0";
+  // The plant has no other path by which moving air could push the vehicle.
+  if (w.enabled && !e.rotor_drag.enabled && !e.quadratic_drag.enabled)
+    return "effects.wind acts through drag: enable rotor_drag or quadratic_drag with it";
+  if (e.weak_motor.enabled && !(e.weak_motor.motor >= 1 && e.weak_motor.motor <= rotor_count &&
+                                e.weak_motor.gain > 0.0 && std::isfinite(e.weak_motor.gain)))
+    return "effects.weak_motor: motor must be 1.." + std::to_string(rotor_count) + " and gain positive";
   return {};
 }
 
@@ -143,6 +182,7 @@ std::string format_vehicle_model(const VehicleModel& m) {
     y << YAML::Key << k.name << YAML::Value << YAML::Flow << YAML::BeginMap;
     y << YAML::Key << "enabled" << YAML::Value << *k.enabled;
     for (const auto& [key, v] : k.params) y << YAML::Key << key << YAML::Value << *v;
+    for (const auto& [key, v] : k.ints) y << YAML::Key << key << YAML::Value << *v;
     y << YAML::EndMap;
   }
   y << YAML::EndMap << YAML::EndMap;
@@ -195,7 +235,7 @@ std::string parse_vehicle_model(const std::string& yaml_text, VehicleModel& out)
     if (auto e = parse_effects(root["effects"], m.effects); !e.empty()) return e;
   }
   if (auto v = validate(m); !v.empty()) return v;
-  if (auto v = validate_effects(m.effects, m.mass_kg); !v.empty()) return v;
+  if (auto v = validate_effects(m.effects, m.mass_kg, m.rotor_count); !v.empty()) return v;
   out = m;
   return {};
 }

@@ -59,6 +59,63 @@ struct GroundEffect {
   double rotor_radius_m = 0.1;
 };
 
+// Airframe drag quadratic in the airspeed, seed 000 eq. 8, D = 1/2 C_D rho v^2 S, taken per body
+// axis: F_i = -1/2 rho (C_D S)_i |v_i| v_i with v the body-frame airspeed. The products C_D S are the
+// parameters (m^2): the paper's S_s (side) acts on x and y, S_t (top) on z. rho is the air density.
+struct QuadraticDrag {
+  bool enabled = false;
+  double cd_area_x_m2 = 0.0, cd_area_y_m2 = 0.0, cd_area_z_m2 = 0.0;
+  double air_density_kgpm3 = 1.225;
+};
+
+// The centre of gravity sits at (x_m, y_m) in the body frame from the point the rotor positions are
+// measured from, so the thrust T along body z makes an extra torque -r x (T e_z) = (-y T, x T, 0).
+// A height offset (z) makes no torque with the thrust along body z and is left out.
+struct CogOffset {
+  bool enabled = false;
+  double x_m = 0.0, y_m = 0.0;
+};
+
+// The battery's voltage falls with the charge drawn, and with it the rotor speed each command
+// reaches: the command-to-speed gain is 1 - loss_per_ah * q, q the charge drawn since the recording
+// began (Ah). The current is estimated from the shaft power the rotors take, sum k_d |w|^3, as
+// I = P / (efficiency * pack_voltage_v); efficiency and voltage only set the unit of q (they are not
+// fitted: only their ratio to loss_per_ah shows in a flight).
+struct BatterySag {
+  bool enabled = false;
+  double loss_per_ah = 0.0;
+  double pack_voltage_v = 11.1;
+  double efficiency = 0.7;
+};
+
+// Rotor inertia J_r (kg m^2, each rotor about its axis). Rotor i of spin sign s_i (the sign of its
+// drag torque on the body) carries angular momentum -s_i J_r w_i e_z, which adds to the body torque
+//   the reaction to its acceleration  J_r sum(s_i w_i') e_z, and
+//   the gyroscopic torque             J_r W (w_y, -w_x, 0),  W = sum(s_i w_i).
+struct RotorGyro {
+  bool enabled = false;
+  double rotor_inertia_kgm2 = 0.0;
+};
+
+// The air moves at (vx, vy, vz) m/s in the world frame, plus gusts: per axis a first-order
+// Gauss-Markov process of standard deviation gust_mps and correlation time gust_time_s (seeded, so a
+// flight can be repeated). Wind acts through the airframe's drag only: rotor_drag and quadratic_drag
+// see the airspeed v - v_wind, so it needs one of them enabled.
+struct Wind {
+  bool enabled = false;
+  double vx_mps = 0.0, vy_mps = 0.0, vz_mps = 0.0;
+  double gust_mps = 0.0, gust_time_s = 1.0;
+  int seed = 1;
+};
+
+// One motor (motor, counted from 1) reaches gain times the speed it is commanded (a worn bearing, a
+// weak ESC or a damaged propeller hub): its steady speed is gain * c.
+struct WeakMotor {
+  bool enabled = false;
+  int motor = 1;
+  double gain = 1.0;
+};
+
 struct ModelEffects {
   RotorDrag rotor_drag;
   MotorLag motor_lag;
@@ -66,10 +123,17 @@ struct ModelEffects {
   ThrustScale thrust_scale;
   MassError mass_error;
   GroundEffect ground_effect;
+  QuadraticDrag quadratic_drag;
+  CogOffset cog_offset;
+  BatterySag battery_sag;
+  RotorGyro rotor_gyro;
+  Wind wind;
+  WeakMotor weak_motor;
 
   [[nodiscard]] bool any() const {
     return rotor_drag.enabled || motor_lag.enabled || transport_delay.enabled || thrust_scale.enabled ||
-           mass_error.enabled || ground_effect.enabled;
+           mass_error.enabled || ground_effect.enabled || quadratic_drag.enabled || cog_offset.enabled ||
+           battery_sag.enabled || rotor_gyro.enabled || wind.enabled || weak_motor.enabled;
   }
 };
 
@@ -100,6 +164,54 @@ inline Eigen::Vector3d rotor_drag_accel_body(const ModelEffects& e, const Eigen:
   return -Eigen::Vector3d(e.rotor_drag.dx_per_s, e.rotor_drag.dy_per_s, e.rotor_drag.dz_per_s).cwiseProduct(v_body);
 }
 
+// Drag acceleration in the body frame from both drag effects, for the body airspeed (body velocity
+// minus the wind in the body frame) and the true mass.
+inline Eigen::Vector3d drag_accel_body(const ModelEffects& e, const Eigen::Vector3d& air_body, double mass_kg) {
+  Eigen::Vector3d a = rotor_drag_accel_body(e, air_body);
+  if (e.quadratic_drag.enabled) {
+    const auto& q = e.quadratic_drag;
+    const Eigen::Vector3d cda(q.cd_area_x_m2, q.cd_area_y_m2, q.cd_area_z_m2);
+    a -= (0.5 * q.air_density_kgpm3 / mass_kg) * cda.cwiseProduct(air_body.cwiseAbs().cwiseProduct(air_body));
+  }
+  return a;
+}
+
+// Mean wind in the world frame (zero when off); the gusts come on top in the simulator.
+inline Eigen::Vector3d mean_wind(const ModelEffects& e) {
+  if (!e.wind.enabled) return Eigen::Vector3d::Zero();
+  return {e.wind.vx_mps, e.wind.vy_mps, e.wind.vz_mps};
+}
+
+// Extra body torque of the centre-of-gravity offset for an (effective) collective thrust T.
+inline Eigen::Vector3d cog_offset_torque(const ModelEffects& e, double thrust_n) {
+  if (!e.cog_offset.enabled) return Eigen::Vector3d::Zero();
+  return {-e.cog_offset.y_m * thrust_n, e.cog_offset.x_m * thrust_n, 0.0};
+}
+
+// Extra body torque of the rotors' inertia: W = sum(s_i w_i) and its rate dW.
+inline Eigen::Vector3d rotor_gyro_torque(const ModelEffects& e, const Eigen::Vector3d& omega, double w_sum,
+                                         double w_sum_rate) {
+  if (!e.rotor_gyro.enabled) return Eigen::Vector3d::Zero();
+  const double jr = e.rotor_gyro.rotor_inertia_kgm2;
+  return jr * Eigen::Vector3d(w_sum * omega.y(), -w_sum * omega.x(), w_sum_rate);
+}
+
+// Charge drawn per second (Ah/s) by rotors at speeds w (n of them) with drag coefficient k_d.
+inline double battery_current_ah_per_s(const ModelEffects& e, double k_drag, const double* w, int n) {
+  if (!e.battery_sag.enabled) return 0.0;
+  double p = 0.0;
+  for (int i = 0; i < n; ++i) p += k_drag * std::abs(w[i] * w[i] * w[i]);
+  return p / (e.battery_sag.efficiency * e.battery_sag.pack_voltage_v) / 3600.0;
+}
+
+// Command-to-speed gain of rotor i (from 0) after charge q_ah has been drawn.
+inline double command_gain(const ModelEffects& e, int rotor, double q_ah) {
+  double g = 1.0;
+  if (e.battery_sag.enabled) g *= std::max(0.0, 1.0 - e.battery_sag.loss_per_ah * q_ah);
+  if (e.weak_motor.enabled && rotor == e.weak_motor.motor - 1) g *= e.weak_motor.gain;
+  return g;
+}
+
 // Time constant of the rotor speed response heading from w to the command c.
 inline double rotor_time_constant(const ModelEffects& e, double nominal_s, double c, double w) {
   if (!e.motor_lag.enabled) return nominal_s;
@@ -111,6 +223,6 @@ inline double command_delay(const ModelEffects& e) {
 }
 
 // Checks bounds (positive time constants, radius, scale; a payload that leaves a positive mass).
-[[nodiscard]] std::string validate_effects(const ModelEffects& e, double nominal_mass_kg);
+[[nodiscard]] std::string validate_effects(const ModelEffects& e, double nominal_mass_kg, int rotor_count = 4);
 
 }  // namespace flight::model

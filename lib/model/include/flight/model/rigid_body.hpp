@@ -4,6 +4,7 @@
 // gyroscopic term w x (J w) that the linear models drop. The model's enabled effects (effects.hpp)
 // are applied on top: this is the truth plant of the simulator.
 #include <array>
+#include <random>
 #include <vector>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -48,6 +49,10 @@ class RigidBodyPlant {
   [[nodiscard]] bool crashed() const { return crashed_; }
   [[nodiscard]] const Eigen::Vector3d& acceleration() const { return accel_world_; }
   [[nodiscard]] const VehicleModel& model() const { return m_; }
+  // Charge drawn from the battery so far, Ah (battery_sag; 0 when it is off).
+  [[nodiscard]] double charge_drawn_ah() const { return charge_ah_; }
+  // The gust part of the wind now, world frame, m/s.
+  [[nodiscard]] const Eigen::Vector3d& gust() const { return gust_; }
 
   // Touch-down faster than this, or a tilt beyond crash_tilt_rad on the ground, is a crash.
   double crash_speed_mps = 2.0;
@@ -55,6 +60,7 @@ class RigidBodyPlant {
 
  private:
   void apply_ground_contact();
+  void update_gust(double dt);
   // The command the rotors see now: the newest one sent at least transport_delay ago.
   std::array<double, kMaxRotors> delayed(const std::array<double, kMaxRotors>& cmd);
 
@@ -70,6 +76,11 @@ class RigidBodyPlant {
   // would avoid the vector's erase; the queue holds delay / dt entries, a few tens.
   std::vector<std::pair<double, std::array<double, kMaxRotors>>> pending_;
   std::array<double, kMaxRotors> applied_{};
+  std::array<double, kMaxRotors> spin_{};  // sign of each rotor's drag torque on the body
+  double charge_ah_ = 0.0;
+  Eigen::Vector3d gust_ = Eigen::Vector3d::Zero();
+  std::mt19937_64 gust_rng_;
+  std::normal_distribution<double> gust_noise_{0.0, 1.0};
 };
 
 }  // namespace flight::model
