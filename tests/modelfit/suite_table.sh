@@ -6,7 +6,7 @@
 # e.g. suite_table.sh build '*/weak_motor*' for a few cases. A full run takes several minutes.
 set -euo pipefail
 build="${1:-build}"
-filter="${2:-OneEffect*:NoEffect*}"
+filter="${2:-*OneEffect*:NoEffect*}"
 bin="$build/bin/modelfit_diagnose_test"
 [ -x "$bin" ] || { echo "no $bin: build the target modelfit_diagnose_test first" >&2; exit 2; }
 out=$(mktemp)
