@@ -97,7 +97,7 @@ TEST_P(SitlFit, EffectInTheTruthPlantIsNamed) {
                 k.blocks_worse, k.window_gain, k.max_z, k.note.c_str());
   ASSERT_EQ(d.effects.size(), 1u);
   EXPECT_EQ(d.effects[0].name, c.effect);
-  for (const auto& [k, v] : c.expected) EXPECT_NEAR(d.effects[0].params.at(k), v, 0.15 * v) << k;
+  for (const auto& [k, v] : c.expected) EXPECT_NEAR(d.effects[0].params.at(k), v, 0.15 * std::abs(v)) << k;
   EXPECT_GE(d.improvement, 0.5);
   if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());  // keep a failed flight's logs
 }
@@ -114,7 +114,13 @@ INSTANTIATE_TEST_SUITE_P(
         StackCase{"motor_lag", [](fm::ModelEffects& e) { e.motor_lag = {true, 0.05, 0.05}; }, "motor_lag",
                   {{"tau_up_s", 0.05}, {"tau_down_s", 0.05}}},
         StackCase{"transport_delay", [](fm::ModelEffects& e) { e.transport_delay = {true, 0.02}; }, "transport_delay",
-                  {{"delay_s", 0.02}}}),
+                  {{"delay_s", 0.02}}},
+        // A weak motor the controller's loops compensate: the track is held, the commands show it.
+        StackCase{"weak_motor", [](fm::ModelEffects& e) { e.weak_motor = {true, 2, 0.9}; }, "weak_motor",
+                  {{"motor", 2.0}, {"gain", 0.9}}},
+        // Battery sag: a slow loss of speed per command, absorbed by the integrator as it grows.
+        StackCase{"battery_sag", [](fm::ModelEffects& e) { e.battery_sag = {true, 0.3, 11.1, 0.7}; }, "battery_sag",
+                  {{"loss_per_ah", 0.3}}}),
     [](const ::testing::TestParamInfo<StackCase>& p) { return p.param.name; });
 
 TEST(SitlFitNominal, NominalPlantHasNoMissingPhysics) {
