@@ -1,7 +1,10 @@
 #include "diagnose.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace flight::modelfit {
 
@@ -82,6 +85,11 @@ double windowed_ms(const Replay& r, const std::vector<double>& res, const Weight
 }
 
 }  // namespace
+
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+}
 
 std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, const DiagnoseOptions& opts,
                      Diagnosis& out) {

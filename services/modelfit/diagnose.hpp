@@ -68,6 +68,11 @@ struct Diagnosis {
   std::vector<double> t, before, after;
 };
 
+// For a process that runs diagnoses: keeps the memory the fit frees in the process instead of
+// handing it back to the kernel. Every evaluation allocates and frees buffers of the recording's
+// size; returned pages come back zero-filled through page faults, which cost a quarter of the time.
+void keep_freed_memory();
+
 std::string diagnose(const FlightLog& log, const model::VehicleModel& nominal, const DiagnoseOptions& opts,
                      Diagnosis& out);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 
+#include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
 
 namespace flight::modelfit {
@@ -149,16 +150,45 @@ FitResult fit_effects(const Replay& r, const std::vector<const EffectSpec*>& set
     for (const auto& p : e->params) specs.push_back(&p);
   for (size_t i = 0; i < specs.size(); ++i)
     if (!specs[i]->fixed) free.push_back(i);
+  std::vector<double> base, moved;
   for (auto x : starts) {
     for (size_t i : free) x[i] = std::clamp(x[i], specs[i]->lower, specs[i]->upper);
     std::vector<double> y(free.size());
     for (size_t i = 0; i < free.size(); ++i) y[i] = x[free[i]];
     const size_t nf = free.size();
+    // Channels the set cannot move (drag leaves the torques and rotor speeds alone) add the same
+    // chi-square whatever the parameters: they are left out of the problem, which shrinks the
+    // Jacobian and the work per evaluation, and their part is added back to the chi-square.
+    std::vector<uint8_t> touched(static_cast<size_t>(r.channels), 0);
+    residual(r, effects_of(set, x), base);
+    for (size_t i : free) {
+      auto xp = x;
+      const double step = 0.05 * (specs[i]->upper - specs[i]->lower);
+      xp[i] = x[i] + step <= specs[i]->upper ? x[i] + step : x[i] - step;
+      residual(r, effects_of(set, xp), moved);
+      for (size_t c = 0; c < touched.size(); ++c)
+        for (size_t k = 0; k < r.n && !touched[c]; ++k)
+          if (moved[c * r.n + k] != base[c * r.n + k]) touched[c] = 1;
+    }
+    std::vector<size_t> live;
+    double chi2_fixed = 0.0;
+    for (size_t at : rows) {
+      if (touched[at / r.n]) {
+        live.push_back(at);
+      } else {
+        const double z = base[at] / w.sigma[at / r.n];
+        chi2_fixed += z * z;
+      }
+    }
+    if (live.size() <= nf) {
+      live = rows;
+      chi2_fixed = 0.0;
+    }
     ceres::Problem problem;
     auto* cost = new ceres::DynamicNumericDiffCostFunction<ReplayCost, ceres::CENTRAL>(
-        new ReplayCost{&r, &set, &w, &rows, x, free, {}});
+        new ReplayCost{&r, &set, &w, &live, x, free, {}});
     cost->AddParameterBlock(static_cast<int>(nf));
-    cost->SetNumResiduals(static_cast<int>(rows.size()));
+    cost->SetNumResiduals(static_cast<int>(live.size()));
     problem.AddResidualBlock(cost, nullptr, y.data());
     for (size_t i = 0; i < nf; ++i) {
       problem.SetParameterLowerBound(y.data(), static_cast<int>(i), specs[free[i]]->lower);
@@ -172,7 +202,8 @@ FitResult fit_effects(const Replay& r, const std::vector<const EffectSpec*>& set
     so.parameter_tolerance = 1e-10;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
-    const double c2 = 2.0 * summary.final_cost;
+    const double c2_live = 2.0 * summary.final_cost;
+    const double c2 = c2_live + chi2_fixed;
     if (!summary.IsSolutionUsable()) {
       if (!best.ok) best.message = summary.message;
       continue;
@@ -188,17 +219,28 @@ FitResult fit_effects(const Replay& r, const std::vector<const EffectSpec*>& set
     best.stderr_.assign(np, 0.0);
     for (size_t i : free) best.stderr_[i] = std::numeric_limits<double>::quiet_NaN();
     if (opts.covariance && nf > 0) {
-      ceres::Covariance::Options co;
-      co.algorithm_type = ceres::DENSE_SVD;
-      co.null_space_rank = -1;
-      ceres::Covariance cov(co);
-      std::vector<std::pair<const double*, const double*>> blocks = {{y.data(), y.data()}};
-      if (cov.Compute(blocks, &problem)) {
-        std::vector<double> m(nf * nf);
-        cov.GetCovarianceBlock(y.data(), y.data(), m.data());
-        const double reduced = c2 / static_cast<double>(rows.size() - nf);
+      // Covariance (J^T J)^+ from the Jacobian at the optimum, the pseudo-inverse dropping
+      // directions 1e14 times weaker than the strongest (what Ceres' DENSE_SVD covariance does,
+      // without the SVD of the whole tall Jacobian, which took a tenth of the diagnosis).
+      ceres::CRSMatrix jac;
+      if (problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &jac)) {
+        Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nf), static_cast<Eigen::Index>(nf));
+        for (int row = 0; row < jac.num_rows; ++row)
+          for (int a = jac.rows[static_cast<size_t>(row)]; a < jac.rows[static_cast<size_t>(row) + 1]; ++a)
+            for (int b = jac.rows[static_cast<size_t>(row)]; b < jac.rows[static_cast<size_t>(row) + 1]; ++b)
+              jtj(jac.cols[static_cast<size_t>(a)], jac.cols[static_cast<size_t>(b)]) +=
+                  jac.values[static_cast<size_t>(a)] * jac.values[static_cast<size_t>(b)];
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
+        const Eigen::VectorXd lambda = eig.eigenvalues();
+        const double top = lambda.maxCoeff();
+        Eigen::VectorXd inv = Eigen::VectorXd::Zero(lambda.size());
+        for (Eigen::Index i = 0; i < lambda.size(); ++i)
+          if (top > 0.0 && lambda[i] > 1e-14 * top) inv[i] = 1.0 / lambda[i];
+        const Eigen::MatrixXd cov = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+        const double reduced = c2_live / static_cast<double>(live.size() - nf);
         for (size_t i = 0; i < nf; ++i)
-          best.stderr_[free[i]] = std::sqrt(std::max(0.0, m[i * nf + i]) * std::max(1.0, reduced));
+          best.stderr_[free[i]] =
+              std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i))) * std::max(1.0, reduced));
       }
     }
   }

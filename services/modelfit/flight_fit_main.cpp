@@ -82,6 +82,7 @@ void progress_bar(const std::string& what, double fraction) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mf::keep_freed_memory();
   CLI::App app{"flight-fit: locate the model mismatch in a recording, name the missing physics, fit it"};
   std::string recording, model_path, json_path, write_model, report_dir, columns;
   mf::McapSourceOptions src;

@@ -1,6 +1,7 @@
 #include "replay.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "flight/model/effects.hpp"
@@ -50,12 +51,20 @@ std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, R
     r.mean_dt += h;
   }
   r.mean_dt /= static_cast<double>(r.n);
+  r.measured_all.resize(static_cast<size_t>(r.channels) * r.n);
+  for (int c = 0; c < r.channels; ++c)
+    for (size_t k = 0; k < r.n; ++k) r.measured_all[static_cast<size_t>(c) * r.n + k] = r.measured(c, k);
+  simulate_rotors(log, nominal, fm::ModelEffects{}, r.sim_nominal);
   return {};
 }
 
 double Replay::measured(int c, size_t k) const {
   if (c < kWrenchChannels) return wrench_measured[k][c];
   return log->speed[k + 1][static_cast<size_t>(c - kWrenchChannels)];
+}
+
+bool changes_rotor_speeds(const fm::ModelEffects& e) {
+  return e.motor_lag.enabled || e.transport_delay.enabled || e.battery_sag.enabled || e.weak_motor.enabled;
 }
 
 void simulate_rotors(const FlightLog& log, const fm::VehicleModel& m, const fm::ModelEffects& e,
@@ -72,6 +81,21 @@ void simulate_rotors(const FlightLog& log, const fm::VehicleModel& m, const fm::
     out[0][static_cast<size_t>(i)] = log.has_speed() ? log.speed[0][static_cast<size_t>(i)] : held(0, i);
   const double delay = fm::command_delay(e);
   double charge_ah = 0.0;  // battery_sag: drawn since the recording began, as in the plant
+  // exp(-span / tau) takes a few distinct values (two spans of a uniform sampling, one or two time
+  // constants): remembering the last few saves most of the exponentials, the bulk of this loop.
+  struct Decay {
+    double span = -1.0, tau = -1.0, value = 0.0;
+  };
+  std::array<Decay, 4> memo{};
+  size_t memo_next = 0;
+  auto decay = [&](double span, double tau) {
+    for (const auto& d : memo)
+      if (d.span == span && d.tau == tau) return d.value;
+    memo[memo_next] = {span, tau, std::exp(-span / tau)};
+    const double v = memo[memo_next].value;
+    memo_next = (memo_next + 1) % memo.size();
+    return v;
+  };
   for (size_t k = 0; k + 1 < n; ++k) {
     const double h = log.t[k + 1] - log.t[k];
     // The delayed command over [t_k, t_k+1): the command of sample k - s - 1 for the first r seconds,
@@ -86,7 +110,7 @@ void simulate_rotors(const FlightLog& log, const fm::VehicleModel& m, const fm::
       auto relax = [&](double c, double span) {
         if (span <= 0.0) return;
         const double tau = fm::rotor_time_constant(e, m.motor_time_constant_s, c, w);
-        w = c + (w - c) * std::exp(-span / tau);
+        w = c + (w - c) * decay(span, tau);
       };
       relax(gain * held(kk - s - 1, i), r);
       relax(gain * held(kk - s, i), h - r);
@@ -103,9 +127,9 @@ void predict(const Replay& r, const fm::ModelEffects& e, std::vector<double>& ou
   const fm::VehicleModel& m = r.nominal;
   const int rotors = m.rotor_count;
   out.assign(static_cast<size_t>(r.channels) * r.n, 0.0);
-  std::vector<Rotors> sim;
-  const bool motor_model_matters = !log.has_speed() || r.channels > kWrenchChannels || e.rotor_gyro.enabled;
-  if (motor_model_matters) simulate_rotors(log, m, e, sim);
+  std::vector<Rotors> own;
+  if (changes_rotor_speeds(e)) simulate_rotors(log, m, e, own);
+  const std::vector<Rotors>& sim = changes_rotor_speeds(e) ? own : r.sim_nominal;
   const std::vector<Rotors>& drive = log.has_speed() ? log.speed : sim;
   const auto alloc = m.allocation();
   const double mass_true = fm::true_mass(e, m.mass_kg);
@@ -151,7 +175,7 @@ void residual(const Replay& r, const fm::ModelEffects& e, std::vector<double>& o
   for (int c = 0; c < r.channels; ++c)
     for (size_t k = 0; k < r.n; ++k) {
       double& v = out[static_cast<size_t>(c) * r.n + k];
-      v = r.measured(c, k) - v;
+      v = r.measured_all[static_cast<size_t>(c) * r.n + k] - v;
     }
 }
 

@@ -34,6 +34,11 @@ struct Replay {
   std::vector<Eigen::Matrix<double, 6, 1>> wrench_measured;
   std::vector<uint8_t> valid;              // both ends airborne, above kContactHeight_m, finite
   double mean_dt = 0.0;
+  // Every channel's measured value, c * n + k (the fit reads it on every evaluation).
+  std::vector<double> measured_all;
+  // Rotor speeds of the nominal motor model driven by the commands: what simulate_rotors returns
+  // for any set of effects that leaves the motor model alone (most of the catalogue), computed once.
+  std::vector<Rotors> sim_nominal;
 
   // Measured value of channel c over interval k (rotor channels: speed at t_k+1).
   [[nodiscard]] double measured(int c, size_t k) const;
@@ -47,6 +52,9 @@ void predict(const Replay& r, const model::ModelEffects& effects, std::vector<do
 
 // Residual measured - predicted, same layout.
 void residual(const Replay& r, const model::ModelEffects& effects, std::vector<double>& out);
+
+// Whether the effects change the rotor speeds the commands produce (lag, delay, gains).
+bool changes_rotor_speeds(const model::ModelEffects& e);
 
 // Rotor speeds the model's motor dynamics produce from the recorded commands, at every sample
 // (exact solution of the first-order response to a held, delayed command).

@@ -13,6 +13,7 @@
 #include "synthetic_flight.hpp"
 
 int main(int argc, char** argv) {
+  flight::modelfit::keep_freed_memory();  // as flight-fit does
   const double seconds = argc > 1 ? std::atof(argv[1]) : 30.0;
   flight::model::VehicleModel truth;
   truth.effects.rotor_drag = {true, 0.4, 0.4, 0.2};
