@@ -293,6 +293,11 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
   }
   out.improvement = seg_before > 0 ? 1.0 - std::sqrt(seg_after / seg_before) : out.improvement_whole;
   out.t = r.t_mid;
+  out.valid = r.valid;
+  out.measured = r.measured_all;
+  out.predicted_after.resize(out.measured.size());
+  for (size_t i = 0; i < out.measured.size(); ++i) out.predicted_after[i] = out.measured[i] - cv_cur.residual[i];
+  for (auto& g : regime_series(r)) out.regimes[g.key] = std::move(g.value);
   out.missing_physics = !current.empty();
   out.fitted = cur_fit.effects;
   size_t at = 0;

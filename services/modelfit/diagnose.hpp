@@ -66,6 +66,11 @@ struct Diagnosis {
   model::ModelEffects fitted;  // the effects to write into the model file
   // Held-out residual (windowed) before and after, per channel, for the report.
   std::vector<double> t, before, after;
+  // For the report's scatter plots, per channel (c * n + k): the recorded value and the held-out
+  // prediction with the fitted effects; the regime variables by key; which intervals count.
+  std::vector<double> measured, predicted_after;
+  std::map<std::string, std::vector<double>> regimes;
+  std::vector<uint8_t> valid;
 };
 
 // For a process that runs diagnoses: keeps the memory the fit frees in the process instead of

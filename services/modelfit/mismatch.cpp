@@ -49,16 +49,17 @@ double auc(const std::vector<double>& score, const std::vector<int>& label) {
 struct RegimeVariable {
   const char* high;
   const char* low;
+  const char* key;
   std::vector<double> value;
 };
 
 std::vector<RegimeVariable> regime_variables(const Replay& r) {
   const FlightLog& log = *r.log;
-  std::vector<RegimeVariable> v = {{"high altitude", "low altitude", {}},
-                                   {"high speed", "low speed", {}},
-                                   {"fast command changes", "steady commands", {}},
-                                   {"late in the flight", "early in the flight", {}},
-                                   {"high thrust", "low thrust", {}}};
+  std::vector<RegimeVariable> v = {{"high altitude", "low altitude", "altitude_m", {}},
+                                   {"high speed", "low speed", "speed_mps", {}},
+                                   {"fast command changes", "steady commands", "command_rate_radps2", {}},
+                                   {"late in the flight", "early in the flight", "time_s", {}},
+                                   {"high thrust", "low thrust", "thrust_command", {}}};
   for (auto& x : v) x.value.resize(r.n);
   for (size_t k = 0; k < r.n; ++k) {
     v[0].value[k] = r.z_mid[k];
@@ -79,6 +80,12 @@ std::vector<RegimeVariable> regime_variables(const Replay& r) {
 }
 
 }  // namespace
+
+std::vector<RegimeSeries> regime_series(const Replay& r) {
+  std::vector<RegimeSeries> out;
+  for (auto& v : regime_variables(r)) out.push_back({v.key, std::move(v.value)});
+  return out;
+}
 
 std::vector<ChannelMismatch> locate(const Replay& r, const std::vector<double>& res, const Weights& w,
                                     double window_s, double threshold) {
@@ -125,6 +132,7 @@ std::vector<ChannelMismatch> locate(const Replay& r, const std::vector<double>& 
       if (std::abs(a - 0.5) > best) {
         best = std::abs(a - 0.5);
         m.regime = a > 0.5 ? g.high : g.low;
+        m.regime_variable = g.key;
         m.regime_auc = a > 0.5 ? a : 1.0 - a;
       }
     }

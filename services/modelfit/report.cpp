@@ -34,6 +34,37 @@ std::string svg_plot(const std::vector<double>& t, const double* before, const d
   return s.str();
 }
 
+// Points (x, y) of two series against one x, as a scatter with axes' ranges printed; at most about
+// 1500 points each. diagonal: draw y = x (predicted against recorded).
+std::string svg_scatter(const std::vector<double>& x, const std::vector<const double*>& ys, const std::vector<const char*>& colours,
+                        const std::vector<uint8_t>& valid, const std::string& title, const std::string& x_label,
+                        const std::string& y_label, bool diagonal) {
+  const double w = 420, h = 300;
+  const size_t n = x.size();
+  double xlo = HUGE_VAL, xhi = -HUGE_VAL, ylo = HUGE_VAL, yhi = -HUGE_VAL;
+  for (size_t k = 0; k < n; ++k) {
+    if (!valid[k]) continue;
+    xlo = std::min(xlo, x[k]), xhi = std::max(xhi, x[k]);
+    for (const double* y : ys) ylo = std::min(ylo, y[k]), yhi = std::max(yhi, y[k]);
+  }
+  if (!(xhi > xlo)) xhi = xlo + 1;
+  if (!(yhi > ylo)) yhi = ylo + 1;
+  if (diagonal) xlo = ylo = std::min(xlo, ylo), xhi = yhi = std::max(xhi, yhi);
+  auto px = [&](double v) { return (v - xlo) / (xhi - xlo) * w; };
+  auto py = [&](double v) { return h - (v - ylo) / (yhi - ylo) * h; };
+  const size_t step = std::max<size_t>(1, n / 1500);
+  std::ostringstream s;
+  s << "<div style='display:inline-block;margin:4px'><h4>" << title << "</h4><svg width='" << w << "' height='" << h
+    << "' style='border:1px solid #ccc'>";
+  if (diagonal) s << "<line x1='0' y1='" << h << "' x2='" << w << "' y2='0' stroke='#c33' stroke-width='1'/>";
+  for (size_t i = 0; i < ys.size(); ++i)
+    for (size_t k = 0; k < n; k += step)
+      if (valid[k]) s << "<circle cx='" << px(x[k]) << "' cy='" << py(ys[i][k]) << "' r='1' fill='" << colours[i] << "'/>";
+  s << "</svg><br><small>x: " << x_label << " " << xlo << " .. " << xhi << "; y: " << y_label << " " << ylo << " .. "
+    << yhi << "</small></div>";
+  return s.str();
+}
+
 }  // namespace
 
 std::string write_report(const Diagnosis& d, const nlohmann::json& summary, const std::string& dir) {
@@ -81,6 +112,28 @@ std::string write_report(const Diagnosis& d, const nlohmann::json& summary, cons
   html << "</ul><h2>Residuals</h2>";
   for (size_t c = 0; c < d.channels.size() && n > 1; ++c)
     html << svg_plot(d.t, d.before.data() + c * n, d.after.data() + c * n, n, d.channels[c]);
+  // Residual against the variable of the regime that singles out each channel's mismatch.
+  html << "<h2>Residual against the regime</h2><p>grey: nominal, blue: with the fitted effects (held-out, windowed)</p>";
+  for (const auto& m : d.mismatch) {
+    const auto c = static_cast<size_t>(std::find(d.channels.begin(), d.channels.end(), m.channel) - d.channels.begin());
+    // A mismatch no regime singles out (present throughout) is shown against time.
+    const std::string var = m.regime_variable.empty() ? "time_s" : m.regime_variable;
+    const auto g = d.regimes.find(var);
+    if (c >= d.channels.size() || g == d.regimes.end() || g->second.size() != n || d.valid.size() != n) continue;
+    html << svg_scatter(g->second, {d.before.data() + c * n, d.after.data() + c * n}, {"#999", "#1f6fd1"}, d.valid,
+                        m.channel + " against " + var + " (" + m.regime + ")", var,
+                        "residual", false);
+  }
+  // Predicted against recorded: on the diagonal where the model is right.
+  if (d.measured.size() == d.channels.size() * n && d.predicted_after.size() == d.measured.size() && d.valid.size() == n) {
+    html << "<h2>Predicted against recorded</h2><p>held-out prediction with the fitted effects; red: y = x</p>";
+    for (size_t c = 0; c < d.channels.size(); ++c) {
+      const std::vector<double> rec(d.measured.begin() + static_cast<std::ptrdiff_t>(c * n),
+                                    d.measured.begin() + static_cast<std::ptrdiff_t>((c + 1) * n));
+      html << svg_scatter(rec, {d.predicted_after.data() + c * n}, {"#1f6fd1"}, d.valid, d.channels[c], "recorded",
+                          "predicted", true);
+    }
+  }
   html << "</body>";
   return html ? "" : (path / "index.html").string() + ": write failed";
 }

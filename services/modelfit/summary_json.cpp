@@ -22,7 +22,8 @@ nlohmann::json to_json(const Diagnosis& d) {
     nlohmann::json seg = nlohmann::json::array();
     for (const auto& [a, b] : m.segments) seg.push_back({a, b});
     j["mismatch"].push_back({{"channel", m.channel}, {"segments", seg}, {"regime", m.regime},
-                             {"regime_auc", m.regime_auc}, {"fraction", m.fraction}});
+                             {"regime_auc", m.regime_auc}, {"regime_variable", m.regime_variable},
+                             {"fraction", m.fraction}});
   }
   j["effects"] = nlohmann::json::array();
   for (const auto& e : d.effects)

@@ -65,7 +65,20 @@ TEST(FlightFitCli, JsonWriteModelAndReport) {
   EXPECT_FALSE(fitted.effects.thrust_scale.enabled);
   EXPECT_NEAR(fitted.effects.mass_error.payload_kg, 0.12, 0.15 * 0.12);
   EXPECT_TRUE(fs::exists(dir / "report" / "index.html"));
-  EXPECT_NE(slurp(dir / "report" / "index.html").find("<svg"), std::string::npos);
+  const auto html = slurp(dir / "report" / "index.html");
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  // The residual against the regime variable of a mismatch, and predicted against recorded with
+  // one scatter per channel.
+  EXPECT_NE(html.find("Residual against the regime"), std::string::npos);
+  for (const auto& m : j["mismatch"]) {
+    const auto var = m["regime_variable"].get<std::string>();
+    EXPECT_NE(html.find("<h4>" + m["channel"].get<std::string>() + " against " + (var.empty() ? "time_s" : var)),
+              std::string::npos)
+        << m["channel"];
+  }
+  EXPECT_NE(html.find("Predicted against recorded"), std::string::npos);
+  EXPECT_NE(html.find("<h4>force_z</h4>"), std::string::npos);
+  EXPECT_NE(html.find("<circle"), std::string::npos);
 
   // tf: a first-order step response written as two CSV columns.
   {
