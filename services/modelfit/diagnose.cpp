@@ -178,14 +178,16 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
     std::sort(tried.begin(), tried.end(), [](const Tried& a, const Tried& b) { return a.bic_gain > b.bic_gain; });
     bool accepted_any = false;
     int validated = 0;
+    // Every candidate of this round was fitted after the set as it stood when the round began (the
+    // set grows below once one is accepted, and must not shift where the others' parameters sit).
+    size_t at = 0;
+    for (const auto* s : current) at += s->params.size();
     for (size_t ti = 0; ti < tried.size(); ++ti) {
       const auto& t = tried[ti];
       Candidate c;
       c.round = round;
       c.name = t.spec->name;
       c.bic_gain = t.bic_gain;
-      size_t at = 0;
-      for (const auto* s : current) at += s->params.size();
       for (size_t p = 0; p < t.spec->params.size(); ++p) {
         c.params[t.spec->params[p].name] = t.fit.params[at + p];
         const double se = t.fit.stderr_[at + p];

@@ -148,6 +148,16 @@ TEST_P(OneEffect, IsNamedWithItsParameters) {
     }
   EXPECT_GE(d.improvement, 0.5);
   EXPECT_FALSE(d.mismatch.empty());
+  // The evidence reports each candidate's own fitted parameters: within the catalogue's bounds.
+  for (const auto& cand : d.candidates)
+    for (const auto& spec : mf::catalogue(fm::VehicleModel{}))
+      if (spec.name == cand.name)
+        for (const auto& ps : spec.params)
+          if (cand.params.count(ps.name)) {
+            const double v = cand.params.at(ps.name);
+            EXPECT_TRUE(v >= ps.lower - 1e-9 && v <= ps.upper + 1e-9)
+                << "round " << cand.round << " " << cand.name << "." << ps.name << " = " << v;
+          }
 }
 
 INSTANTIATE_TEST_SUITE_P(Synthetic, OneEffect, ::testing::ValuesIn(cases()),
