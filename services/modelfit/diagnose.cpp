@@ -196,10 +196,11 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         const double z = std::abs(t.fit.params[at + p] - nominal_value(*t.spec, p, nominal)) / se;
         if (std::isfinite(z)) c.max_z = std::max(c.max_z, z);
       }
-      // Candidates are cross-validated in BIC order until one is accepted (at most three per round,
+      // Candidates are cross-validated in BIC order until one is accepted (at most max_validated per round,
       // which bounds the cost); the rest are recorded with their BIC evidence.
-      if (accepted_any || validated >= 3) {
-        c.note = accepted_any ? "lower BIC gain than the effect accepted in this round" : "not cross-validated (three were)";
+      if (accepted_any || validated >= opts.max_validated) {
+        c.note = accepted_any ? "lower BIC gain than the effect accepted in this round"
+                              : "not cross-validated (" + std::to_string(opts.max_validated) + " were)";
         out.candidates.push_back(c);
         continue;
       }

@@ -31,6 +31,10 @@ struct DiagnoseOptions {
   double window_s = 0.1;       // averaging window of the systematic residual
   double threshold = 4.0;      // mismatch: times the averaged noise floor
   double min_window_gain = 0.2;
+  // Candidates cross-validated per round, in BIC order, until one is accepted. With twelve effects
+  // several look-alikes of an effect already named can outscore (in BIC) a real one that is
+  // weaker: three per round left the rotor drag of slow real flights untested.
+  int max_validated = 5;
   std::function<void(const std::string& what, double fraction)> progress;
 };
 
