@@ -19,8 +19,8 @@ std::string needs_motion(const Replay& r) {
 
 std::string always(const Replay&) { return {}; }
 
-// The effects added for issue 7's second part: quadratic drag, centre-of-gravity offset, battery
-// sag, rotor inertia, wind and a weak motor.
+// The second half of the catalogue (the first six are in catalogue() below): quadratic drag,
+// centre-of-gravity offset, battery sag, rotor inertia, wind and a weak motor.
 void add_second_catalogue(const fm::VehicleModel& m, std::vector<EffectSpec>& c) {
   const double rho = m.effects.quadratic_drag.air_density_kgpm3;
   c.push_back({"quadratic_drag",
