@@ -1,7 +1,10 @@
 #include "diagnose.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace flight::modelfit {
 
@@ -10,12 +13,7 @@ namespace fm = flight::model;
 namespace {
 
 // Nominal value of a parameter: what the effect has when the nominal model is right.
-double nominal_value(const EffectSpec& e, size_t i, const fm::VehicleModel& m) {
-  if (e.name == "motor_lag") return m.motor_time_constant_s;
-  if (e.name == "thrust_scale") return 1.0;
-  (void)i;
-  return 0.0;  // drag, delay, payload, ground-effect radius: none
-}
+double nominal_value(const EffectSpec& e, size_t i, const fm::VehicleModel&) { return e.params[i].nominal; }
 
 std::vector<uint8_t> block_mask(size_t n, int folds, int fold, bool inside) {
   std::vector<uint8_t> m(n);
@@ -88,6 +86,11 @@ double windowed_ms(const Replay& r, const std::vector<double>& res, const Weight
 
 }  // namespace
 
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+}
+
 std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, const DiagnoseOptions& opts,
                      Diagnosis& out) {
   out = Diagnosis{};
@@ -138,6 +141,19 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
       if (!e.group.empty() &&
           std::any_of(current.begin(), current.end(), [&](const EffectSpec* s) { return s->group == e.group; }))
         continue;
+      if (!e.needs_one_of.empty() &&
+          std::none_of(current.begin(), current.end(), [&](const EffectSpec* s) {
+            return std::find(e.needs_one_of.begin(), e.needs_one_of.end(), s->name) != e.needs_one_of.end();
+          })) {
+        Candidate c;
+        c.round = round;
+        c.name = e.name;
+        c.note = "not a candidate yet: needs one of";
+        for (const auto& n : e.needs_one_of) c.note += " " + n;
+        c.note += " in the set";
+        out.candidates.push_back(c);
+        continue;
+      }
       auto set = current;
       set.push_back(&e);
       // Start the effects already found where they were; the new one at each of its starts.
@@ -162,14 +178,16 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
     std::sort(tried.begin(), tried.end(), [](const Tried& a, const Tried& b) { return a.bic_gain > b.bic_gain; });
     bool accepted_any = false;
     int validated = 0;
+    // Every candidate of this round was fitted after the set as it stood when the round began (the
+    // set grows below once one is accepted, and must not shift where the others' parameters sit).
+    size_t at = 0;
+    for (const auto* s : current) at += s->params.size();
     for (size_t ti = 0; ti < tried.size(); ++ti) {
       const auto& t = tried[ti];
       Candidate c;
       c.round = round;
       c.name = t.spec->name;
       c.bic_gain = t.bic_gain;
-      size_t at = 0;
-      for (const auto* s : current) at += s->params.size();
       for (size_t p = 0; p < t.spec->params.size(); ++p) {
         c.params[t.spec->params[p].name] = t.fit.params[at + p];
         const double se = t.fit.stderr_[at + p];
@@ -178,10 +196,11 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         const double z = std::abs(t.fit.params[at + p] - nominal_value(*t.spec, p, nominal)) / se;
         if (std::isfinite(z)) c.max_z = std::max(c.max_z, z);
       }
-      // Candidates are cross-validated in BIC order until one is accepted (at most three per round,
+      // Candidates are cross-validated in BIC order until one is accepted (at most max_validated per round,
       // which bounds the cost); the rest are recorded with their BIC evidence.
-      if (accepted_any || validated >= 3) {
-        c.note = accepted_any ? "lower BIC gain than the effect accepted in this round" : "not cross-validated (three were)";
+      if (accepted_any || validated >= opts.max_validated) {
+        c.note = accepted_any ? "lower BIC gain than the effect accepted in this round"
+                              : "not cross-validated (" + std::to_string(opts.max_validated) + " were)";
         out.candidates.push_back(c);
         continue;
       }
@@ -195,6 +214,7 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         for (const auto* e : set)
           for (size_t p = 0; p < e->params.size(); ++p, ++q) {
             const auto& ps = e->params[p];
+            if (ps.fixed) continue;
             const double v = t.fit.params[q], span = ps.upper - ps.lower, nom = nominal_value(*e, p, nominal);
             const bool low = v - ps.lower < 1e-6 * span && std::abs(ps.lower - nom) > 1e-9 * span;
             const bool high = ps.upper - v < 1e-6 * span && std::abs(ps.upper - nom) > 1e-9 * span;
@@ -276,6 +296,11 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
   }
   out.improvement = seg_before > 0 ? 1.0 - std::sqrt(seg_after / seg_before) : out.improvement_whole;
   out.t = r.t_mid;
+  out.valid = r.valid;
+  out.measured = r.measured_all;
+  out.predicted_after.resize(out.measured.size());
+  for (size_t i = 0; i < out.measured.size(); ++i) out.predicted_after[i] = out.measured[i] - cv_cur.residual[i];
+  for (auto& g : regime_series(r)) out.regimes[g.key] = std::move(g.value);
   out.missing_physics = !current.empty();
   out.fitted = cur_fit.effects;
   size_t at = 0;

@@ -31,6 +31,10 @@ struct DiagnoseOptions {
   double window_s = 0.1;       // averaging window of the systematic residual
   double threshold = 4.0;      // mismatch: times the averaged noise floor
   double min_window_gain = 0.2;
+  // Candidates cross-validated per round, in BIC order, until one is accepted. With twelve effects
+  // several look-alikes of an effect already named can outscore (in BIC) a real one that is
+  // weaker: three per round left the rotor drag of slow real flights untested.
+  int max_validated = 5;
   std::function<void(const std::string& what, double fraction)> progress;
 };
 
@@ -66,7 +70,17 @@ struct Diagnosis {
   model::ModelEffects fitted;  // the effects to write into the model file
   // Held-out residual (windowed) before and after, per channel, for the report.
   std::vector<double> t, before, after;
+  // For the report's scatter plots, per channel (c * n + k): the recorded value and the held-out
+  // prediction with the fitted effects; the regime variables by key; which intervals count.
+  std::vector<double> measured, predicted_after;
+  std::map<std::string, std::vector<double>> regimes;
+  std::vector<uint8_t> valid;
 };
+
+// For a process that runs diagnoses: keeps the memory the fit frees in the process instead of
+// handing it back to the kernel. Every evaluation allocates and frees buffers of the recording's
+// size; returned pages come back zero-filled through page faults, which cost a quarter of the time.
+void keep_freed_memory();
 
 std::string diagnose(const FlightLog& log, const model::VehicleModel& nominal, const DiagnoseOptions& opts,
                      Diagnosis& out);
