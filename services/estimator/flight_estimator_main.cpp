@@ -8,6 +8,7 @@
 // (sample_stamp_ns is the time of the state). Lockstep: the estimate for step k is published
 // once both the IMU sample and the mocap message of step k are in, so the answer never depends
 // on which arrived first, and stamped with the step's simulated time.
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <map>
@@ -181,7 +182,25 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   spdlog::info("{} mode, mocap timeout {} s", lockstep ? "lockstep" : "real-time", mocap_timeout_s);
-  while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // A dead or unmatched motion-capture source must be visible in the log, not only as estimates
+  // flightd refuses: say when poses stop (or never start) and when they come back.
+  const int64_t started_ns = flight::rt::monotonic_ns();
+  bool mocap_missing = false;
+  while (!g_stop.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (lockstep) continue;
+    std::lock_guard<std::mutex> l(filter_m);
+    const int64_t last = filter.stats().last_mocap_sample_ns;
+    const double age_s = static_cast<double>(flight::rt::monotonic_ns() - (last > 0 ? last : started_ns)) * 1e-9;
+    if (!mocap_missing && age_s > std::max(1.0, 4 * mocap_timeout_s)) {
+      mocap_missing = true;
+      spdlog::warn("no motion-capture pose for {:.1f} s ({} used so far): estimates are marked invalid", age_s,
+                   filter.stats().mocap_used);
+    } else if (mocap_missing && age_s <= mocap_timeout_s) {
+      mocap_missing = false;
+      spdlog::info("motion-capture poses are back");
+    }
+  }
   participant->close(imu_r);
   participant->close(mocap_r);
   std::lock_guard<std::mutex> l(filter_m);

@@ -7,6 +7,13 @@ using namespace eprosima::fastdds::dds;
 namespace {
 template <typename Qos>
 void apply(Qos& q, QosKind k) {
+  // Data sharing (Fast DDS's zero-copy delivery between processes, on by default for our
+  // fixed-size types) is off: in Fast DDS 2.9 a reader that opens a writer's segment while the
+  // host is slow can abort on an assertion in ReaderPool::init_shared_segment, and a reader that
+  // restarts next to a running writer may never be fed again — both seen with systemd restarting
+  // a process. The shared-memory transport still carries every local sample; our messages are
+  // below 1 kB, so the one extra copy is not measurable against the loop period.
+  q.data_sharing().off();
   switch (k) {
     case QosKind::sensor:
       q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;

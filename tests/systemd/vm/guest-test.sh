@@ -75,11 +75,12 @@ check_hover() {
   fi
 }
 # flight_failed NAME WHY: a flight that could not even start. Starved (see check_hover; a flightd
-# too busy to answer flightctl in time counts as 999 ms): skipped with the numbers; otherwise a
-# failure.
+# too busy to answer flightctl in time, for the stats or for the request that failed, counts as
+# 999 ms): skipped with the numbers; otherwise a failure.
 flight_failed() {
   local age
   age=$(input_age_p99_ms)
+  grep -q "did not reply within" <<< "$2" && age=999
   if [ "$age" -gt 100 ]; then
     skip "$1" "$2; input age p99 $age ms: the emulated CPU is too starved to fly in real time"
   else
@@ -90,7 +91,8 @@ start_counters() { read -r c0 o0 <<< "$(counters)"; ctl stats --reset > /dev/nul
 mode_is() { ctl --json status 2> /dev/null | grep -Eq "\"mode\": ?\"$1\""; }
 fly() {
   wait_for 60 ctl arm || { ctl --json stats > "$share/stats-$(date +%s).json" 2>&1; echo "arm refused: $(ctl arm 2>&1)"; return 1; }
-  ctl mission /etc/flight/missions/hover_long.yaml > /dev/null 2>&1 || { echo "mission refused: $(ctl mission /etc/flight/missions/hover_long.yaml 2>&1)"; return 1; }
+  local out
+  out=$(ctl mission /etc/flight/missions/hover_long.yaml 2>&1) || { echo "mission refused: $out"; return 1; }
 }
 
 note "guest: $(uname -r), $(nproc) vCPU, boot to multi-user: $(systemd-analyze 2> /dev/null | head -1)"
@@ -214,7 +216,8 @@ fi
 # --- the plugin's file removed mid-flight ---
 wait_for 30 all_active
 start_counters
-fly > /dev/null
+flying=1
+why=$(fly) || { flying=0; flight_failed plugin-rm-fly "$why"; }
 sleep 8
 pid=$(prop flightd MainPID)
 since=$(date '+%Y-%m-%d %H:%M:%S')
@@ -222,7 +225,7 @@ mv /usr/lib/flight/plugins/pid_cascade.so /root/pid_cascade.so
 sleep 5
 if [ "$(prop flightd MainPID)" = "$pid" ] && all_active; then
   pass "plugin removed: nothing crashed, flightd kept its pid"
-  check_hover "plugin removed: still flying"
+  [ $flying = 0 ] || check_hover "plugin removed: still flying"
 elif journalctl -u flightd --since "$since" --no-pager -o cat | grep -q "Watchdog timeout"; then
   # The loop stalled for want of CPU and the watchdog restarted flightd, which then rightly
   # refused to start without its plugin (exit 3, not restarted): nothing crashed of the removal.

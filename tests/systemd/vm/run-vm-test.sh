@@ -61,6 +61,13 @@ nfail=$(grep -c '^FAIL' "$share/results" || true)
 nskip=$(grep -c '^SKIP' "$share/results" || true)
 nknown=$(grep -c '^KNOWN' "$share/results" || true)
 echo "$passed passed, $nfail failed, $nskip skipped ($nknown known limits)"
+if [ "$nfail" -gt 0 ] && [ -s "$share/journal.txt" ]; then
+  # The whole journal stays in the build tree; the lines that usually explain a failure go to
+  # the test's output, where a CI log shows them.
+  echo "run-vm-test: the flight units' warnings, errors and exits from the guest's journal:"
+  grep -E 'flightd\[|flight-[a-z]+\[|flight[a-z-]*\.service: (Main process|Failed|Watchdog)' "$share/journal.txt" \
+    | grep -iE 'warn|error|assert|terminate|abort|exited|failed|watchdog|refused' | tail -40
+fi
 [ "$last" = "0 failed" ] && [ "$nfail" -eq 0 ] && exit 0
 [ "$nfail" -gt 0 ] || echo "run-vm-test: the guest script stopped before its end (see $build/systemd-vm-journal.txt)"
 exit 1
