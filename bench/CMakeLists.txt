@@ -21,3 +21,8 @@ add_custom_target(bench_seed001_network
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/seed001_network.sh ${PROJECT_BINARY_DIR} 3
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_state_feedback_observer
   USES_TERMINAL COMMENT "seed 001's network: 35 ms poses, exponential 30 ms delay, with and without delay compensation")
+# What DDS-Security costs per hop and per lockstep flight (issue: systemd deployment, hardened).
+add_custom_target(bench_security_cost
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/security_cost.sh ${PROJECT_BINARY_DIR} 3
+  DEPENDS flight-dds-ping flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade
+  USES_TERMINAL COMMENT "one-hop latency and lockstep flight time, open and with DDS-Security")

@@ -339,8 +339,9 @@ int main(int argc, char** argv) {
   }
   loop.start();
   manager->start();
-  spdlog::info("running at {} Hz in {} mode on DDS domain {}", cfg.loop_rate_hz,
-               cfg.time_mode == TimeMode::lockstep ? "lockstep" : "real-time", dom);
+  spdlog::info("running at {} Hz in {} mode on DDS domain {}{}", cfg.loop_rate_hz,
+               cfg.time_mode == TimeMode::lockstep ? "lockstep" : "real-time", dom,
+               participant->secure_identity().empty() ? "" : ", DDS-Security on as '" + participant->secure_identity() + "'");
   ServiceNotifier notifier({cfg.time_mode == TimeMode::realtime, 0.1, cfg.loop_rate_hz});
   notifier.ready(controller_name.empty() ? "running without a controller" : "running " + controller_name);
 

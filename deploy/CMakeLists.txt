@@ -8,6 +8,8 @@ install(FILES
 install(FILES models/quadrotor.yaml models/heli2dof.yaml DESTINATION ${FLIGHT_ETC_DIR}/models)
 install(FILES missions/default.yaml missions/hover_long.yaml DESTINATION ${FLIGHT_ETC_DIR}/missions)
 install(FILES network/80-flight-can0.network DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
+# DDS-Security keys for this vehicle (README, "DDS-Security"): flight-make-keys /etc/flight/security.
+install(PROGRAMS security/make-keys.sh DESTINATION sbin RENAME flight-make-keys)
 
 # dpkg keeps an operator's edits to these across upgrades only if it knows them as conffiles.
 set(conffiles
@@ -33,6 +35,8 @@ set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # useradd (postinst) comes from passwd.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "passwd")
+# flight-make-keys needs openssl; a vehicle that runs without DDS-Security does not.
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "openssl")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
   ${CMAKE_CURRENT_BINARY_DIR}/debian/conffiles ${CMAKE_CURRENT_BINARY_DIR}/debian/postinst
   ${CMAKE_CURRENT_BINARY_DIR}/debian/prerm ${CMAKE_CURRENT_BINARY_DIR}/debian/postrm)

@@ -19,6 +19,8 @@ packages=(
   # the socketcan-vm test (tests/can/vm: a busybox guest with the CAN modules of Debian's kernel,
   # which depmod indexes) and the CAN frame fuzz target (clang with libFuzzer)
   can-utils kmod clang libclang-rt-14-dev
+  # DDS-Security's keys and signed permissions (deploy/security/make-keys.sh)
+  openssl
 )
 # The recorder's external-reader test runs node with @mcap/core (npm installs it into the build
 # tree). Only when missing: a node installed another way already brings its own npm.

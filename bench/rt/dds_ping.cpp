@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <mutex>
 #include <thread>
 
@@ -23,11 +24,17 @@ constexpr const char* kPong = "bench/pong";
 int run_pong(int domain) {
   std::string err;
   auto p = dds::Participant::create(domain, "flight-bench-pong", err);
-  if (!p) return 4;
+  if (!p) {
+    std::fprintf(stderr, "pong: %s\n", err.c_str());
+    return 4;
+  }
   auto w = p->writer<msg::ImuSample, msg::ImuSamplePubSubType>(kPong, dds::QosKind::sensor, err);
   auto r = p->reader<msg::ImuSample, msg::ImuSamplePubSubType>(kPing, dds::QosKind::sensor,
                                                                 [&](const msg::ImuSample& s) { w->write(s); }, err);
-  if (!w || !r) return 4;
+  if (!w || !r) {
+    std::fprintf(stderr, "pong: %s\n", err.c_str());
+    return 4;
+  }
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   while (!g_pong_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -39,7 +46,10 @@ std::vector<double> run_ping(int domain, double seconds, double rate_hz) {
   std::vector<double> out;
   std::string err;
   auto p = dds::Participant::create(domain, "flight-bench-ping", err);
-  if (!p) return out;
+  if (!p) {
+    std::fprintf(stderr, "ping: %s\n", err.c_str());
+    return out;
+  }
   std::mutex m;
   auto w = p->writer<msg::ImuSample, msg::ImuSamplePubSubType>(kPing, dds::QosKind::sensor, err);
   auto r = p->reader<msg::ImuSample, msg::ImuSamplePubSubType>(
@@ -50,7 +60,10 @@ std::vector<double> run_ping(int domain, double seconds, double rate_hz) {
         out.push_back(rtt_us / 2.0);
       },
       err);
-  if (!w || !r) return out;
+  if (!w || !r) {
+    std::fprintf(stderr, "ping: %s\n", err.c_str());
+    return out;
+  }
   if (!dds::wait_until([&] { return w->matched() > 0 && r->matched() > 0; }, std::chrono::seconds(10))) return out;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // both directions matched
   {

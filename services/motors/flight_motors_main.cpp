@@ -124,6 +124,8 @@ int main(int argc, char** argv) {
     spdlog::error("{}", err);
     return 4;
   }
+  if (!participant->secure_identity().empty())
+    spdlog::info("DDS-Security on as '{}': only permitted writers reach the ESCs", participant->secure_identity());
   using flight::dds::QosKind;
   namespace topic = flight::dds::topic;
   std::mutex m;

@@ -21,6 +21,7 @@ need() {
 for b in flightd flightctl flight-estimator flight-mocap flight-sim flight-recorder flight-motors; do need "usr/bin/$b" root/root; done
 for p in pid_cascade lqr state_feedback_observer lpf_pid; do need "usr/lib/flight/plugins/$p.so" root/root; done
 need usr/lib/flight/plugins root/root
+need usr/sbin/flight-make-keys root/root
 for u in flightd flight-estimator flight-mocap flight-sim flight-recorder flight-motors; do need "usr/lib/systemd/system/$u.service"; done
 for t in flight flight-hardware flight-simulation; do need "usr/lib/systemd/system/$t.target"; done
 for f in flightd.yaml flight.env flight-sim.env models/quadrotor.yaml models/heli2dof.yaml missions/default.yaml; do need "etc/flight/$f" root/root; done

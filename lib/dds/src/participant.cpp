@@ -5,6 +5,8 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
+#include "flight/dds/security.hpp"
+
 namespace flight::dds {
 
 using namespace eprosima::fastdds::dds;
@@ -27,9 +29,16 @@ std::unique_ptr<Participant> Participant::create(int domain, const std::string& 
   p->domain_ = domain;
   DomainParticipantQos pq = PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
+  SecuritySettings sec;
+  if (!security_settings(name, sec, err)) return nullptr;
+  for (const auto& [k, v] : sec.properties) pq.properties().properties().emplace_back(k, v);
+  p->secure_identity_ = sec.enabled ? sec.identity : std::string();
   p->participant_ = DomainParticipantFactory::get_instance()->create_participant(domain, pq);
   if (!p->participant_) {
     err = "cannot create a DDS participant on domain " + std::to_string(domain);
+    if (sec.enabled)
+      err += " with DDS-Security as '" + sec.identity +
+             "' (a certificate not signed by the CA, expired, or permissions not signed by it?)";
     return nullptr;
   }
   p->publisher_ = p->participant_->create_publisher(PUBLISHER_QOS_DEFAULT);

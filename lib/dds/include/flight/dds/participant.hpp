@@ -84,7 +84,7 @@ class Participant {
     if (!t) return nullptr;
     auto* w = publisher_->create_datawriter(t, writer_qos(kind));
     if (!w) {
-      err = "cannot create a writer on " + topic;
+      err = "cannot create a writer on " + topic + denied_hint("publish");
       return nullptr;
     }
     return std::unique_ptr<Writer<T>>(new Writer<T>(w));
@@ -98,7 +98,7 @@ class Participant {
     std::unique_ptr<Reader<T>> rd(new Reader<T>(std::move(cb)));
     rd->reader_ = subscriber_->create_datareader(t, reader_qos(kind), rd.get());
     if (!rd->reader_) {
-      err = "cannot create a reader on " + topic;
+      err = "cannot create a reader on " + topic + denied_hint("subscribe");
       return nullptr;
     }
     return rd;
@@ -117,6 +117,8 @@ class Participant {
   }
 
   [[nodiscard]] int domain() const { return domain_; }
+  // The DDS-Security identity this participant authenticated as; empty when security is off.
+  [[nodiscard]] const std::string& secure_identity() const { return secure_identity_; }
 
  private:
   Participant() = default;
@@ -138,6 +140,11 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   int domain_ = 0;
+  std::string secure_identity_;
+  std::string denied_hint(const char* what) const {
+    return secure_identity_.empty() ? std::string()
+                                    : " (DDS-Security: identity '" + secure_identity_ + "' may not " + what + " it?)";
+  }
 };
 
 }  // namespace flight::dds

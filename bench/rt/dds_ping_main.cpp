@@ -1,0 +1,36 @@
+// flight-dds-ping: the bare one-hop Fast DDS ping-pong of dds_ping.cpp as its own program, so that
+// a script can run the two ends as separate processes under different DDS settings (security on
+// or off, see bench/net/security_cost.sh).
+//   flight-dds-ping pong --domain D          echoes until SIGTERM
+//   flight-dds-ping ping --domain D [--seconds S] [--rate HZ]
+//                                            prints one-way latencies: n p50 p90 p99 p999 max (us)
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "dds_ping.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight-dds-ping: one-hop Fast DDS latency, ping and pong in separate processes"};
+  int domain = 0;
+  double seconds = 5.0, rate = 500.0;
+  app.require_subcommand(1);
+  auto* pong = app.add_subcommand("pong", "echo every ping until SIGTERM");
+  auto* ping = app.add_subcommand("ping", "send pings, print one-way latency percentiles");
+  for (auto* c : {pong, ping}) c->add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  ping->add_option("--seconds", seconds, "how long to send")->check(CLI::PositiveNumber);
+  ping->add_option("--rate", rate, "pings per second")->check(CLI::Range(1.0, 10000.0));
+  CLI11_PARSE(app, argc, argv);
+  if (pong->parsed()) return flight::bench::run_pong(domain);
+  std::vector<double> us = flight::bench::run_ping(domain, seconds, rate);
+  if (us.empty()) {
+    std::fprintf(stderr, "flight-dds-ping: no pong answered on domain %d\n", domain);
+    return 1;
+  }
+  std::sort(us.begin(), us.end());
+  auto q = [&](double p) { return us[std::min(us.size() - 1, static_cast<size_t>(p * static_cast<double>(us.size())))]; };
+  std::printf("%zu %.1f %.1f %.1f %.1f %.1f\n", us.size(), q(0.5), q(0.9), q(0.99), q(0.999), us.back());
+  return 0;
+}
