@@ -32,3 +32,8 @@ flight_add_test(sitl_controllers_test LABEL integration SOURCES sitl_controllers
 target_compile_definitions(sitl_controllers_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>"
   FLIGHT_PLUGIN_BUILD_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
 add_dependencies(sitl_controllers_test flight-sitl flight-sim flight-mocap flight-estimator flightd ${_flight_ctl_plugins})
+# Seeds 001 and 004's numbers and delay margins (services/design/papers_seed001_004.hpp).
+flight_add_test(papers_seed001_004_test LABEL papers SOURCES papers_seed001_004_test.cpp
+  LIBS flight_papers flight::control flight::model nlohmann_json::nlohmann_json)
+target_compile_definitions(papers_seed001_004_test PRIVATE FLIGHT_DESIGN="$<TARGET_FILE:flight-design>")
+add_dependencies(papers_seed001_004_test flight-design)
