@@ -141,7 +141,9 @@ std::string recover(const std::string& in, const std::string& out, RecoverReport
   if (auto e = r.open(in, {.allow_truncated = true}); !e.empty()) return e;
   report.warning = r.warning();
   rec::WriterOptions opts;
-  opts.compression = !r.chunks().empty() && r.chunks()[0].compression.empty() ? rec::Compression::none : rec::Compression::zstd;
+  // The original's compression (the reader read it, so it is one we write); zstd when no chunk says.
+  if (r.chunks().empty() || !rec::parse_compression(r.chunks()[0].compression, opts.compression))
+    opts.compression = rec::Compression::zstd;
   opts.chunk_duration_ns = UINT64_MAX / 2;  // boundaries come from the original chunks
   opts.chunk_size = SIZE_MAX / 2;
   opts.library = r.library().empty() ? "flight-rec" : r.library() + " (recovered)";

@@ -27,7 +27,7 @@ if(FLIGHT_CLANGXX)
     ${PROJECT_SOURCE_DIR}/lib/rec/src/mcap_format.cpp)
   add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzzer
     COMMAND ${FLIGHT_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -I${PROJECT_SOURCE_DIR}/lib/rec/include
-      ${fuzz_src} -lz -lzstd -o ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzzer
+      ${fuzz_src} -lz -lzstd -llz4 -o ${CMAKE_CURRENT_BINARY_DIR}/mcap_reader_fuzzer
     DEPENDS ${fuzz_src}
     COMMENT "clang libFuzzer: mcap_reader_fuzz"
     VERBATIM)

@@ -76,7 +76,11 @@ TEST_P(RoundTrip, EveryMessageComesBackInOrder) {
   ASSERT_EQ(r.metadata().size(), 1u);
   EXPECT_EQ(r.metadata()[0].values.at("software_version"), "test");
   EXPECT_EQ(r.chunks().size(), 10u);  // 10 s of messages in 1 s chunks
-  for (const auto& c : r.chunks()) EXPECT_EQ(c.compression, GetParam() == Compression::zstd ? "zstd" : "");
+  for (const auto& c : r.chunks()) {
+    EXPECT_EQ(c.compression, compression_name(GetParam()));
+    // Payloads repeat with period 13: anything that compresses at all makes them smaller.
+    if (GetParam() != Compression::none) EXPECT_LT(c.compressed, c.uncompressed);
+  }
   ASSERT_EQ(r.messages().size(), 1000u);
   for (uint32_t i = 0; i < 1000; ++i) {
     const auto& m = r.messages()[i];
@@ -88,7 +92,71 @@ TEST_P(RoundTrip, EveryMessageComesBackInOrder) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Compressions, RoundTrip, ::testing::Values(Compression::zstd, Compression::none));
+INSTANTIATE_TEST_SUITE_P(Compressions, RoundTrip, ::testing::Values(Compression::zstd, Compression::lz4, Compression::none));
+
+TEST(McapReader, Lz4ChunkIsAStandardLz4Frame) {
+  // Written with LZ4's own frame API: our reader must take any conforming frame, not only ours.
+  const auto path = tmp("lz4.mcap");
+  ASSERT_EQ(write_file(path, Compression::lz4, 300), "");
+  McapReader r;
+  ASSERT_EQ(r.open(path), "");
+  ASSERT_FALSE(r.chunks().empty());
+  const auto bytes = slurp(path);
+  const auto& c = r.chunks()[0];
+  // Frame magic 0x184D2204 (little-endian) at the start of the chunk's records: after opcode,
+  // length, start, end, uncompressed size, CRC, the compression string and the records length.
+  const size_t body = c.offset + 9 + 8 + 8 + 8 + 4 + 4 + 3 + 8;
+  ASSERT_LT(body + 4, bytes.size());
+  EXPECT_EQ(bytes[body], 0x04);
+  EXPECT_EQ(bytes[body + 1], 0x22);
+  EXPECT_EQ(bytes[body + 2], 0x4D);
+  EXPECT_EQ(bytes[body + 3], 0x18);
+}
+
+TEST(McapReader, DamagedLz4ChunkIsRefusedWithAMessage) {
+  const auto path = tmp("lz4-bad.mcap");
+  ASSERT_EQ(write_file(path, Compression::lz4, 300), "");
+  McapReader good;
+  ASSERT_EQ(good.open(path), "");
+  auto b = slurp(path);
+  const auto& c = good.chunks()[0];
+  const size_t body = c.offset + 9 + 8 + 8 + 8 + 4 + 4 + 3 + 8;
+  b[body] ^= 0xFF;  // the frame magic
+  McapReader r;
+  const auto e = r.parse(b);
+  EXPECT_NE(e.find("lz4"), std::string::npos) << e;
+}
+
+TEST(McapReader, RecoverKeepsLz4) {
+  const auto path = tmp("lz4-cut.mcap");
+  ASSERT_EQ(write_file(path, Compression::lz4, 1000), "");
+  McapReader full;
+  ASSERT_EQ(full.open(path), "");
+  const auto bytes = slurp(path);
+  const auto& c3 = full.chunks()[3];
+  spit(tmp("lz4-cut-part.mcap"), std::vector<uint8_t>(bytes.begin(), bytes.begin() + static_cast<long>(c3.offset + 20)));
+  flight::recorder::RecoverReport rep;
+  ASSERT_EQ(flight::recorder::recover(tmp("lz4-cut-part.mcap"), tmp("lz4-recovered.mcap"), rep), "");
+  EXPECT_EQ(rep.chunks, 3u);
+  McapReader rec;
+  ASSERT_EQ(rec.open(tmp("lz4-recovered.mcap")), "");
+  ASSERT_EQ(rec.chunks().size(), 3u);
+  for (const auto& ch : rec.chunks()) EXPECT_EQ(ch.compression, "lz4");
+  ASSERT_EQ(rec.messages().size(), 300u);
+  for (size_t i = 0; i < 300; ++i) EXPECT_EQ(rec.messages()[i].data, full.messages()[i].data);
+}
+
+TEST(McapWriter, CompressionNames) {
+  Compression c{};
+  EXPECT_TRUE(parse_compression("lz4", c));
+  EXPECT_EQ(c, Compression::lz4);
+  EXPECT_TRUE(parse_compression("zstd", c));
+  EXPECT_EQ(c, Compression::zstd);
+  EXPECT_TRUE(parse_compression("none", c));
+  EXPECT_EQ(c, Compression::none);
+  EXPECT_FALSE(parse_compression("gzip", c));
+  EXPECT_STREQ(compression_name(Compression::none), "");
+}
 
 TEST(McapWriter, UnwritablePathIsAClearError) {
   McapWriter w;
@@ -102,10 +170,14 @@ TEST(McapWriter, TickClosesAQuietChunk) {
   ASSERT_EQ(w.open(path, {}), "");
   const uint16_t ch = w.add_channel(0, "t", "cdr");
   const uint8_t b[4] = {1, 2, 3, 4};
+  // The tick clock is not the log time's (lockstep logs simulated time): the span counts from
+  // the first tick that saw the chunk open.
   w.write(ch, 100, 0, b, 4);
-  w.tick(200);
+  w.tick(5'000'000'000ull);
   EXPECT_EQ(w.stats().chunks, 0u);
-  w.tick(100 + 1'000'000'000ull);
+  w.tick(5'999'999'999ull);
+  EXPECT_EQ(w.stats().chunks, 0u);
+  w.tick(6'000'000'000ull);
   EXPECT_EQ(w.stats().chunks, 1u);  // on disk although no further message came
   ASSERT_EQ(w.close(), "");
 }

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iterator>
 
+#include <lz4frame.h>
 #include <zstd.h>
 
 namespace flight::rec {
@@ -13,6 +14,31 @@ constexpr size_t kFooterRecord = 1 + 8 + 20;
 constexpr uint64_t kMaxChunk = 1ull << 31;  // refuse absurd sizes before allocating
 
 std::string at(uint64_t offset) { return "record at offset " + std::to_string(offset) + ": "; }
+
+// One LZ4 frame (or several back to back, which the format allows) into exactly out.size() bytes.
+std::string lz4_decompress(const uint8_t* src, size_t n, std::vector<uint8_t>& out) {
+  LZ4F_dctx* ctx = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) return "lz4: no decompression context";
+  size_t in_pos = 0, out_pos = 0;
+  std::string e;
+  while (in_pos < n) {
+    size_t dst = out.size() - out_pos, used = n - in_pos;
+    const size_t r = LZ4F_decompress(ctx, out.data() + out_pos, &dst, src + in_pos, &used, nullptr);
+    if (LZ4F_isError(r)) {
+      e = std::string("chunk does not decompress: lz4: ") + LZ4F_getErrorName(r);
+      break;
+    }
+    in_pos += used;
+    out_pos += dst;
+    if (used == 0 && dst == 0) {  // no progress: the output is full and input remains
+      e = "chunk decompresses to more than it claims";
+      break;
+    }
+  }
+  LZ4F_freeDecompressionContext(ctx);
+  if (e.empty() && out_pos != out.size()) e = "chunk decompresses to a size other than it claims";
+  return e;
+}
 }  // namespace
 
 void McapReader::clear() {
@@ -96,8 +122,11 @@ std::string McapReader::read_chunk(In& in, uint64_t offset, uint64_t length) {
     const size_t n = ZSTD_decompress(raw.data(), raw.size(), body, ci.compressed);
     if (ZSTD_isError(n)) return std::string("chunk does not decompress: ") + ZSTD_getErrorName(n);
     if (n != ci.uncompressed) return "chunk decompresses to a size other than it claims";
+  } else if (ci.compression == "lz4") {
+    raw.resize(ci.uncompressed);
+    if (auto e = lz4_decompress(body, ci.compressed, raw); !e.empty()) return e;
   } else {
-    return "chunk compression '" + ci.compression + "' is not supported (zstd or none)";
+    return "chunk compression '" + ci.compression + "' is not supported (zstd, lz4 or none)";
   }
   if (crc != 0 && crc32(raw.data(), raw.size()) != crc) return "chunk CRC mismatch";
   std::vector<Message> msgs;

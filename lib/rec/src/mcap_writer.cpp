@@ -3,9 +3,27 @@
 #include <cerrno>
 #include <cstring>
 
+#include <lz4frame.h>
 #include <zstd.h>
 
 namespace flight::rec {
+
+const char* compression_name(Compression c) {
+  switch (c) {
+    case Compression::zstd: return "zstd";
+    case Compression::lz4: return "lz4";
+    case Compression::none: break;
+  }
+  return "";
+}
+
+bool parse_compression(const std::string& name, Compression& out) {
+  if (name == "zstd") out = Compression::zstd;
+  else if (name == "lz4") out = Compression::lz4;
+  else if (name == "none" || name.empty()) out = Compression::none;
+  else return false;
+  return true;
+}
 
 McapWriter::~McapWriter() {
   if (f_) close();
@@ -93,7 +111,7 @@ std::string McapWriter::write(uint16_t channel_id, uint64_t log_time_ns, uint64_
     chunk_open_ = true;
     chunk_start_ = log_time_ns;
     chunk_end_ = log_time_ns;
-    chunk_opened_at_ = log_time_ns;
+    chunk_ticked_at_ = UINT64_MAX;
   }
   chunk_index_[channel_id].emplace_back(log_time_ns, chunk_.b.size());
   const size_t at = chunk_.begin_record(Op::message);
@@ -114,7 +132,29 @@ std::string McapWriter::write(uint16_t channel_id, uint64_t log_time_ns, uint64_
 
 std::string McapWriter::tick(uint64_t now_ns) {
   if (!error_.empty()) return error_;
-  if (chunk_open_ && now_ns >= chunk_opened_at_ + opts_.chunk_duration_ns) return flush_chunk();
+  if (!chunk_open_) return {};
+  if (chunk_ticked_at_ == UINT64_MAX) chunk_ticked_at_ = now_ns;
+  if (now_ns >= chunk_ticked_at_ && now_ns - chunk_ticked_at_ >= opts_.chunk_duration_ns) return flush_chunk();
+  return {};
+}
+
+std::string McapWriter::compress(const std::vector<uint8_t>& raw) {
+  if (opts_.compression == Compression::zstd) {
+    packed_.resize(ZSTD_compressBound(raw.size()));
+    const size_t n = ZSTD_compress(packed_.data(), packed_.size(), raw.data(), raw.size(), opts_.zstd_level);
+    if (ZSTD_isError(n)) return fail(std::string("zstd: ") + ZSTD_getErrorName(n));
+    packed_.resize(n);
+  } else if (opts_.compression == Compression::lz4) {
+    // One frame per chunk, with its content size: what MCAP readers expect for "lz4".
+    LZ4F_preferences_t prefs{};
+    prefs.frameInfo.contentSize = raw.size();
+    prefs.frameInfo.blockSizeID = LZ4F_max4MB;
+    prefs.compressionLevel = opts_.lz4_level;
+    packed_.resize(LZ4F_compressFrameBound(raw.size(), &prefs));
+    const size_t n = LZ4F_compressFrame(packed_.data(), packed_.size(), raw.data(), raw.size(), &prefs);
+    if (LZ4F_isError(n)) return fail(std::string("lz4: ") + LZ4F_getErrorName(n));
+    packed_.resize(n);
+  }
   return {};
 }
 
@@ -122,19 +162,11 @@ std::string McapWriter::flush_chunk() {
   if (!chunk_open_) return {};
   chunk_open_ = false;
   const auto& raw = chunk_.b;
-  std::vector<uint8_t> packed;
-  const uint8_t* body = raw.data();
-  size_t body_size = raw.size();
-  std::string compression;
-  if (opts_.compression == Compression::zstd) {
-    packed.resize(ZSTD_compressBound(raw.size()));
-    const size_t n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), opts_.zstd_level);
-    if (ZSTD_isError(n)) return fail(std::string("zstd: ") + ZSTD_getErrorName(n));
-    packed.resize(n);
-    body = packed.data();
-    body_size = n;
-    compression = "zstd";
-  }
+  if (auto e = compress(raw); !e.empty()) return e;
+  const bool packed = opts_.compression != Compression::none;
+  const uint8_t* body = packed ? packed_.data() : raw.data();
+  const size_t body_size = packed ? packed_.size() : raw.size();
+  const std::string compression = compression_name(opts_.compression);
   ChunkIndexEntry ci{};
   ci.start = chunk_start_;
   ci.end = chunk_end_;
@@ -232,7 +264,7 @@ std::string McapWriter::close() {
     }
   });
   group(Op::chunk_index, [&] {
-    const std::string compression = opts_.compression == Compression::zstd ? "zstd" : "";
+    const std::string compression = compression_name(opts_.compression);
     for (const auto& ci : chunk_indexes_) {
       at = s.begin_record(Op::chunk_index);
       s.u64(ci.start);

@@ -1,7 +1,7 @@
 #pragma once
 // Reads an MCAP file written by McapWriter or any other conforming writer: checks the magic, every
 // record length, the chunk CRCs, the data-section CRC and the summary CRC, decompresses chunks
-// (zstd, or none), and cross-checks the summary (chunk index, statistics) against the chunks found.
+// (zstd, lz4 frames, or none), and cross-checks the summary (chunk index, statistics) against the chunks found.
 //
 // A file without its footer (a recorder killed mid-flight) is refused unless allow_truncated is
 // set; then the data section is scanned chunk by chunk and everything up to the first incomplete

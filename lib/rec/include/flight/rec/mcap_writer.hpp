@@ -17,11 +17,19 @@
 
 namespace flight::rec {
 
-enum class Compression { none, zstd };
+// lz4 is the LZ4 frame format (MCAP's "lz4"): a few times cheaper to compress than zstd at a
+// larger file, for a recorder that must stay out of the flight's way on a small computer.
+enum class Compression { none, zstd, lz4 };
+
+// The chunk compression string MCAP writes for c: "", "zstd" or "lz4".
+const char* compression_name(Compression c);
+// Parses "none", "" , "zstd" or "lz4"; false for anything else.
+bool parse_compression(const std::string& name, Compression& out);
 
 struct WriterOptions {
   Compression compression = Compression::zstd;
   int zstd_level = 3;
+  int lz4_level = 0;  // 0: LZ4's fast mode; 3 and up: LZ4 HC, slower
   uint64_t chunk_duration_ns = 1'000'000'000;  // by log time, and by tick() when no message comes
   size_t chunk_size = 4u << 20;                 // uncompressed bytes
   std::string profile;                          // "" : no well-known profile (ours is plain CDR)
@@ -50,8 +58,10 @@ class McapWriter {
   std::string add_metadata(const std::string& name, const StringMap& values);
   std::string write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const uint8_t* data,
                     size_t size);
-  // Closes the open chunk when it is older than chunk_duration_ns at now_ns (a quiet topic set
-  // must not keep the last second unwritten).
+  // Closes the open chunk once chunk_duration_ns have passed on now_ns's clock since the first
+  // tick that saw it open (a quiet topic set must not keep the last second unwritten). That clock
+  // need not be the log time's: in lockstep the log time is simulated time, which stands still
+  // while the flight waits, and the ticks come from CLOCK_MONOTONIC.
   std::string tick(uint64_t now_ns);
   // Closes the open chunk now (recover uses it to keep the original chunk boundaries).
   std::string close_chunk() { return error_.empty() ? flush_chunk() : error_; }
@@ -70,6 +80,7 @@ class McapWriter {
     std::string name;
   };
   std::string flush_chunk();
+  std::string compress(const std::vector<uint8_t>& raw);
   std::string emit(const Out& o);
   std::string fail(const std::string& what);
 
@@ -83,7 +94,8 @@ class McapWriter {
   std::map<uint16_t, uint64_t> channel_counts_;
   std::map<uint16_t, uint32_t> channel_seq_;
   Out chunk_;  // uncompressed records of the open chunk
-  uint64_t chunk_start_ = 0, chunk_end_ = 0, chunk_opened_at_ = 0;
+  std::vector<uint8_t> packed_;  // kept between chunks: no allocation per chunk
+  uint64_t chunk_start_ = 0, chunk_end_ = 0, chunk_ticked_at_ = UINT64_MAX;
   bool chunk_open_ = false;
   std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_;  // channel -> (log time, offset)
   std::vector<ChunkIndexEntry> chunk_indexes_;
