@@ -20,11 +20,24 @@ struct Sample {
   std::vector<uint8_t> data;
 };
 
+// The clock of log_time. Real time: CLOCK_MONOTONIC at receipt. Lockstep: simulated time, so
+// that a lockstep recording plots on one time axis with its stamps and a stall while the
+// simulator waits is not mistaken for a gap. A lockstep stream's message is logged at its own
+// stamp (the simulated instant it belongs to); a message of an unstepped topic at the newest
+// stamp seen so far, the simulated time of its receipt. Receipt order across topics is not
+// stamp order (each topic's history arrives on its own when a reader matches), so in lockstep
+// the file is in log-time order per channel, not across channels; MCAP allows that, and its
+// indexed readers sort.
+enum class LogClock { monotonic, simulated };
+
 class SampleQueue {
  public:
-  explicit SampleQueue(size_t capacity) : capacity_(capacity), wake_at_(capacity / 4 > 0 ? capacity / 4 : 1) {}
-  // log time is taken under the lock, so that the queue (and the file) is in log-time order.
-  void push(uint16_t channel, uint64_t publish_ns, const uint8_t* data, size_t size) {
+  explicit SampleQueue(size_t capacity, LogClock clock = LogClock::monotonic)
+      : capacity_(capacity), wake_at_(capacity / 4 > 0 ? capacity / 4 : 1), clock_(clock) {}
+  // log time is taken under the lock, so that in real time the queue (and the file) is in
+  // log-time order.
+  // sim_stamped: publish_ns is simulated time (a lockstep stream) and may advance the clock.
+  void push(uint16_t channel, uint64_t publish_ns, const uint8_t* data, size_t size, bool sim_stamped = false) {
     Sample s{channel, 0, publish_ns, std::vector<uint8_t>(data, data + size)};
     {
       std::lock_guard<std::mutex> l(m_);
@@ -32,7 +45,12 @@ class SampleQueue {
         dropped_.fetch_add(1, std::memory_order_relaxed);
         return;
       }
-      s.log_ns = now_ns();
+      if (clock_ == LogClock::monotonic) {
+        s.log_ns = now_ns();
+      } else {
+        if (sim_stamped && publish_ns > sim_now_) sim_now_ = publish_ns;
+        s.log_ns = sim_stamped ? publish_ns : sim_now_;
+      }
       q_.push_back(std::move(s));
       if (q_.size() != wake_at_) return;
     }
@@ -56,6 +74,8 @@ class SampleQueue {
 
  private:
   size_t capacity_, wake_at_;
+  LogClock clock_;
+  uint64_t sim_now_ = 0;
   std::mutex m_;
   std::condition_variable cv_;
   std::deque<Sample> q_;
