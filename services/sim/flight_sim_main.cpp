@@ -14,9 +14,13 @@
 // ActuatorCommand that answers step k, then integrates to k + 1. Real time: it integrates on a
 // CLOCK_MONOTONIC timer with the newest command, and stops the rotors when commands stop coming
 // (what an ESC does on a command timeout).
+//
+// Fault injection for tests: FLIGHT_SIM_DROP_COMMAND_OF_STEP=K (lockstep) throws away the first
+// command that answers step K, as if Fast DDS had lost it, so that step K is sent again.
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -269,6 +273,11 @@ int main(int argc, char** argv) {
   uint32_t seq = 0;
   bool reported_crash = false;
   uint64_t resent_steps = 0;
+  uint64_t drop_command_of_step = UINT64_MAX;
+  if (const char* env = std::getenv("FLIGHT_SIM_DROP_COMMAND_OF_STEP"); env && lockstep) {
+    drop_command_of_step = std::strtoull(env, nullptr, 10);
+    spdlog::warn("fault injection: the first command of step {} will be thrown away", drop_command_of_step);
+  }
   for (uint64_t k = 0; !g_stop.load(); ++k) {
     const int64_t t_ns = lockstep ? static_cast<int64_t>(k) * step_ns : t0_wall + static_cast<int64_t>(k) * step_ns;
     if (duration_s > 0 && static_cast<double>(k) * (1.0 / step_hz) > duration_s) break;
@@ -308,6 +317,12 @@ int main(int argc, char** argv) {
         const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
         if (left.count() <= 0) break;
         c = mailbox.take(k, std::min(left, kResendAfter));
+        if (c && k == drop_command_of_step) {
+          drop_command_of_step = UINT64_MAX;
+          c.reset();
+          mailbox.forget(k);
+          std::this_thread::sleep_for(kResendAfter);  // late, as a lost command would be
+        }
         if (c) break;
         if (std::chrono::steady_clock::now() >= deadline) break;
         ++resent_steps;

@@ -32,6 +32,13 @@ class StepMailbox {
     next_wanted_ = step + 1;
     return v;
   }
+  // As if the value taken for `step` had never come: a later put for it is taken again (fault
+  // injection: a lost sample).
+  void forget(uint64_t step) {
+    std::lock_guard<std::mutex> l(m_);
+    items_.erase(step);
+    if (next_wanted_ > step) next_wanted_ = step;
+  }
   void close() {
     {
       std::lock_guard<std::mutex> l(m_);
