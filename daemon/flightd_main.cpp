@@ -4,6 +4,7 @@
 // Subscriptions: flight/state_estimate (StateEstimate), flight/control_request (ControlRequest)
 // Publications:  flight/actuator_command (ActuatorCommand), flight/setpoint (Setpoint),
 //                flight/controller_status (ControllerStatus), flight/control_reply (ControlReply)
+#include <atomic>
 #include <csignal>
 #include <cmath>
 #include <condition_variable>
@@ -214,9 +215,11 @@ int main(int argc, char** argv) {
   }
 
   uint32_t cmd_seq = 0, sp_seq = 0, status_seq = 0;
+  std::atomic<int64_t> last_cmd_stamp{0};
   auto sink = [&](const PublishItem& it) {
     fm::ActuatorCommand c;
     c.stamp_ns(static_cast<uint64_t>(it.stamp_ns));
+    last_cmd_stamp.store(it.stamp_ns, std::memory_order_relaxed);
     c.sample_stamp_ns(static_cast<uint64_t>(it.sample_stamp_ns));
     c.seq(cmd_seq++);
     c.step(it.step);
@@ -473,9 +476,11 @@ int main(int argc, char** argv) {
   manager->stop();
   participant->close(estimate_reader);
   loop.stop();
-  // Last word to the motors: stop.
+  // Last word to the motors: stop. Stamped on the flight's clock: in lockstep that is simulated
+  // time, the last cycle's (a CLOCK_MONOTONIC stamp among simulated ones would throw a
+  // recording's time axis hours ahead).
   fm::ActuatorCommand c;
-  c.stamp_ns(static_cast<uint64_t>(flight::rt::monotonic_ns()));
+  c.stamp_ns(static_cast<uint64_t>(cfg.time_mode == TimeMode::lockstep ? last_cmd_stamp.load() : flight::rt::monotonic_ns()));
   c.armed(false);
   c.count(static_cast<uint32_t>(vehicle.rotor_count));
   cmd_writer->write(c);
