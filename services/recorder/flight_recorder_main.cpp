@@ -22,6 +22,7 @@
 #include "flight/rec/mcap_writer.hpp"
 #include "idl_texts.hpp"
 #include "recording_tools.hpp"
+#include "repeat_filter.hpp"
 #include "sample_queue.hpp"
 #include "topic_table.hpp"
 
@@ -52,8 +53,9 @@ int record(const RecordArgs& a) {
     spdlog::error("--chunk-seconds must be in (0, 3600]");
     return 2;
   }
-  if (a.compression != "zstd" && a.compression != "none") {
-    spdlog::error("--compression must be zstd or none, not '{}'", a.compression);
+  flight::rec::WriterOptions opts;
+  if (a.compression.empty() || !flight::rec::parse_compression(a.compression, opts.compression)) {
+    spdlog::error("--compression must be zstd, lz4 or none, not '{}'", a.compression);
     return 2;
   }
   flight::rec::StringMap user;
@@ -96,8 +98,6 @@ int record(const RecordArgs& a) {
     controller["params"] = text;
   }
 
-  flight::rec::WriterOptions opts;
-  opts.compression = a.compression == "zstd" ? flight::rec::Compression::zstd : flight::rec::Compression::none;
   opts.chunk_duration_ns = static_cast<uint64_t>(a.chunk_seconds * 1e9);
   opts.library = std::string("flight-recorder ") + FLIGHT_VERSION;
   flight::rec::McapWriter w;
@@ -122,7 +122,8 @@ int record(const RecordArgs& a) {
   w.add_metadata("flight", {{"software_version", FLIGHT_VERSION},
                             {"recorder", "flight-recorder"},
                             {"time_mode", a.lockstep ? "lockstep" : "realtime"},
-                            {"log_time", "CLOCK_MONOTONIC at receipt, ns"},
+                            {"log_time", a.lockstep ? "simulated time at receipt (newest stamp_ns of the lockstep streams), ns"
+                                                    : "CLOCK_MONOTONIC at receipt, ns"},
                             {"publish_time", "the message's stamp_ns (simulated time in lockstep)"},
                             {"dds_domain", std::to_string(domain)}});
   if (!vehicle.empty()) w.add_metadata("vehicle_model", vehicle);
@@ -139,13 +140,17 @@ int record(const RecordArgs& a) {
     spdlog::error("{}", err);
     return 4;
   }
-  SampleQueue queue(a.queue);
+  SampleQueue queue(a.queue, a.lockstep ? LogClock::simulated : LogClock::monotonic);
   std::vector<std::unique_ptr<Subscription>> subs;
   for (size_t i = 0; i < selected.size(); ++i) {
     const uint16_t ch = channel_of[i];
-    auto s = selected[i]->subscribe(*participant, a.lockstep ? selected[i]->lockstep_qos : selected[i]->realtime_qos,
-                                    [&queue, ch](uint64_t stamp, const uint8_t* d, size_t n) { queue.push(ch, stamp, d, n); },
-                                    err);
+    // The lockstep streams are stamped with simulated time; status, requests and motor feedback
+    // are not stepped, so they take the simulated time at their receipt instead.
+    const bool sim_stamped = a.lockstep && selected[i]->lockstep_qos == flight::dds::QosKind::lockstep;
+    auto s = selected[i]->subscribe(
+        *participant, a.lockstep ? selected[i]->lockstep_qos : selected[i]->realtime_qos,
+        [&queue, ch, sim_stamped](uint64_t stamp, const uint8_t* d, size_t n) { queue.push(ch, stamp, d, n, sim_stamped); },
+        err);
     if (!s) {
       spdlog::error("{}", err);
       return 4;
@@ -157,14 +162,31 @@ int record(const RecordArgs& a) {
   std::signal(SIGTERM, on_signal);
   std::atomic<bool> writer_done{false}, disk_failed{false};
   std::string disk_error;
+  uint64_t repeats = 0;        // the writer thread's until it is joined
+  double writer_cpu_s = 0.0;   // likewise
   std::thread writer([&] {
+    struct AtExit {
+      double& out;
+      ~AtExit() {
+        rusage ru{};
+        getrusage(RUSAGE_THREAD, &ru);
+        out = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+              static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+      }
+    } at_exit{writer_cpu_s};
     std::vector<Sample> batch;
+    RepeatFilter filter(selected.size());
     while (true) {
       const bool last = writer_done.load();
       batch.clear();
       queue.pop_all(batch, std::chrono::milliseconds(50));
-      for (const auto& s : batch) {
+      for (auto& s : batch) {
+        if (filter.is_repeat(s.channel, s.data)) {
+          ++repeats;
+          continue;
+        }
         if (!w.write(s.channel, s.log_ns, s.publish_ns, s.data.data(), s.data.size()).empty()) break;
+        filter.remember(s.channel, s.data);
       }
       w.tick(SampleQueue::now_ns());
       if (!w.error().empty()) {
@@ -193,10 +215,21 @@ int record(const RecordArgs& a) {
   for (auto& s : subs) s->close();
   writer_done = true;
   writer.join();
+  if (repeats) spdlog::info("dropped {} repeated lockstep messages (steps the simulator sent again)", repeats);
+  if (!disk_failed) {
+    // At the end of the data section, where a reader finds what the recorder left out.
+    w.close_chunk();
+    w.add_metadata("recorder_stats", {{"messages", std::to_string(w.stats().messages)},
+                                      {"queue_dropped", std::to_string(queue.dropped())},
+                                      {"repeats_dropped", std::to_string(repeats)}});
+  }
   const auto e = disk_failed ? disk_error : w.close();
   const auto& st = w.stats();
   if (!e.empty()) {
-    spdlog::error("{} ({} messages written before it)", e, st.messages);
+    // Everything in complete chunks is on disk; say how to get it back.
+    spdlog::error("{} ({} messages written before it; the flight was not affected; `flight-recorder recover {} OUT` keeps "
+                  "every complete chunk)",
+                  e, st.messages, a.out);
     return 5;
   }
   // CPU of the whole process (listener threads included) over the recording's wall time.
@@ -205,10 +238,16 @@ int record(const RecordArgs& a) {
   getrusage(RUSAGE_SELF, &ru);
   const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
                        static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
-  spdlog::info("{}: {} messages, {} chunks, {} bytes, {} dropped", a.out, st.messages, st.chunks, st.bytes, queue.dropped());
+  spdlog::info("{}: {} messages, {} chunks, {} bytes, {} dropped, {} repeats dropped", a.out, st.messages, st.chunks, st.bytes,
+               queue.dropped(), repeats);
   spdlog::info("cpu {:.2f} s in {:.2f} s: {:.1f} % of one core; {:.0f} bytes/s, {:.0f} messages/s", cpu_s, wall_s,
                wall_s > 0 ? 100.0 * cpu_s / wall_s : 0.0, wall_s > 0 ? static_cast<double>(st.bytes) / wall_s : 0.0,
                wall_s > 0 ? static_cast<double>(st.messages) / wall_s : 0.0);
+  // Where it goes: the writer thread (queue, repeat check, chunks, compression, writes), our
+  // listener callbacks (serialize, queue), and the rest (Fast DDS's receive and event threads).
+  const double cb_s = static_cast<double>(listener_busy_ns()) * 1e-9;
+  spdlog::info("cpu split: writer thread {:.2f} s, listener callbacks {:.2f} s, Fast DDS and the rest {:.2f} s", writer_cpu_s,
+               cb_s, cpu_s - writer_cpu_s - cb_s);
   return queue.dropped() ? 6 : 0;
 }
 }  // namespace
@@ -232,7 +271,7 @@ int main(int argc, char** argv) {
   rec->add_option("--topics", ra.topics, "topic names or glob patterns")->capture_default_str();
   rec->add_option("--chunk-seconds", ra.chunk_seconds, "longest span of one chunk: at most this much is lost on a crash")
       ->capture_default_str();
-  rec->add_option("--compression", ra.compression, "zstd or none")->capture_default_str();
+  rec->add_option("--compression", ra.compression, "chunk compression: zstd, lz4 (LZ4 frames: cheaper, larger) or none")->capture_default_str();
   rec->add_option("--metadata", ra.metadata, "KEY=VALUE stored in the 'user' metadata record");
   rec->add_option("--model", ra.model, "vehicle model file, stored in the recording");
   rec->add_option("--controller", ra.controller, "controller name, stored in the recording");

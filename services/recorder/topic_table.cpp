@@ -1,6 +1,8 @@
 #include "topic_table.hpp"
 
 #include <array>
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <type_traits>
@@ -26,6 +28,13 @@ using dds::QosKind;
 using eprosima::fastrtps::rtps::SerializedPayload_t;
 
 namespace {
+
+std::atomic<uint64_t> g_listener_busy_ns{0};
+
+uint64_t steady_ns() {
+  return static_cast<uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+}
 
 // Column writers: scalars as they are, fixed arrays as name_0, name_1 ..., char arrays as one
 // NUL-terminated string, nested structs as name.field.
@@ -136,12 +145,14 @@ TopicType make(const char* topic, const char* type, QosKind realtime, QosKind lo
     auto r = p.reader<T, PubSub>(
         topic_name, kind,
         [ps, payload, sink = std::move(sink)](const T& s) {
+          const uint64_t t0 = steady_ns();
           auto* data = const_cast<T*>(&s);
           const uint32_t need = ps->getSerializedSizeProvider(data)();
           if (payload->max_size < need) payload->reserve(need);
           payload->length = 0;
           payload->pos = 0;
           if (ps->serialize(data, payload.get())) sink(s.stamp_ns(), payload->data, payload->length);
+          g_listener_busy_ns.fetch_add(steady_ns() - t0, std::memory_order_relaxed);
         },
         err);
     if (!r) return nullptr;
@@ -190,6 +201,8 @@ const std::vector<TopicType>& topic_table() {
   };
   return table;
 }
+
+uint64_t listener_busy_ns() { return g_listener_busy_ns.load(std::memory_order_relaxed); }
 
 const TopicType* find_topic(const std::string& topic) {
   for (const auto& t : topic_table())

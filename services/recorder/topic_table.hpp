@@ -38,6 +38,10 @@ struct TopicType {
 };
 
 const std::vector<TopicType>& topic_table();
+// Wall time spent inside the recorder's listener callbacks (serializing a sample and queueing
+// it), summed over every subscription: the recorder's own share of its listener threads' CPU,
+// the rest being Fast DDS's receive path.
+uint64_t listener_busy_ns();
 const TopicType* find_topic(const std::string& topic);
 
 }  // namespace flight::recorder

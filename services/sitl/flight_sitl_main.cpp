@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-rate", mocap_rate, "motion-capture rate, Hz (default: flight-mocap's own)");
   app.add_option("--mocap-timeout", mocap_timeout_s, "the estimator's motion-capture timeout, s (default: its own)");
   app.add_option("--record", record_path, "record every topic (PlantTruth included) to this MCAP file with flight-recorder");
+  std::string record_compression;
+  app.add_option("--record-compression", record_compression, "with --record: zstd (flight-recorder's default), lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
   CLI11_PARSE(app, argc, argv);
 
   flight::mission::Mission mission;
@@ -271,6 +274,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> rargs = {(bin / "flight-recorder").string(), "record", "--out", record_path, "--domain", dom_s,
                                       "--model", model, "--controller", controller};
     if (!params.empty()) rargs.insert(rargs.end(), {"--params", params});
+    if (!record_compression.empty()) rargs.insert(rargs.end(), {"--compression", record_compression});
     if (lockstep) rargs.push_back("--lockstep");
     if (auto e = recorder.spawn("flight-recorder", rargs, (fs::path(run_dir) / "flight-recorder.log").string()); !e.empty()) {
       std::cerr << "flight-sitl: " << e << "\n";
