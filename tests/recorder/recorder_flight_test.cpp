@@ -1,12 +1,18 @@
-// flight-recorder beside a lockstep flight: everything published is in the file, in order; a
-// recorder killed with SIGKILL leaves a file whose complete chunks `recover` keeps.
+// flight-recorder beside a lockstep flight: everything published is in the file, in order and
+// once (a step the simulator sends again is recorded once); a recorder killed with SIGKILL, or
+// one whose disk fills up, leaves a file whose complete chunks `recover` keeps, and the flight
+// goes on without it.
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -83,6 +89,47 @@ size_t complete_chunks(const std::string& path) {
   return n;
 }
 
+std::string metadata_value(const McapReader& r, const std::string& record, const std::string& key) {
+  for (const auto& m : r.metadata())
+    if (m.name == record && m.values.count(key)) return m.values.at(key);
+  return {};
+}
+
+// The lockstep streams: one message per step, each step once, in step order; seq without gaps.
+void expect_every_step_once(const std::map<std::string, std::vector<flight::recorder::Columns>>& topics) {
+  for (const char* t : {"flight/imu_sample", "flight/mocap_pose", "flight/state_estimate", "flight/plant_truth"}) {
+    ASSERT_TRUE(topics.count(t)) << t;
+    const auto& rows = topics.at(t);
+    for (size_t i = 1; i < rows.size(); ++i)
+      ASSERT_EQ(std::stoull(column(rows[i], "step")), std::stoull(column(rows[i - 1], "step")) + 1) << t << " row " << i;
+  }
+  // seq counts every message its writer sent: no gap within the recording.
+  // (mocap numbers its samples, not its per-step messages; motor feedback and status are
+  // best-effort or volatile even in lockstep.)
+  for (const char* t : {"flight/imu_sample", "flight/state_estimate", "flight/setpoint", "flight/plant_truth",
+                        "flight/actuator_command"}) {
+    ASSERT_TRUE(topics.count(t)) << t;
+    const auto& rows = topics.at(t);
+    // flightd's last ActuatorCommand is the motors-off command of its shutdown, numbered apart.
+    const size_t n = std::string(t) == "flight/actuator_command" && rows.size() > 1 ? rows.size() - 1 : rows.size();
+    for (size_t i = 1; i < n; ++i)
+      ASSERT_EQ(std::stoull(column(rows[i], "seq")), std::stoull(column(rows[i - 1], "seq")) + 1) << t << " row " << i;
+  }
+}
+
+// A small tmpfs that fills up, unmounted whatever the test's outcome.
+struct SmallDisk {
+  std::string dir;
+  bool mounted = false;
+  SmallDisk(const std::string& at, const char* size) : dir(at) {
+    fs::create_directories(dir);
+    mounted = mount("flight-recorder-test", dir.c_str(), "tmpfs", 0, (std::string("size=") + size).c_str()) == 0;
+  }
+  ~SmallDisk() {
+    if (mounted) umount2(dir.c_str(), MNT_DETACH);
+  }
+};
+
 }  // namespace
 
 TEST(RecorderFlight, LockstepFlightIsRecordedCompletelyAndInOrder) {
@@ -105,26 +152,113 @@ TEST(RecorderFlight, LockstepFlightIsRecordedCompletelyAndInOrder) {
   // flight-sitl counted the PlantTruth samples it received; the recorder must hold the same.
   ASSERT_TRUE(topics.count("flight/plant_truth"));
   EXPECT_EQ(topics.at("flight/plant_truth").size(), summary["truth_samples"].get<size_t>());
-  // Lockstep streams: one message per step, none lost, in step order.
-  for (const char* t : {"flight/imu_sample", "flight/mocap_pose", "flight/state_estimate", "flight/plant_truth"}) {
-    const auto& rows = topics.at(t);
-    for (size_t i = 1; i < rows.size(); ++i)
-      ASSERT_EQ(std::stoull(column(rows[i], "step")), std::stoull(column(rows[i - 1], "step")) + 1) << t << " row " << i;
+  // A step the simulator sent again (a command 500 ms late, which a loaded machine can cause)
+  // is recorded once: the recorder drops the repeat and says how many it dropped.
+  expect_every_step_once(topics);
+  EXPECT_FALSE(metadata_value(r, "recorder_stats", "repeats_dropped").empty());
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "queue_dropped"), "0");
+  // Lockstep log time is simulated time: a lockstep stream's message is logged at its own
+  // stamp, the others at the newest simulated time seen when they came; each channel in order.
+  const uint16_t truth_ch = [&] {
+    for (const auto& [id, c] : r.channels())
+      if (c.topic == "flight/plant_truth") return id;
+    return uint16_t{0xFFFF};
+  }();
+  std::map<uint16_t, uint64_t> last_of;
+  uint64_t last_log = 0, last_truth_stamp = 0;
+  for (const auto& m : r.messages()) {
+    ASSERT_GE(m.log_time, last_of[m.channel_id]) << r.channels().at(m.channel_id).topic;
+    last_of[m.channel_id] = m.log_time;
+    last_log = std::max(last_log, m.log_time);
+    if (m.channel_id == truth_ch) {
+      EXPECT_EQ(m.log_time, m.publish_time);
+      last_truth_stamp = m.publish_time;
+    }
   }
-  // seq counts every message its writer sent: no gap within the recording.
-  // (mocap numbers its samples, not its per-step messages; motor feedback and status are
-  // best-effort or volatile even in lockstep.)
-  for (const char* t : {"flight/imu_sample", "flight/state_estimate", "flight/setpoint", "flight/plant_truth",
-                        "flight/actuator_command"}) {
-    const auto& rows = topics.at(t);
-    // flightd's last ActuatorCommand is the motors-off command of its shutdown, numbered apart.
-    const size_t n = std::string(t) == "flight/actuator_command" && rows.size() > 1 ? rows.size() - 1 : rows.size();
-    for (size_t i = 1; i < n; ++i)
-      ASSERT_EQ(std::stoull(column(rows[i], "seq")), std::stoull(column(rows[i - 1], "seq")) + 1) << t << " row " << i;
-  }
+  EXPECT_EQ(last_log, last_truth_stamp);  // nothing logged after the last step's time
+  EXPECT_LT(last_log, 60'000'000'000ull);  // simulated seconds, not CLOCK_MONOTONIC's uptime
+  EXPECT_NE(metadata_value(r, "flight", "log_time").find("simulated"), std::string::npos);
   bool has_model = false;
   for (const auto& m : r.metadata()) has_model = has_model || (m.name == "vehicle_model" && !m.values.at("text").empty());
   EXPECT_TRUE(has_model);
+}
+
+TEST(RecorderFlight, AStepSentAgainIsRecordedOnce) {
+  // flight-sim throws away the command of step 300 as if it were lost: after 500 ms it sends the
+  // step again, and mocap, the estimator and flightd answer it again with the same messages.
+  const auto dir = work_dir("resend");
+  const auto file = dir + "/flight.mcap";
+  setenv("FLIGHT_SIM_DROP_COMMAND_OF_STEP", "300", 1);
+  const pid_t sitl = flight::test::spawn({kBin + "flight-sitl", "--lockstep", "-q", "--mission", kMission, "--record", file,
+                                          "--json", dir + "/summary.json", "--run-dir", dir + "/run"},
+                                         dir + "/sitl.log");
+  unsetenv("FLIGHT_SIM_DROP_COMMAND_OF_STEP");
+  ASSERT_GT(sitl, 0);
+  ASSERT_EQ(wait_exit(sitl, 240), 0) << flight::test::slurp(dir + "/sitl.log") << flight::test::slurp(dir + "/run/flight-recorder.log");
+  const auto sim_log = flight::test::slurp(dir + "/run/flight-sim.log");
+  ASSERT_NE(sim_log.find("no command for step 300"), std::string::npos) << sim_log;
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  const auto topics = decode_all(r);
+  expect_every_step_once(topics);
+  // The sim's truth and IMU of step 300 came twice, and so did the answers to them.
+  const auto repeats = metadata_value(r, "recorder_stats", "repeats_dropped");
+  ASSERT_FALSE(repeats.empty());
+  EXPECT_GE(std::stoull(repeats), 4u) << flight::test::slurp(dir + "/run/flight-recorder.log");
+  EXPECT_NE(flight::test::slurp(dir + "/run/flight-recorder.log").find("repeated lockstep messages"), std::string::npos);
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  EXPECT_EQ(topics.at("flight/plant_truth").size(), summary["truth_samples"].get<size_t>());
+  // flightd's second answer is a message of its own (the next seq), so it is recorded: the same
+  // command, stamped the same, numbered apart.
+  std::vector<const flight::recorder::Columns*> for_300;
+  for (const auto& c : topics.at("flight/actuator_command"))
+    if (column(c, "step") == "300") for_300.push_back(&c);
+  ASSERT_EQ(for_300.size(), 2u);
+  EXPECT_EQ(column(*for_300[0], "stamp_ns"), column(*for_300[1], "stamp_ns"));
+  EXPECT_EQ(column(*for_300[0], "rotor_speed_radps_0"), column(*for_300[1], "rotor_speed_radps_0"));
+  EXPECT_EQ(std::stoull(column(*for_300[1], "seq")), std::stoull(column(*for_300[0], "seq")) + 1);
+}
+
+TEST(RecorderFlight, DiskFullMidFlightIsAClearErrorTheFlightGoesOnAndTheFileRecovers) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  const auto dir = work_dir("diskfull");
+  SmallDisk disk(dir + "/small", "1m");
+  ASSERT_TRUE(disk.mounted) << "mount tmpfs: " << std::strerror(errno);
+  const auto file = disk.dir + "/flight.mcap";
+  const std::string domain = std::to_string(150 + (getpid() + 17) % 50);
+  // Uncompressed, so that the flight fills 1 MB within its first seconds.
+  const pid_t rec = flight::test::spawn({kBin + "flight-recorder", "record", "--out", file, "--lockstep", "--compression", "none",
+                                         "--chunk-seconds", "0.25", "--domain", domain},
+                                        dir + "/recorder.log");
+  ASSERT_GT(rec, 0);
+  const pid_t sitl = flight::test::spawn({kBin + "flight-sitl", "--lockstep", "-q", "--mission", kMission, "--domain", domain,
+                                          "--json", dir + "/summary.json", "--run-dir", dir + "/run"},
+                                         dir + "/sitl.log");
+  ASSERT_GT(sitl, 0);
+  const int rec_rc = wait_exit(rec, 120);
+  const int sitl_rc = wait_exit(sitl, 240);
+  const auto rec_log = flight::test::slurp(dir + "/recorder.log");
+  EXPECT_EQ(rec_rc, 5) << rec_log;
+  EXPECT_NE(rec_log.find("No space left on device"), std::string::npos) << rec_log;
+  EXPECT_NE(rec_log.find("recover"), std::string::npos) << rec_log;
+  // The flight did not wait for the recorder: it flew its whole mission.
+  EXPECT_EQ(sitl_rc, 0) << flight::test::slurp(dir + "/sitl.log");
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  EXPECT_GT(summary["truth_samples"].get<size_t>(), 3000u);
+
+  const size_t on_disk = complete_chunks(file);
+  ASSERT_GE(on_disk, 2u) << rec_log;
+  const pid_t rcv = flight::test::spawn({kBin + "flight-recorder", "recover", file, dir + "/recovered.mcap"}, dir + "/recover.log");
+  ASSERT_EQ(wait_exit(rcv, 60), 0) << flight::test::slurp(dir + "/recover.log");
+  McapReader r;
+  ASSERT_EQ(r.open(dir + "/recovered.mcap"), "");
+  EXPECT_EQ(r.chunks().size(), on_disk);
+  McapReader cut;
+  ASSERT_EQ(cut.open(file, {.allow_truncated = true}), "");
+  ASSERT_EQ(r.messages().size(), cut.messages().size());
+  for (size_t i = 0; i < r.messages().size(); ++i) ASSERT_EQ(r.messages()[i].data, cut.messages()[i].data) << i;
+  // What is kept is the flight's start, every step of it.
+  expect_every_step_once(decode_all(r));
 }
 
 TEST(RecorderFlight, SigkillMidFlightThenRecoverKeepsEveryCompleteChunk) {
