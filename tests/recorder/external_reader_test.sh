@@ -14,7 +14,14 @@ if [ ! -d "$node_dir/node_modules/@mcap/core" ] || [ ! -d "$node_dir/node_module
   npm install --prefix "$node_dir" --no-audit --no-fund --silent \
     @mcap/core@2.2.2 @mcap/support@1.1.0 @foxglove/omgidl-serialization@1.0.3 @foxglove/omgidl-parser@1.1.0
 fi
-"$build/bin/flight-sitl" --lockstep -q --mission "$src/tests/recorder/short_mission.yaml" --record "$work/flight.mcap" \
-  --run-dir "$work/run" > "$work/sitl.log" || { cat "$work/sitl.log" "$work/run/flight-recorder.log"; exit 1; }
-"$build/bin/flight-recorder" export "$work/flight.mcap" --csv "$work/csv"
-NODE_PATH="$node_dir/node_modules" node "$src/tests/recorder/mcap_external_check.cjs" "$work/flight.mcap" "$work/csv"
+# Each chunk compression the recorder writes ("lz4" is the LZ4 frame format, which @mcap/support's
+# wasm-lz4 decodes); the reader would refuse a chunk it cannot decompress.
+for comp in zstd lz4; do
+  out="$work/$comp"
+  "$build/bin/flight-sitl" --lockstep -q --mission "$src/tests/recorder/short_mission.yaml" --record "$out.mcap" \
+    --record-compression "$comp" --run-dir "$out-run" > "$out-sitl.log" || { cat "$out-sitl.log" "$out-run/flight-recorder.log"; exit 1; }
+  "$build/bin/flight-recorder" info "$out.mcap" | head -1
+  "$build/bin/flight-recorder" info "$out.mcap" | head -1 | grep -q "($comp)" || { echo "$comp: chunks not $comp"; exit 1; }
+  "$build/bin/flight-recorder" export "$out.mcap" --csv "$out-csv"
+  NODE_PATH="$node_dir/node_modules" node "$src/tests/recorder/mcap_external_check.cjs" "$out.mcap" "$out-csv" "$comp"
+done

@@ -1,7 +1,8 @@
 // Reads a recording with readers written elsewhere (@mcap/core, @foxglove/omgidl-serialization):
 // validates the file's CRCs, chunk index and summary, decodes every message with the schema the
 // file carries, and compares each decoded message with flight-recorder's CSV export.
-// usage: node mcap_external_check.cjs FILE.mcap CSV_DIR   (NODE_PATH names the node_modules)
+// usage: node mcap_external_check.cjs FILE.mcap CSV_DIR [COMPRESSION]   (NODE_PATH names the node_modules)
+// With COMPRESSION ("zstd", "lz4", "" for none), every chunk must be compressed that way.
 "use strict";
 const fs = require("fs");
 const path = require("path");
@@ -59,7 +60,7 @@ function same(decoded, text) {
 }
 
 async function main() {
-  const [file, csvDir] = process.argv.slice(2);
+  const [file, csvDir, wantCompression] = process.argv.slice(2);
   if (!file || !csvDir) fail("usage: mcap_external_check.cjs FILE.mcap CSV_DIR");
   const bytes = new Uint8Array(fs.readFileSync(file));
   const decompressHandlers = await loadDecompressHandlers();
@@ -101,6 +102,9 @@ async function main() {
     read: async (off, size) => bytes.subarray(Number(off), Number(off + size)),
   };
   const indexed = await McapIndexedReader.Initialize({ readable, decompressHandlers });
+  const compressions = [...new Set(indexed.chunkIndexes.map((c) => c.compression))];
+  if (wantCompression !== undefined && (compressions.length !== 1 || compressions[0] !== wantCompression))
+    fail(`chunks compressed as [${compressions}], expected '${wantCompression}'`);
   if (indexed.chunkIndexes.length !== chunks) fail(`chunk index has ${indexed.chunkIndexes.length} entries, file ${chunks} chunks`);
   if (!indexed.statistics) fail("no Statistics record");
   if (indexed.statistics.messageCount !== BigInt(streamed.length))
@@ -147,7 +151,7 @@ async function main() {
   }
   for (const r of readers.values())
     if (r.rows && r.next !== r.rows.length) fail(`${r.topic}: CSV has ${r.rows.length - 1} rows, the file ${r.next - 1} messages`);
-  console.log(`mcap_external_check: ok: ${compared} messages in ${chunks} chunks on ${readers.size} channels, ` +
+  console.log(`mcap_external_check: ok: ${compared} messages in ${chunks} chunks (${compressions}) on ${readers.size} channels, ` +
               `CRCs, chunk index and statistics agree, every message decodes and equals the CSV export`);
 }
 
