@@ -1,35 +1,53 @@
 #!/usr/bin/env bash
 # Recorder cost while a real-time flight runs: CPU of flight-recorder as % of one core (from
-# /proc/PID/stat over the flight only), bytes/s written, and dropped samples, with zstd and with
-# no compression. Prints a table.
+# /proc/PID/stat over the flight only), bytes/s written, and dropped samples, for each chunk
+# compression. Prints a table, one row per run, and the median of each compression's runs.
 # usage: bench_recorder.sh [BUILD_DIR] [RATE_HZ] [MISSION]   (defaults: build, 1000, default mission)
+# environment: COMPRESSIONS (default "zstd none"), RUNS per compression (default 1, interleaved),
+#   RECORDER (a flight-recorder binary to measure instead of BUILD_DIR's, e.g. an older build),
+#   CAN=1 to fly through flight-motors and the simulated ESCs on a loopback bus, as the demo does.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-$here/../../build}
 rate=${2:-1000}
 mission=${3:-$here/../../deploy/missions/default.yaml}
+recorder=${RECORDER:-$build/bin/flight-recorder}
+read -r -a comps <<< "${COMPRESSIONS:-zstd none}"
+runs=${RUNS:-1}
 work=$(mktemp -d /tmp/flight-recorder-bench.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 tck=$(getconf CLK_TCK)
 cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
 
 printf '%-12s %8s %10s %10s %12s %10s %8s\n' compression rate_hz flight_s cpu_pct bytes_per_s msgs drops
-for comp in zstd none; do
-  domain=$((100 + RANDOM % 100))
-  out="$work/$comp.mcap"
-  FLIGHT_DOMAIN_ID=$domain "$build/bin/flight-recorder" record --out "$out" --compression "$comp" --domain "$domain" \
-    > "$work/$comp-recorder.log" 2>&1 &
-  rec=$!
-  sleep 1
-  c0=$(cpu_ticks "$rec"); t0=$(date +%s.%N)
-  "$build/bin/flight-sitl" --rate "$rate" --mission "$mission" --domain "$domain" -q --run-dir "$work/run-$comp" \
-    > "$work/$comp-sitl.log" 2>&1 || { echo "flight failed:"; tail -5 "$work/$comp-sitl.log"; }
-  c1=$(cpu_ticks "$rec"); t1=$(date +%s.%N)
-  kill -INT "$rec"; wait "$rec" || true
-  size=$(stat -c %s "$out")
-  msgs=$(sed -n 's/.* \([0-9]*\) messages, .*/\1/p' "$work/$comp-recorder.log" | tail -1)
-  drops=$(sed -n 's/.* \([0-9]*\) dropped.*/\1/p' "$work/$comp-recorder.log" | tail -1)
-  awk -v c="$comp" -v r="$rate" -v c0="$c0" -v c1="$c1" -v t0="$t0" -v t1="$t1" -v tck="$tck" -v size="$size" \
-      -v msgs="$msgs" -v drops="$drops" 'BEGIN {
-    w = t1 - t0; printf "%-12s %8d %10.1f %10.2f %12.0f %10d %8s\n", c, r, w, 100 * (c1 - c0) / tck / w, size / w, msgs, drops }'
+for run in $(seq 1 "$runs"); do
+  for comp in "${comps[@]}"; do
+    domain=$((100 + RANDOM % 100))
+    out="$work/$comp-$run.mcap"
+    can=()
+    [ "${CAN:-0}" = 1 ] && can=(--can "udp:$((40000 + RANDOM % 20000))")
+    FLIGHT_DOMAIN_ID=$domain "$recorder" record --out "$out" --compression "$comp" --domain "$domain" \
+      > "$work/$comp-$run-recorder.log" 2>&1 &
+    rec=$!
+    sleep 1
+    c0=$(cpu_ticks "$rec"); t0=$(date +%s.%N)
+    "$build/bin/flight-sitl" --rate "$rate" --mission "$mission" --domain "$domain" -q --run-dir "$work/run-$comp-$run" \
+      "${can[@]}" > "$work/$comp-$run-sitl.log" 2>&1 || { echo "flight failed:"; tail -5 "$work/$comp-$run-sitl.log"; }
+    c1=$(cpu_ticks "$rec"); t1=$(date +%s.%N)
+    kill -INT "$rec"; wait "$rec" || true
+    size=$(stat -c %s "$out")
+    msgs=$(sed -n 's/.* \([0-9]*\) messages, .*/\1/p' "$work/$comp-$run-recorder.log" | tail -1)
+    drops=$(sed -n 's/.* \([0-9]*\) dropped, .*/\1/p' "$work/$comp-$run-recorder.log" | tail -1)
+    grep -h "cpu split" "$work/$comp-$run-recorder.log" | sed 's/^flight-recorder \[info\] /  /' >&2 || true
+    awk -v c="$comp" -v r="$rate" -v c0="$c0" -v c1="$c1" -v t0="$t0" -v t1="$t1" -v tck="$tck" -v size="$size" \
+        -v msgs="$msgs" -v drops="$drops" 'BEGIN {
+      w = t1 - t0; printf "%-12s %8d %10.1f %10.2f %12.0f %10d %8s\n", c, r, w, 100 * (c1 - c0) / tck / w, size / w, msgs, drops }' \
+      | tee -a "$work/rows"
+  done
 done
+if [ "$runs" -gt 1 ]; then
+  for comp in "${comps[@]}"; do
+    awk -v c="$comp" '$1 == c { print $4 }' "$work/rows" | sort -g |
+      awk -v c="$comp" '{ v[NR] = $1 } END { printf "median %-5s %6.2f %% of one core (%d runs)\n", c, (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2), NR }'
+  done
+fi
