@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Recorder cost while a real-time flight runs: CPU of flight-recorder as % of one core (from
 # /proc/PID/stat over the flight only), bytes/s written, and dropped samples, for each chunk
-# compression. Prints a table, one row per run, and the median of each compression's runs.
+# compression, and the CPU per recorded message (steadier than the share when flights differ).
+# Prints a table, one row per run, and the median of each compression's runs.
 # usage: bench_recorder.sh [BUILD_DIR] [RATE_HZ] [MISSION]   (defaults: build, 1000, default mission)
 # environment: COMPRESSIONS (default "zstd none"), RUNS per compression (default 1, interleaved),
 #   RECORDER (a flight-recorder binary to measure instead of BUILD_DIR's, e.g. an older build),
@@ -19,7 +20,7 @@ trap 'rm -rf "$work"' EXIT
 tck=$(getconf CLK_TCK)
 cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
 
-printf '%-12s %8s %10s %10s %12s %10s %8s\n' compression rate_hz flight_s cpu_pct bytes_per_s msgs drops
+printf '%-12s %8s %10s %10s %10s %12s %10s %8s\n' compression rate_hz flight_s cpu_pct us_per_msg bytes_per_s msgs drops
 for run in $(seq 1 "$runs"); do
   for comp in "${comps[@]}"; do
     domain=$((100 + RANDOM % 100))
@@ -32,7 +33,8 @@ for run in $(seq 1 "$runs"); do
     sleep 1
     c0=$(cpu_ticks "$rec"); t0=$(date +%s.%N)
     "$build/bin/flight-sitl" --rate "$rate" --mission "$mission" --domain "$domain" -q --run-dir "$work/run-$comp-$run" \
-      "${can[@]}" > "$work/$comp-$run-sitl.log" 2>&1 || { echo "flight failed:"; tail -5 "$work/$comp-$run-sitl.log"; }
+      "${can[@]}" > "$work/$comp-$run-sitl.log" 2>&1 || { echo "flight failed:" >&2; tail -5 "$work/$comp-$run-sitl.log" >&2; }
+    grep -h "^result:" "$work/$comp-$run-sitl.log" | sed 's/^/  flight /' >&2 || true
     c1=$(cpu_ticks "$rec"); t1=$(date +%s.%N)
     kill -INT "$rec"; wait "$rec" || true
     size=$(stat -c %s "$out")
@@ -41,13 +43,17 @@ for run in $(seq 1 "$runs"); do
     grep -h "cpu split" "$work/$comp-$run-recorder.log" | sed 's/^flight-recorder \[info\] /  /' >&2 || true
     awk -v c="$comp" -v r="$rate" -v c0="$c0" -v c1="$c1" -v t0="$t0" -v t1="$t1" -v tck="$tck" -v size="$size" \
         -v msgs="$msgs" -v drops="$drops" 'BEGIN {
-      w = t1 - t0; printf "%-12s %8d %10.1f %10.2f %12.0f %10d %8s\n", c, r, w, 100 * (c1 - c0) / tck / w, size / w, msgs, drops }' \
+      w = t1 - t0; cpu = (c1 - c0) / tck
+      printf "%-12s %8d %10.1f %10.2f %10.2f %12.0f %10d %8s\n", c, r, w, 100 * cpu / w, (msgs > 0 ? 1e6 * cpu / msgs : 0), size / w, msgs, drops }' \
       | tee -a "$work/rows"
   done
 done
 if [ "$runs" -gt 1 ]; then
   for comp in "${comps[@]}"; do
-    awk -v c="$comp" '$1 == c { print $4 }' "$work/rows" | sort -g |
-      awk -v c="$comp" '{ v[NR] = $1 } END { printf "median %-5s %6.2f %% of one core (%d runs)\n", c, (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2), NR }'
+    for col in 4 5; do
+      awk -v c="$comp" -v k="$col" '$1 == c { print $k }' "$work/rows" | sort -g |
+        awk -v c="$comp" -v u="$([ $col = 4 ] && echo '% of one core' || echo 'us per message')" \
+          '{ v[NR] = $1 } END { printf "median %-5s %7.2f %s (%d runs)\n", c, (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2), u, NR }'
+    done
   done
 fi
