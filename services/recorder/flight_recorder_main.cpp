@@ -122,7 +122,8 @@ int record(const RecordArgs& a) {
   w.add_metadata("flight", {{"software_version", FLIGHT_VERSION},
                             {"recorder", "flight-recorder"},
                             {"time_mode", a.lockstep ? "lockstep" : "realtime"},
-                            {"log_time", a.lockstep ? "simulated time at receipt (newest stamp_ns of the lockstep streams), ns"
+                            {"log_time", a.lockstep ? "simulated time: a lockstep stream's own stamp_ns; other topics the newest such "
+                                                      "stamp at their receipt, ns"
                                                     : "CLOCK_MONOTONIC at receipt, ns"},
                             {"publish_time", "the message's stamp_ns (simulated time in lockstep)"},
                             {"dds_domain", std::to_string(domain)}});
@@ -244,7 +245,8 @@ int record(const RecordArgs& a) {
                wall_s > 0 ? 100.0 * cpu_s / wall_s : 0.0, wall_s > 0 ? static_cast<double>(st.bytes) / wall_s : 0.0,
                wall_s > 0 ? static_cast<double>(st.messages) / wall_s : 0.0);
   // Where it goes: the writer thread (queue, repeat check, chunks, compression, writes), our
-  // listener callbacks (serialize, queue), and the rest (Fast DDS's receive and event threads).
+  // listener callbacks (serialize, queue; their wall time, an upper bound on their CPU), and the
+  // rest (Fast DDS's receive and event threads).
   const double cb_s = static_cast<double>(listener_busy_ns()) * 1e-9;
   spdlog::info("cpu split: writer thread {:.2f} s, listener callbacks {:.2f} s, Fast DDS and the rest {:.2f} s", writer_cpu_s,
                cb_s, cpu_s - writer_cpu_s - cb_s);
