@@ -162,6 +162,12 @@ TEST(McapWriter, UnwritablePathIsAClearError) {
   McapWriter w;
   const auto e = w.open("/nonexistent-dir/x.mcap", {});
   EXPECT_NE(e.find("cannot open for writing"), std::string::npos) << e;
+  EXPECT_NE(e.find("No such file or directory"), std::string::npos) << e;
+  // A directory where the file should go (root may write anywhere, so permissions prove nothing).
+  McapWriter d;
+  const auto dir = fs::path(tmp("x")).parent_path().string();
+  const auto e2 = d.open(dir, {});
+  EXPECT_NE(e2.find(dir + ": cannot open for writing: Is a directory"), std::string::npos) << e2;
 }
 
 TEST(McapWriter, TickClosesAQuietChunk) {
