@@ -192,7 +192,7 @@ int main(int argc, char** argv) {
     std::lock_guard<std::mutex> l(filter_m);
     const int64_t last = filter.stats().last_mocap_sample_ns;
     const double age_s = static_cast<double>(flight::rt::monotonic_ns() - (last > 0 ? last : started_ns)) * 1e-9;
-    if (!mocap_missing && age_s > std::max(1.0, 4 * mocap_timeout_s)) {
+    if (!mocap_missing && age_s > std::max(1.0, 2 * mocap_timeout_s)) {
       mocap_missing = true;
       spdlog::warn("no motion-capture pose for {:.1f} s ({} used so far): estimates are marked invalid", age_s,
                    filter.stats().mocap_used);

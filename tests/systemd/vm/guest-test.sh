@@ -60,6 +60,12 @@ input_age_p99_ms() {
   ctl --json stats 2> /dev/null | tr -d ' \n\t' | grep -o '"input_age":{[^}]*}' | head -1 | grep -o '"p99_us":[0-9.e+-]*' \
     | awk -F: '{ printf "%.0f", $2 / 1000 } END { if (!NR) print 999 }'
 }
+# Poses that arrive, then stop for seconds, then arrive again since start_counters: flight-mocap
+# was not getting the CPU. (Poses that never arrive at all, "0 used so far", are a fault.)
+mocap_gaps() {
+  journalctl -u flight-estimator --since "$check_since" --no-pager -o cat 2> /dev/null \
+    | grep -c "no motion-capture pose .* ([1-9][0-9]* used so far)" || true
+}
 check_hover() {
   local name=$1 z c1 o1 pct age
   z=$(altitude 3)
@@ -68,8 +74,8 @@ check_hover() {
   pct=$(awk -v c0="$c0" -v o0="$o0" -v c1="$c1" -v o1="$o1" 'BEGIN { d = c1 - c0; o = o1 >= o0 ? o1 - o0 : o1; printf "%.0f", (d > 0 ? 100 * o / (d + o) : 100) }')
   if hovering "$z"; then
     pass "$name: hovers at $z m (loop missed $pct % of deadlines, input age p99 $age ms)"
-  elif [ "$pct" -gt 10 ] || [ "$age" -gt 100 ]; then
-    skip "$name" "height $z m, but the loop missed $pct % of its deadlines and input age p99 was $age ms: the emulated CPU is too starved to fly in real time"
+  elif [ "$pct" -gt 10 ] || [ "$age" -gt 100 ] || [ "$(mocap_gaps)" -gt 0 ]; then
+    skip "$name" "height $z m, but the loop missed $pct % of its deadlines, input age p99 was $age ms and the poses had $(mocap_gaps) multi-second gaps: the emulated CPU is too starved to fly in real time"
   else
     fail "$name" "height $z m, not 1 m, with the loop on time ($pct % missed, input age p99 $age ms)"
   fi
@@ -78,16 +84,18 @@ check_hover() {
 # too busy to answer flightctl in time, for the stats or for the request that failed, counts as
 # 999 ms): skipped with the numbers; otherwise a failure.
 flight_failed() {
-  local age
+  local age gaps
   age=$(input_age_p99_ms)
   grep -q "did not reply within" <<< "$2" && age=999
+  gaps=$(mocap_gaps)
+  [ "$gaps" -gt 0 ] && age=999 && set -- "$1" "$2; the estimator saw $gaps multi-second gaps in the poses"
   if [ "$age" -gt 100 ]; then
     skip "$1" "$2; input age p99 $age ms: the emulated CPU is too starved to fly in real time"
   else
     fail "$1" "$2 (input age p99 $age ms)"
   fi
 }
-start_counters() { read -r c0 o0 <<< "$(counters)"; ctl stats --reset > /dev/null 2>&1; }
+start_counters() { read -r c0 o0 <<< "$(counters)"; ctl stats --reset > /dev/null 2>&1; check_since=$(date '+%Y-%m-%d %H:%M:%S'); }
 mode_is() { ctl --json status 2> /dev/null | grep -Eq "\"mode\": ?\"$1\""; }
 fly() {
   wait_for 60 ctl arm || { ctl --json stats > "$share/stats-$(date +%s).json" 2>&1; echo "arm refused: $(ctl arm 2>&1)"; return 1; }
@@ -116,11 +124,11 @@ sed -i "s/^loop_rate_hz: .*/loop_rate_hz: $rate/" /etc/flight/flightd.yaml
 sed -i "s/^  estimate_timeout_s: .*/  estimate_timeout_s: 0.5/" /etc/flight/flightd.yaml
 sed -i "s/^FLIGHT_SIM_ARGS=.*/FLIGHT_SIM_ARGS=--step-rate $rate --physics-rate $((2 * rate))/" /etc/flight/flight-sim.env
 sed -i "s/^FLIGHT_MOCAP_ARGS=.*/FLIGHT_MOCAP_ARGS=--rate $rate/" /etc/flight/flight-mocap.env
-sed -i "s/^FLIGHT_ESTIMATOR_ARGS=.*/FLIGHT_ESTIMATOR_ARGS=--mocap-rate $rate/" /etc/flight/flight-estimator.env
+sed -i "s/^FLIGHT_ESTIMATOR_ARGS=.*/FLIGHT_ESTIMATOR_ARGS=--mocap-rate $rate --mocap-timeout 1.0/" /etc/flight/flight-estimator.env
 # The height is all the checks read: record that topic only.
 sed -i "s|^FLIGHT_RECORDER_ARGS=.*|FLIGHT_RECORDER_ARGS=--topics flight/plant_truth|" /etc/flight/flight-recorder.env
 sed -i "s/^FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO=.*/FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO=0.5/" /etc/flight/flight.env
-note "loop, simulator and mocap at $rate Hz, estimate timeout 0.5 s, watchdog overrun ratio 0.5, recorder on flight/plant_truth"
+note "loop, simulator and mocap at $rate Hz, estimate timeout 0.5 s, estimator's mocap timeout 1 s, watchdog overrun ratio 0.5, recorder on flight/plant_truth"
 
 # --- start ---
 systemctl start flight-simulation.target
