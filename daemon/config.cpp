@@ -18,6 +18,13 @@ std::string resolve(const std::string& p, const std::filesystem::path& base) {
 
 }  // namespace
 
+bool parse_setpoint_loss(const std::string& s, SetpointLoss& out) {
+  if (s == "hover") out = SetpointLoss::hover;
+  else if (s == "hold_last") out = SetpointLoss::hold_last;
+  else return false;
+  return true;
+}
+
 std::string load_config(const std::string& path, DaemonConfig& out) {
   YAML::Node root;
   try {
@@ -31,7 +38,7 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
   }
   if (!root.IsMap()) return path + ": the config must be a YAML mapping";
   static const std::set<std::string> known = {"vehicle_model", "loop_rate_hz", "time_mode", "rt", "plugin",
-                                              "mission", "failsafe", "status_rate_hz", "dds", "swap"};
+                                              "mission", "failsafe", "status_rate_hz", "dds", "swap", "ground"};
   for (const auto& kv : root)
     if (!known.count(kv.first.as<std::string>())) return path + ": unknown key '" + kv.first.as<std::string>() + "'";
   const auto base = std::filesystem::absolute(path).parent_path();
@@ -67,8 +74,25 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
       if (m["autostart"]) c.autostart = m["autostart"].as<bool>();
     }
     if (const auto f = root["failsafe"]) {
+      static const std::set<std::string> keys = {"estimate_timeout_s", "descent_s", "mocap_timeout_s", "mocap_hold_s",
+                                                 "setpoint_timeout_s", "setpoint_land_after_s", "setpoint_loss"};
+      for (const auto& kv : f)
+        if (!keys.count(kv.first.as<std::string>())) return path + ": unknown key 'failsafe." + kv.first.as<std::string>() + "'";
       if (f["estimate_timeout_s"]) c.estimate_timeout_s = f["estimate_timeout_s"].as<double>();
       if (f["descent_s"]) c.failsafe_descent_s = f["descent_s"].as<double>();
+      if (f["mocap_timeout_s"]) c.mocap_timeout_s = f["mocap_timeout_s"].as<double>();
+      if (f["mocap_hold_s"]) c.mocap_hold_s = f["mocap_hold_s"].as<double>();
+      if (f["setpoint_timeout_s"]) c.setpoint_timeout_s = f["setpoint_timeout_s"].as<double>();
+      if (f["setpoint_land_after_s"]) c.setpoint_land_after_s = f["setpoint_land_after_s"].as<double>();
+      if (f["setpoint_loss"]) {
+        if (!parse_setpoint_loss(f["setpoint_loss"].as<std::string>(), c.setpoint_loss))
+          return path + ": failsafe.setpoint_loss must be hover or hold_last";
+      }
+    }
+    if (const auto g = root["ground"]) {
+      for (const auto& kv : g)
+        if (kv.first.as<std::string>() != "follow_after_mission") return path + ": unknown key 'ground." + kv.first.as<std::string>() + "'";
+      if (g["follow_after_mission"]) c.follow_after_mission = g["follow_after_mission"].as<bool>();
     }
     if (const auto d = root["dds"]) {
       if (d["domain_id"]) c.domain_id = d["domain_id"].as<int>();
@@ -101,6 +125,11 @@ std::string validate(const DaemonConfig& c) {
   if (!(c.estimate_timeout_s > 0.0 && std::isfinite(c.estimate_timeout_s))) return "failsafe.estimate_timeout_s must be positive";
   if (!(c.failsafe_descent_s >= 0.0 && std::isfinite(c.failsafe_descent_s))) return "failsafe.descent_s must be >= 0";
   if (c.autostart && c.mission.empty()) return "mission.autostart needs mission.file";
+  if (!(c.mocap_timeout_s >= 0.0 && c.mocap_timeout_s <= 10.0)) return "failsafe.mocap_timeout_s must be in [0, 10]";
+  if (!(c.mocap_hold_s >= 0.0 && c.mocap_hold_s <= 60.0)) return "failsafe.mocap_hold_s must be in [0, 60]";
+  if (!(c.setpoint_timeout_s > 0.0 && c.setpoint_timeout_s <= 10.0)) return "failsafe.setpoint_timeout_s must be in (0, 10]";
+  if (!(c.setpoint_land_after_s >= 0.0 && c.setpoint_land_after_s <= 600.0))
+    return "failsafe.setpoint_land_after_s must be in [0, 600]";
   for (double v : {c.swap_shadow_s, c.swap_blend_s, c.swap_window_s})
     if (!(v >= 0.0 && v <= 60.0)) return "swap.shadow_s, blend_s and window_s must be in [0, 60]";
   if (!(c.swap_max_error_growth_m > 0.0 && std::isfinite(c.swap_max_error_growth_m))) return "swap.max_error_growth_m must be positive";

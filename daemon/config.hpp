@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "flight_core.hpp"
+
 namespace flight::daemon {
 
 enum class TimeMode { realtime, lockstep };
@@ -26,6 +28,12 @@ struct DaemonConfig {
 
   double estimate_timeout_s = 0.1;     // older estimate: failsafe
   double failsafe_descent_s = 3.0;     // open-loop descent before the motors stop
+  double mocap_timeout_s = 0.2;        // estimate's newest mocap sample older: hold on the IMU (0: off)
+  double mocap_hold_s = 2.0;           // ... this long, then land
+  double setpoint_timeout_s = 0.25;    // follow mode: newest ground setpoint older: setpoint_loss
+  double setpoint_land_after_s = 5.0;  // hover this long without the ground link, then land
+  SetpointLoss setpoint_loss = SetpointLoss::hover;
+  bool follow_after_mission = false;   // follow the ground stream once the mission ends in the air
   double status_rate_hz = 10.0;
   int domain_id = 0;
 
@@ -40,6 +48,8 @@ struct DaemonConfig {
 
 // Reads the file. Returns an empty string on success, otherwise a message naming the key.
 std::string load_config(const std::string& path, DaemonConfig& out);
+// "hover" or "hold_last"; false for anything else.
+bool parse_setpoint_loss(const std::string& s, SetpointLoss& out);
 // Checks values (rates, limits). Same return convention.
 std::string validate(const DaemonConfig& c);
 

@@ -15,6 +15,12 @@ CoreConfig core_config(const DaemonConfig& c) {
   k.estimate_timeout_s = c.estimate_timeout_s;
   k.failsafe_descent_s = c.failsafe_descent_s;
   k.period_s = 1.0 / c.loop_rate_hz;
+  k.mocap_timeout_s = c.mocap_timeout_s;
+  k.mocap_hold_s = c.mocap_hold_s;
+  k.setpoint_timeout_s = c.setpoint_timeout_s;
+  k.setpoint_land_after_s = c.setpoint_land_after_s;
+  k.setpoint_loss = c.setpoint_loss;
+  k.follow_after_mission = c.follow_after_mission;
   return k;
 }
 
@@ -50,6 +56,35 @@ ControlLoop::~ControlLoop() {
   stop();
   sem_destroy(&estimate_ready_);
   sem_destroy(&outbox_ready_);
+}
+
+void ControlLoop::on_ground_setpoint(const GroundSetpoint& g, bool valid) {
+  // Only news goes into the buffer, so that an old sample arriving late (reordering) cannot
+  // overwrite a newer one the RT thread has not read yet.
+  if (valid && (newest_ground_stamp_ns_ == 0 || g.stamp_ns > newest_ground_stamp_ns_ || g.stamp_ns <= 0)) {
+    if (g.stamp_ns > 0) newest_ground_stamp_ns_ = g.stamp_ns;
+    latest_ground_.write(g);
+  }
+  if (cfg_.time_mode == TimeMode::lockstep) {
+    uint64_t cur = ground_step_.load();
+    while (g.step + 1 > cur && !ground_step_.compare_exchange_weak(cur, g.step + 1)) {
+    }
+    ground_waiting_.store(true);
+  }
+}
+
+void ControlLoop::wait_for_ground_step(uint64_t step) {
+  if (!ground_waiting_.load()) return;
+  // The station answers each step right after the simulator publishes it; a station that stays
+  // silent this long has stopped, and the loop goes on without it until it is heard again.
+  const int64_t give_up = rt::monotonic_ns() + 1'000'000'000;
+  while (ground_step_.load() < step + 1) {
+    if (stop_.load() || rt::monotonic_ns() > give_up) {
+      ground_waiting_.store(false);
+      return;
+    }
+    std::this_thread::yield();
+  }
 }
 
 void ControlLoop::on_estimate(const Estimate& e) {
@@ -157,7 +192,13 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   sw.set_missed_total(stats_.overruns);
 
   PublishItem item;
-  item.out = core_.cycle(now_ns, fresh);
+  GroundSetpoint g;
+  const bool have_ground = latest_ground_.read(g);
+  item.out = core_.cycle(now_ns, fresh, have_ground ? &g : nullptr);
+  const uint64_t newest_event = core_.last_event().seq;
+  for (uint64_t q = queued_event_seq_ + 1; q <= newest_event; ++q)
+    if (newest_event - q < FlightCore::kRecentEvents) (void)events_.try_push(TimedEvent{now_ns, core_.recent_event(q)});
+  queued_event_seq_ = newest_event;
   if (core_.stepped()) (void)samples_.try_push(VetSample{core_.last_input(), core_.last_output()});
   const LoadedPlugin* gone = nullptr;
   while (sw.pop_released(gone)) {
@@ -246,7 +287,10 @@ void ControlLoop::run_lockstep() {
   while (!stop_.load(std::memory_order_relaxed)) {
     if (!timed_wait(&estimate_ready_, 200'000'000)) continue;
     Estimate e;
-    while (lockstep_estimates_.try_pop(e)) cycle(e.stamp_ns, &e);
+    while (lockstep_estimates_.try_pop(e)) {
+      wait_for_ground_step(e.step);
+      cycle(e.stamp_ns, &e);
+    }
   }
 }
 
@@ -261,6 +305,9 @@ void ControlLoop::publisher_main() {
       sink_(item);
       sent_any = true;
     }
+    TimedEvent te;
+    while (events_.try_pop(te))
+      if (event_sink_) event_sink_(te.stamp_ns, te.event);
     // The step asked for again is the newest one, so it is either the item just sent or still
     // being computed (then it goes out normally and the request is moot).
     const uint64_t again = resend_step_.exchange(kNoStep);

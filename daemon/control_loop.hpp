@@ -2,6 +2,7 @@
 // The RT thread of flightd and the two threads that serve it.
 //
 //   DDS listener  --Estimate (triple buffer / lockstep queue)-->  RT thread  --CycleOutput (SPSC)-->  publisher
+//   DDS listener  --GroundSetpoint (triple buffer)------------->  RT thread  --EventText (SPSC)---->  publisher (log)
 //   service       --CommandEvent (SPSC)------------------------>  RT thread  --LoopSnapshot (triple buffer)--> status
 //
 // Real-time mode: the RT thread runs SCHED_FIFO (when permitted), sleeps to absolute deadlines on
@@ -11,6 +12,9 @@
 // A step's estimate that arrives again means the simulator did not get our answer (Fast DDS can
 // lose a transient-local sample around discovery): the publisher re-sends that step's command,
 // and no second cycle runs.
+// Lockstep with a ground station: once its stream has been seen, the cycle of step k waits
+// (bounded, in wall time) until the station has answered step k too, so that which setpoint a
+// cycle sees does not depend on thread scheduling.
 // Nothing on the RT side locks or allocates; DDS writes happen on the publisher thread.
 #include <atomic>
 #include <functional>
@@ -74,6 +78,8 @@ class ControlLoop {
   ~ControlLoop();
 
   void on_estimate(const Estimate& e);        // [DDS listener thread]
+  // A ground-station message; valid false: the station's lockstep tick (nothing delivered).
+  void on_ground_setpoint(const GroundSetpoint& g, bool valid);  // [DDS listener thread]
   bool push_command(const CommandEvent& ev);  // [service thread]
   // Hot-swap plumbing for the plugin manager. [non-rt threads; offer is serialised internally]
   bool offer_swap(const SwapOffer& offer);
@@ -91,6 +97,9 @@ class ControlLoop {
   void stop();
   // What the RT thread got of its real-time setup (SCHED_FIFO, mlockall, affinity).
   std::string rt_message();
+  using EventSink = std::function<void(int64_t stamp_ns, const EventText&)>;  // [publisher thread]
+  // Every event of the core, each once, in order (the status carries only the newest).
+  void set_event_sink(EventSink s) { event_sink_ = std::move(s); }
   [[nodiscard]] bool running() const { return running_.load(); }
   [[nodiscard]] uint64_t dropped_outputs() const { return dropped_outputs_.load(); }
   // Lockstep: estimates that repeated a step already run, and commands re-sent for them.
@@ -102,6 +111,7 @@ class ControlLoop {
   void run_realtime();
   void run_lockstep();
   void cycle(int64_t now_ns, const Estimate* fresh);
+  void wait_for_ground_step(uint64_t step);
   void reset_stats();
   void publisher_main();
   void set_rt_message(const std::string& m);
@@ -114,6 +124,17 @@ class ControlLoop {
   int64_t period_ns_;
 
   rt::TripleBuffer<Estimate> latest_estimate_;
+  rt::TripleBuffer<GroundSetpoint> latest_ground_;
+  int64_t newest_ground_stamp_ns_ = 0;          // DDS listener thread only
+  std::atomic<uint64_t> ground_step_{0};        // newest lockstep step the station answered, +1
+  std::atomic<bool> ground_waiting_{false};     // lockstep: wait for the station's step
+  struct TimedEvent {
+    int64_t stamp_ns = 0;
+    EventText event;
+  };
+  rt::SpscQueue<TimedEvent, 256> events_;
+  uint64_t queued_event_seq_ = 0;               // RT thread
+  EventSink event_sink_;
   rt::SpscQueue<Estimate, 4096> lockstep_estimates_;
   sem_t estimate_ready_{};
   rt::SpscQueue<CommandEvent, 64> commands_;

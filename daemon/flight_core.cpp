@@ -16,7 +16,13 @@ constexpr double kTouchdownSpeed_mps = 0.2;
 constexpr double kTouchdownHold_s = 0.5;  // on the ground this long while landing: disarm
 constexpr double kFailsafeThrustRatio = 0.85;  // of hover thrust, for the blind descent
 constexpr int kMaxPluginErrors = 5;             // consecutive unusable outputs: failsafe
+constexpr double kMaxGroundSpeed_mps = 20.0;    // a ground reference faster than this is refused
 }  // namespace
+
+bool setpoint_acceptable(const std::array<double, 3>& p, double yaw) {
+  return std::isfinite(yaw) && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) && std::abs(p[0]) <= 1000 &&
+         std::abs(p[1]) <= 1000 && p[2] >= 0 && p[2] <= 500;
+}
 
 std::string check_setpoint(const std::array<double, 3>& p, double yaw) {
   if (!std::isfinite(yaw) || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
@@ -33,9 +39,16 @@ const char* mode_name(Mode m) {
     case Mode::position: return "position";
     case Mode::mission: return "mission";
     case Mode::failsafe: return "failsafe";
+    case Mode::follow: return "follow";
+    case Mode::mocap_hold: return "mocap_lost_hold";
+    case Mode::setpoint_hover: return "setpoint_lost_hover";
+    case Mode::setpoint_extrapolate: return "setpoint_lost_extrapolate";
+    case Mode::failsafe_land: return "failsafe_land";
   }
   return "?";
 }
+
+bool is_failsafe(Mode m) { return m == Mode::failsafe || m == Mode::mocap_hold || m == Mode::failsafe_land; }
 
 FlightCore::FlightCore(const model::VehicleModel& vehicle, const CoreConfig& cfg)
     : vehicle_(vehicle), mixer_(vehicle), cfg_(cfg) {}
@@ -57,6 +70,7 @@ void FlightCore::event(const char* fmt, ...) {
   std::vsnprintf(event_.text, sizeof(event_.text), fmt, ap);
   va_end(ap);
   ++event_.seq;
+  recent_[event_.seq % kRecentEvents] = event_;
 }
 
 bool FlightCore::plausible(const Estimate& e) {
@@ -76,6 +90,106 @@ bool FlightCore::plausible(const Estimate& e) {
 
 bool FlightCore::estimate_ok(int64_t now_ns) const {
   return have_estimate_ && seconds(now_ns - last_good_ns_) <= cfg_.estimate_timeout_s;
+}
+
+bool FlightCore::ground_ok(int64_t now_ns) const {
+  return have_ground_ && seconds(now_ns - ground_.stamp_ns) <= cfg_.setpoint_timeout_s;
+}
+
+void FlightCore::take_ground(int64_t now_ns, const GroundSetpoint& g) {
+  bool ok = setpoint_acceptable(g.position_m, g.yaw_rad) && seconds(g.stamp_ns - now_ns) <= cfg_.setpoint_timeout_s;
+  for (double v : g.velocity_mps) ok = ok && std::isfinite(v) && std::abs(v) <= kMaxGroundSpeed_mps;
+  if (!ok) {
+    ++counters_.ground_rejected;
+    if (counters_.ground_rejected == 1 || (counters_.ground_rejected & 1023) == 0)
+      event("ground setpoint rejected (non-finite, outside the volume, too fast or from the future), %llu so far",
+            static_cast<unsigned long long>(counters_.ground_rejected));
+    return;
+  }
+  // Over a link that reorders, an older sample may arrive after a newer one: it is no news.
+  if (have_ground_ && g.stamp_ns <= ground_.stamp_ns) return;
+  ground_ = g;
+  have_ground_ = true;
+}
+
+bool FlightCore::mocap_stale(int64_t now_ns) const {
+  if (!(cfg_.mocap_timeout_s > 0.0) || !mocap_seen_) return false;
+  return est_.mocap_sample_stamp_ns <= 0 || seconds(now_ns - est_.mocap_sample_stamp_ns) > cfg_.mocap_timeout_s;
+}
+
+void FlightCore::start_failsafe_landing(int64_t now_ns) {
+  mode_ = Mode::failsafe_land;
+  landing_ = true;
+  landing_start_ns_ = now_ns;
+  touchdown_since_ns_ = -1;
+}
+
+bool FlightCore::enter_follow(int64_t now_ns) {
+  if (!ground_ok(now_ns)) {
+    event("follow refused: no fresh ground setpoint");
+    return false;
+  }
+  mode_ = Mode::follow;
+  landing_ = false;
+  event("following the ground setpoint stream");
+  return true;
+}
+
+void FlightCore::supervise_mocap(int64_t now_ns) {
+  const bool flying = mode_ == Mode::position || mode_ == Mode::mission || mode_ == Mode::follow ||
+                      mode_ == Mode::setpoint_hover || mode_ == Mode::setpoint_extrapolate;
+  if (mocap_stale(now_ns)) {
+    const double age = est_.mocap_sample_stamp_ns > 0 ? seconds(now_ns - est_.mocap_sample_stamp_ns) : -1.0;
+    if (flying && landing_) {
+      // Already on its way down: carry on, it is the shortest way to the ground.
+      mode_ = Mode::failsafe_land;
+      event("mocap lost (newest sample %.2f s old) while landing: landing continues on the IMU", age);
+    } else if (flying) {
+      resume_mode_ = mode_;
+      resume_hold_ = hold_;
+      resume_yaw_ = hold_yaw_;
+      if (mode_ == Mode::follow || mode_ == Mode::setpoint_extrapolate) hold_yaw_ = ground_.yaw_rad;
+      hold_ = est_.position_m;
+      mocap_lost_ns_ = now_ns;
+      mode_ = Mode::mocap_hold;
+      event("mocap lost (newest sample %.2f s old): holding position on the IMU for %.1f s", age, cfg_.mocap_hold_s);
+    } else if (mode_ == Mode::mocap_hold && seconds(now_ns - mocap_lost_ns_) >= cfg_.mocap_hold_s) {
+      start_failsafe_landing(now_ns);
+      event("mocap lost for %.1f s: landing", seconds(now_ns - mocap_lost_ns_));
+    }
+    return;
+  }
+  if (mode_ != Mode::mocap_hold) return;
+  const double lost_s = seconds(now_ns - mocap_lost_ns_);
+  mode_ = resume_mode_;
+  hold_ = resume_hold_;
+  hold_yaw_ = resume_yaw_;
+  // The mission pauses during a hold, so that it resumes where it was, not with a jump.
+  if (mode_ == Mode::mission) mission_start_ns_ += now_ns - mocap_lost_ns_;
+  event("mocap back after %.2f s: resuming %s", lost_s, mode_name(mode_));
+}
+
+void FlightCore::supervise_setpoint_link(int64_t now_ns) {
+  const bool link_ok = ground_ok(now_ns);
+  if (mode_ == Mode::follow && !link_ok) {
+    setpoint_lost_ns_ = now_ns;
+    const double age = seconds(now_ns - ground_.stamp_ns);
+    if (cfg_.setpoint_loss == SetpointLoss::hold_last) {
+      mode_ = Mode::setpoint_extrapolate;
+      event("setpoint link lost (newest %.2f s old): extrapolating the last reference (hold_last)", age);
+    } else {
+      hold_ = est_.position_m;
+      hold_yaw_ = ground_.yaw_rad;
+      mode_ = Mode::setpoint_hover;
+      event("setpoint link lost (newest %.2f s old): hovering at %.1f %.1f %.1f", age, hold_[0], hold_[1], hold_[2]);
+    }
+  } else if ((mode_ == Mode::setpoint_hover || mode_ == Mode::setpoint_extrapolate) && link_ok) {
+    event("setpoint link back after %.2f s: following", seconds(now_ns - setpoint_lost_ns_));
+    mode_ = Mode::follow;
+  } else if (mode_ == Mode::setpoint_hover && seconds(now_ns - setpoint_lost_ns_) >= cfg_.setpoint_land_after_s) {
+    start_failsafe_landing(now_ns);
+    event("setpoint link lost for %.1f s: landing", seconds(now_ns - setpoint_lost_ns_));
+  }
 }
 
 void FlightCore::disarm(const char* why) {
@@ -121,7 +235,7 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
       } else if (ev.kind == CommandEvent::arm) {
         event("already armed (%s)", mode_name(mode_));  // so a repeated request still gets an answer
       }
-      if (ev.kind == CommandEvent::start_mission && ev.mission && mode_ != Mode::failsafe) {
+      if (ev.kind == CommandEvent::start_mission && ev.mission && !is_failsafe(mode_)) {
         mission_ = ev.mission;
         mission_start_ns_ = now_ns;
         last_phase_ = -1;
@@ -132,15 +246,22 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
       break;
     case CommandEvent::disarm: disarm("requested"); break;
     case CommandEvent::setpoint:
-      if (mode_ == Mode::disarmed || mode_ == Mode::failsafe) return;
+      if (mode_ == Mode::disarmed || is_failsafe(mode_)) return;
       hold_ = ev.position_m;
       hold_yaw_ = ev.yaw_rad;
       landing_ = false;
       mode_ = Mode::position;
       break;
     case CommandEvent::reset_stats: break;  // the loop's statistics, not the core's state
+    case CommandEvent::follow:
+      if (mode_ == Mode::disarmed || mode_ == Mode::armed_idle || is_failsafe(mode_)) {
+        event("follow refused: vehicle is %s", mode_name(mode_));
+        return;
+      }
+      (void)enter_follow(now_ns);
+      break;
     case CommandEvent::land:
-      if (mode_ == Mode::disarmed || mode_ == Mode::failsafe) return;
+      if (mode_ == Mode::disarmed || is_failsafe(mode_)) return;
       hold_ = est_.position_m;
       mode_ = Mode::position;
       landing_ = true;
@@ -154,6 +275,16 @@ mission::Reference FlightCore::reference(int64_t now_ns) const {
   mission::Reference r;
   if (mode_ == Mode::mission && mission_) {
     r = mission_->reference(seconds(now_ns - mission_start_ns_), origin_);
+    return r;
+  }
+  if (mode_ == Mode::follow || mode_ == Mode::setpoint_extrapolate) {
+    // The reference where it is now, not where it was when sent: its velocity over its age.
+    const double age = std::max(0.0, seconds(now_ns - ground_.stamp_ns));
+    for (int i = 0; i < 3; ++i) {
+      r.position_m[i] = ground_.position_m[i] + ground_.velocity_mps[i] * age;
+      r.velocity_mps[i] = ground_.velocity_mps[i];
+    }
+    r.yaw_rad = ground_.yaw_rad;
     return r;
   }
   r.position_m = hold_;
@@ -211,7 +342,7 @@ void FlightCore::to_rotors(const flight_plugin_output& out, int32_t kind, CycleO
   }
 }
 
-CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
+CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const GroundSetpoint* ground) {
   ++counters_.cycles;
   stepped_ = false;
   CycleOutput o;
@@ -226,6 +357,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
       have_estimate_ = true;
       last_good_ns_ = fresh->stamp_ns;
       o.used_estimate = true;
+      if (fresh->mocap_sample_stamp_ns > 0) mocap_seen_ = true;
     } else {
       ++counters_.estimate_rejected;
       if (counters_.estimate_rejected == 1 || (counters_.estimate_rejected & 1023) == 0)
@@ -233,6 +365,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
               static_cast<unsigned long long>(counters_.estimate_rejected));
     }
   }
+  if (ground) take_ground(now_ns, *ground);
   const bool est_ok = estimate_ok(now_ns);
   if (autostart_ && est_ok && mode_ == Mode::disarmed) {
     CommandEvent start;
@@ -242,6 +375,10 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
     apply(start, now_ns);
   }
   if (mode_ != Mode::disarmed && mode_ != Mode::failsafe && !est_ok) enter_failsafe(now_ns, "estimate stale or invalid");
+  if (mode_ != Mode::disarmed && mode_ != Mode::failsafe) {
+    supervise_mocap(now_ns);
+    supervise_setpoint_link(now_ns);
+  }
 
   o.reference = reference(now_ns);
   if (mode_ == Mode::mission && o.reference.phase != last_phase_) {
@@ -292,7 +429,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
     if (touchdown_since_ns_ < 0) touchdown_since_ns_ = now_ns;
     if (seconds(now_ns - touchdown_since_ns_) >= kTouchdownHold_s) {
       if (mode_ == Mode::mission) mission_complete_ = true;
-      disarm(mode_ == Mode::failsafe ? "landed after failsafe" : "landed");
+      disarm(mode_ == Mode::failsafe || mode_ == Mode::failsafe_land ? "landed after failsafe" : "landed");
       o.armed = false;
       return o;
     }
@@ -304,6 +441,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh) {
     mode_ = Mode::position;
     hold_ = o.reference.position_m;
     mission_complete_ = true;
+    if (cfg_.follow_after_mission && enter_follow(now_ns)) o.reference = reference(now_ns);
   }
 
   if (!switch_.active()) {

@@ -33,9 +33,24 @@ struct Estimate {
   std::array<double, 3> angular_velocity_radps{};
 };
 
+// A ground-station reference as the loop sees it (a plain copy of flight::msg::GroundSetpoint).
+struct GroundSetpoint {
+  int64_t stamp_ns = 0;  // when the station produced it: freshness is judged by this
+  uint32_t seq = 0;
+  uint64_t step = 0;
+  std::array<double, 3> position_m{};
+  std::array<double, 3> velocity_mps{};
+  double yaw_rad = 0.0;
+};
+
+// What follow mode does when the ground link goes quiet. hover: hold the position where the loss
+// was noticed, then land (DESIGN.md "Failures"). hold_last: keep flying the last reference,
+// extrapolated with its velocity: seed 004's naive behaviour, kept to show how a vehicle flies away.
+enum class SetpointLoss : uint8_t { hover, hold_last };
+
 // Requests from the service thread, already checked there (finite, in range, mission loaded).
 struct CommandEvent {
-  enum Kind : uint8_t { arm, disarm, setpoint, start_mission, land, reset_stats } kind = arm;
+  enum Kind : uint8_t { arm, disarm, setpoint, start_mission, land, reset_stats, follow } kind = arm;
   std::array<double, 3> position_m{};
   double yaw_rad = 0.0;
   const mission::Mission* mission = nullptr;  // owned by the service thread, outlives the loop
@@ -44,9 +59,18 @@ struct CommandEvent {
 // Checks a position setpoint from outside (flightctl): finite, and inside the flying volume
 // |x|, |y| <= 1000 m, 0 <= z <= 500 m. Empty string when acceptable, else why not.
 std::string check_setpoint(const std::array<double, 3>& position_m, double yaw_rad);
+// The same test without the message, for the RT thread (ground setpoints).
+bool setpoint_acceptable(const std::array<double, 3>& position_m, double yaw_rad);
 
-enum class Mode : uint8_t { disarmed, armed_idle, position, mission, failsafe };
+// failsafe: blind descent (no usable estimate). mocap_hold: the estimate runs on the IMU alone,
+// position held for a bounded time. setpoint_hover / setpoint_extrapolate: follow mode's link is
+// quiet (SetpointLoss). failsafe_land: a controlled landing after a hold or a hover ran out.
+enum class Mode : uint8_t {
+  disarmed, armed_idle, position, mission, failsafe, follow, mocap_hold, setpoint_hover, setpoint_extrapolate, failsafe_land
+};
 const char* mode_name(Mode m);
+// Modes an operator's setpoint, land or mission request may not override (disarm always works).
+bool is_failsafe(Mode m);
 
 struct CycleOutput {
   bool armed = false;
@@ -62,6 +86,7 @@ struct CoreCounters {
   uint64_t estimate_rejected = 0;
   uint64_t plugin_errors = 0;
   uint64_t saturated = 0;
+  uint64_t ground_rejected = 0;  // ground setpoints refused: non-finite, outside the volume, from the future
 };
 
 // A short description of the newest event, fixed-size so that the RT thread can write it.
@@ -75,6 +100,15 @@ struct CoreConfig {
   double failsafe_descent_s = 3.0;
   double landing_descent_mps = 0.4;
   double period_s = 0.002;
+  // Per-input freshness. mocap: the estimate's newest mocap sample older than this while the
+  // estimate itself is still valid (IMU propagation) -> hold for mocap_hold_s, then land. 0: off.
+  double mocap_timeout_s = 0.2;
+  double mocap_hold_s = 2.0;
+  // Follow mode: the newest ground setpoint older than this -> setpoint_loss.
+  double setpoint_timeout_s = 0.25;
+  double setpoint_land_after_s = 5.0;  // hover this long without the link, then land
+  SetpointLoss setpoint_loss = SetpointLoss::hover;
+  bool follow_after_mission = false;   // a mission that ends without landing hands over to follow
 };
 
 class FlightCore {
@@ -92,16 +126,21 @@ class FlightCore {
   void apply(const CommandEvent& ev, int64_t now_ns);
   // Arms and starts this mission at the first cycle with a valid estimate (deterministic in lockstep).
   void set_autostart(const mission::Mission* m) { autostart_ = m; }
-  // One cycle at time now_ns. fresh is the newest estimate if one arrived since the last cycle.
-  CycleOutput cycle(int64_t now_ns, const Estimate* fresh);
+  // One cycle at time now_ns. fresh is the newest estimate if one arrived since the last cycle,
+  // ground the newest ground-station setpoint likewise.
+  CycleOutput cycle(int64_t now_ns, const Estimate* fresh, const GroundSetpoint* ground = nullptr);
 
   [[nodiscard]] Mode mode() const { return mode_; }
   [[nodiscard]] bool armed() const { return mode_ != Mode::disarmed; }
   [[nodiscard]] bool mission_complete() const { return mission_complete_; }
   [[nodiscard]] const CoreCounters& counters() const { return counters_; }
   [[nodiscard]] const EventText& last_event() const { return event_; }
+  // The newest kRecentEvents events by seq, for a reader that must see every one of them.
+  static constexpr uint64_t kRecentEvents = 8;
+  [[nodiscard]] const EventText& recent_event(uint64_t seq) const { return recent_[seq % kRecentEvents]; }
   [[nodiscard]] bool estimate_ok(int64_t now_ns) const;
   [[nodiscard]] const Estimate& estimate() const { return est_; }
+  [[nodiscard]] bool ground_ok(int64_t now_ns) const;
   // The controller's input and applied output of the last cycle that stepped one (for vetting a
   // candidate on recent real inputs); stepped() says whether this cycle did.
   [[nodiscard]] const flight_plugin_input& last_input() const { return last_input_; }
@@ -112,6 +151,12 @@ class FlightCore {
   static bool plausible(const Estimate& e);
   void event(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
   void enter_failsafe(int64_t now_ns, const char* why);
+  void take_ground(int64_t now_ns, const GroundSetpoint& g);
+  [[nodiscard]] bool mocap_stale(int64_t now_ns) const;
+  void supervise_mocap(int64_t now_ns);
+  void supervise_setpoint_link(int64_t now_ns);
+  void start_failsafe_landing(int64_t now_ns);
+  bool enter_follow(int64_t now_ns);
   void disarm(const char* why);
   flight_plugin_input make_input(int64_t now_ns, const mission::Reference& ref, bool on_ground) const;
   void to_rotors(const flight_plugin_output& out, int32_t kind, CycleOutput& o) const;
@@ -152,6 +197,14 @@ class FlightCore {
   bool landing_ = false;
   int64_t touchdown_since_ns_ = -1;
   int64_t failsafe_start_ns_ = 0;
+  GroundSetpoint ground_;
+  bool have_ground_ = false;
+  bool mocap_seen_ = false;                // a mocap-lost failsafe needs mocap to have been there
+  Mode resume_mode_ = Mode::position;      // what a mocap hold returns to
+  std::array<double, 3> resume_hold_{};
+  double resume_yaw_ = 0.0;
+  int64_t mocap_lost_ns_ = 0;
+  int64_t setpoint_lost_ns_ = 0;
   int consecutive_plugin_errors_ = 0;
   flight_plugin_output last_output_{};
   flight_plugin_input last_input_{};
@@ -159,6 +212,7 @@ class FlightCore {
 
   CoreCounters counters_;
   EventText event_;
+  std::array<EventText, kRecentEvents> recent_{};
 };
 
 }  // namespace flight::daemon

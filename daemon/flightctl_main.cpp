@@ -31,7 +31,8 @@ void print_status_text(const nlohmann::json& j) {
             << (j.value("mission_complete", false) ? ", complete" : "") << "\n"
             << "cycles      " << j.value("cycles", 0) << ", overruns " << j.value("overruns", 0)
             << ", estimates rejected " << j.value("estimate_rejected", 0) << ", plugin errors "
-            << j.value("plugin_errors", 0) << "\n";
+            << j.value("plugin_errors", 0) << ", ground setpoints rejected " << j.value("ground_setpoint_rejected", 0)
+            << "\n";
   for (const char* k : {"wake_latency", "cycle_time", "input_age"}) {
     if (!j.contains(k)) continue;
     const auto& t = j[k];
@@ -102,6 +103,7 @@ int main(int argc, char** argv) {
   auto* arm = app.add_subcommand("arm", "arm the motors (needs a valid estimate)");
   auto* disarm = app.add_subcommand("disarm", "stop the motors");
   auto* land = app.add_subcommand("land", "descend where it is and disarm on touch-down");
+  auto* follow = app.add_subcommand("follow", "track the ground station's setpoint stream (flight/ground_setpoint)");
   auto* setpoint = app.add_subcommand("setpoint", "fly to a position (world ENU, m)");
   std::vector<double> pos;
   double yaw = 0.0;
@@ -141,6 +143,7 @@ int main(int argc, char** argv) {
   if (arm->parsed()) req.kind(fm::REQUEST_ARM);
   if (disarm->parsed()) req.kind(fm::REQUEST_DISARM);
   if (land->parsed()) req.kind(fm::REQUEST_LAND);
+  if (follow->parsed()) req.kind(fm::REQUEST_FOLLOW);
   if (setpoint->parsed()) {
     req.kind(fm::REQUEST_SETPOINT);
     req.position_m({pos[0], pos[1], pos[2]});

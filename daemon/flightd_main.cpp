@@ -1,7 +1,8 @@
 // flightd: the controller daemon. Loads the vehicle model and one controller plugin, runs the
 // control loop (control_loop.hpp) and serves flightctl's requests on the main thread.
 //
-// Subscriptions: flight/state_estimate (StateEstimate), flight/control_request (ControlRequest)
+// Subscriptions: flight/state_estimate (StateEstimate), flight/control_request (ControlRequest),
+//                flight/ground_setpoint (GroundSetpoint: followed in follow mode)
 // Publications:  flight/actuator_command (ActuatorCommand), flight/setpoint (Setpoint),
 //                flight/controller_status (ControllerStatus), flight/control_reply (ControlReply)
 #include <csignal>
@@ -24,6 +25,7 @@
 #include "flight/msg/ControlReplyPubSubTypes.h"
 #include "flight/msg/ControlRequestPubSubTypes.h"
 #include "flight/msg/ControllerStatusPubSubTypes.h"
+#include "flight/msg/GroundSetpointPubSubTypes.h"
 #include "flight/msg/SetpointPubSubTypes.h"
 #include "flight/msg/StateEstimatePubSubTypes.h"
 #include "flight/rt/rt_thread.hpp"
@@ -66,6 +68,11 @@ fm::FlightMode to_msg(Mode m) {
     case Mode::position: return fm::MODE_POSITION;
     case Mode::mission: return fm::MODE_MISSION;
     case Mode::failsafe: return fm::MODE_FAILSAFE_DESCEND;
+    case Mode::follow: return fm::MODE_FOLLOW;
+    case Mode::mocap_hold: return fm::MODE_MOCAP_LOST_HOLD;
+    case Mode::setpoint_hover: return fm::MODE_SETPOINT_LOST_HOVER;
+    case Mode::setpoint_extrapolate: return fm::MODE_SETPOINT_LOST_EXTRAPOLATE;
+    case Mode::failsafe_land: return fm::MODE_FAILSAFE_LAND;
   }
   return fm::MODE_DISARMED;
 }
@@ -121,7 +128,8 @@ int main(int argc, char** argv) {
   CLI::App app{"flightd: real-time multirotor controller daemon"};
   std::string config_path = "/etc/flight/flightd.yaml";
   std::string model, controller, plugin_dir, params_file, mission;
-  bool lockstep = false, autostart = false, stay_up = false;
+  bool lockstep = false, autostart = false, stay_up = false, follow = false;
+  std::string setpoint_loss;
   int domain = -1;
   double rate = 0.0;
   std::string log_level = "info";
@@ -132,6 +140,8 @@ int main(int argc, char** argv) {
   app.add_option("--params", params_file, "plugin parameters file (YAML, overrides plugin.params)");
   app.add_option("--mission", mission, "mission file (overrides mission.file)");
   app.add_flag("--autostart", autostart, "arm and fly the mission at the first valid estimate");
+  app.add_flag("--follow", follow, "follow the ground-station stream once the mission ends in the air (ground.follow_after_mission)");
+  app.add_option("--setpoint-loss", setpoint_loss, "hover or hold_last (overrides failsafe.setpoint_loss)");
   app.add_flag("--lockstep", lockstep, "run one cycle per simulator step (time_mode: lockstep)");
   app.add_option("--rate", rate, "loop rate in Hz (overrides loop_rate_hz)");
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides both)");
@@ -151,6 +161,11 @@ int main(int argc, char** argv) {
   if (!plugin_dir.empty()) cfg.plugin_dir = plugin_dir;
   if (!mission.empty()) cfg.mission = mission;
   if (autostart) cfg.autostart = true;
+  if (follow) cfg.follow_after_mission = true;
+  if (!setpoint_loss.empty() && !parse_setpoint_loss(setpoint_loss, cfg.setpoint_loss)) {
+    spdlog::error("--setpoint-loss must be hover or hold_last");
+    return kExitConfig;
+  }
   if (lockstep) cfg.time_mode = TimeMode::lockstep;
   if (rate > 0.0) cfg.loop_rate_hz = rate;
   if (domain >= 0) cfg.domain_id = domain;
@@ -270,6 +285,7 @@ int main(int argc, char** argv) {
     st.swap_deviation_m(w.deviation_m);
     st.swap_missed_cycles(w.missed_cycles);
     st.swap_time_ns(static_cast<uint64_t>(w.switch_ns));
+    st.ground_setpoint_rejected(s.core.ground_rejected);
     return st;
   };
   std::string last_logged_event;
@@ -283,6 +299,11 @@ int main(int argc, char** argv) {
   };
 
   ControlLoop loop(cfg, vehicle, std::move(plugin), sink, status_sink);
+  // Every event once, stamped with loop time (simulated in lockstep): the log is the record of
+  // the failsafe transitions (flight-sitl reads it back).
+  loop.set_event_sink([](int64_t stamp_ns, const EventText& e) {
+    spdlog::info("event at {:.3f} s: {}", static_cast<double>(stamp_ns) * 1e-9, e.text);
+  });
   ManagerConfig mc;
   mc.plugin_dir = cfg.plugin_dir;
   mc.require_root_owned = cfg.require_root_owned_plugins;
@@ -318,10 +339,25 @@ int main(int argc, char** argv) {
         loop.on_estimate(e);
       },
       err);
+  auto ground_reader = participant->reader<fm::GroundSetpoint, fm::GroundSetpointPubSubType>(
+      topic::ground_setpoint, stream,
+      [&](const fm::GroundSetpoint& m) {
+        GroundSetpoint g;
+        g.stamp_ns = static_cast<int64_t>(m.stamp_ns());
+        g.seq = m.seq();
+        g.step = m.step();
+        for (int i = 0; i < 3; ++i) {
+          g.position_m[i] = m.position_m()[i];
+          g.velocity_mps[i] = m.velocity_mps()[i];
+        }
+        g.yaw_rad = m.yaw_rad();
+        loop.on_ground_setpoint(g, m.valid());
+      },
+      err);
   RequestQueue requests;
   auto request_reader = participant->reader<fm::ControlRequest, fm::ControlRequestPubSubType>(
       topic::control_request, QosKind::request, [&](const fm::ControlRequest& r) { requests.push(r); }, err);
-  if (!estimate_reader || !request_reader) {
+  if (!estimate_reader || !request_reader || !ground_reader) {
     spdlog::error("{}", err);
     return kExitDds;
   }
@@ -403,9 +439,12 @@ int main(int argc, char** argv) {
       }
       case fm::REQUEST_ARM:
       case fm::REQUEST_DISARM:
-      case fm::REQUEST_LAND: {
-        ev.kind = r.kind() == fm::REQUEST_ARM ? CommandEvent::arm
-                  : r.kind() == fm::REQUEST_DISARM ? CommandEvent::disarm : CommandEvent::land;
+      case fm::REQUEST_LAND:
+      case fm::REQUEST_FOLLOW: {
+        ev.kind = r.kind() == fm::REQUEST_ARM      ? CommandEvent::arm
+                  : r.kind() == fm::REQUEST_DISARM ? CommandEvent::disarm
+                  : r.kind() == fm::REQUEST_FOLLOW ? CommandEvent::follow
+                                                   : CommandEvent::land;
         if (!loop.push_command(ev)) {
           reply(r, false, "control loop busy, try again");
           break;
@@ -421,7 +460,7 @@ int main(int argc, char** argv) {
           reply(r, false, why);
           break;
         }
-        if (before.mode == Mode::disarmed || before.mode == Mode::failsafe) {
+        if (before.mode == Mode::disarmed || is_failsafe(before.mode)) {
           reply(r, false, std::string("setpoint refused: vehicle is ") + mode_name(before.mode));
           break;
         }
@@ -472,6 +511,7 @@ int main(int argc, char** argv) {
   notifier.stopping("stopping");
   manager->stop();
   participant->close(estimate_reader);
+  participant->close(ground_reader);
   loop.stop();
   // Last word to the motors: stop.
   fm::ActuatorCommand c;

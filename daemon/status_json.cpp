@@ -9,6 +9,11 @@ const char* flight_mode_name(flight::msg::FlightMode m) {
     case flight::msg::MODE_POSITION: return "position";
     case flight::msg::MODE_MISSION: return "mission";
     case flight::msg::MODE_FAILSAFE_DESCEND: return "failsafe";
+    case flight::msg::MODE_FOLLOW: return "follow";
+    case flight::msg::MODE_MOCAP_LOST_HOLD: return "mocap_lost_hold";
+    case flight::msg::MODE_SETPOINT_LOST_HOVER: return "setpoint_lost_hover";
+    case flight::msg::MODE_SETPOINT_LOST_EXTRAPOLATE: return "setpoint_lost_extrapolate";
+    case flight::msg::MODE_FAILSAFE_LAND: return "failsafe_land";
   }
   return "?";
 }
@@ -45,6 +50,7 @@ nlohmann::json status_to_json(const flight::msg::ControllerStatus& s) {
           {"overruns", s.overruns()},
           {"estimate_rejected", s.estimate_rejected()},
           {"plugin_errors", s.plugin_errors()},
+          {"ground_setpoint_rejected", s.ground_setpoint_rejected()},
           {"wake_latency", timing(s.wake_latency())},
           {"cycle_time", timing(s.cycle_time())},
           {"input_age", timing(s.input_age())},

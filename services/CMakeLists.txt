@@ -1,5 +1,6 @@
 add_subdirectory(sim)
 add_subdirectory(mocap)
+add_subdirectory(ground)
 add_subdirectory(estimator)
 add_subdirectory(sitl)
 add_subdirectory(motors)

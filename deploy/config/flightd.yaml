@@ -16,6 +16,20 @@ plugin:
 failsafe:
   estimate_timeout_s: 0.1    # no valid estimate for this long: failsafe
   descent_s: 3.0             # blind descent time before the motors stop
+  # Per input. mocap: the estimate is still valid (IMU propagation) but its newest mocap sample is
+  # older than this -> hold position, level, on the IMU for mocap_hold_s, then land and disarm;
+  # mocap back during the hold -> back to what it was doing. 0 turns it off. It needs an estimator
+  # that keeps its IMU-only estimate valid that long (flight-estimator --valid-without-mocap).
+  mocap_timeout_s: 0.2
+  mocap_hold_s: 2.0
+  # Follow mode (flightctl follow): the newest ground setpoint older than this (by its stamp) ->
+  setpoint_timeout_s: 0.25
+  setpoint_loss: hover       # hover: hold where it is, land after setpoint_land_after_s, resume if
+                             # the link returns while hovering; hold_last: keep flying the last
+                             # reference extrapolated with its velocity (seed 004's fly-away)
+  setpoint_land_after_s: 5.0
+ground:
+  follow_after_mission: false  # a mission that ends in the air hands over to follow (flightd --follow)
 dds:
   domain_id: 0               # FLIGHT_DOMAIN_ID in the environment overrides
 swap:                        # hot-swap: flightctl swap NAME, or swap: NAME on a mission item

@@ -8,6 +8,7 @@
 // (sample_stamp_ns is the time of the state). Lockstep: the estimate for step k is published
 // once both the IMU sample and the mocap message of step k are in, so the answer never depends
 // on which arrived first, and stamped with the step's simulated time.
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <map>
@@ -37,10 +38,15 @@ void on_signal(int) { g_stop = true; }
 int main(int argc, char** argv) {
   CLI::App app{"flight-estimator: IMU + motion-capture state estimate"};
   bool lockstep = false;
-  double mocap_timeout_s = 0.25, mocap_rate = 100.0, gravity = 9.81;
+  double mocap_timeout_s = 0.25, mocap_rate = 100.0, gravity = 9.81, valid_without_mocap_s = 0.0;
   int domain = 0;
   app.add_flag("--lockstep", lockstep, "wait for each step's IMU sample and mocap message");
   app.add_option("--mocap-timeout", mocap_timeout_s, "estimate is invalid when the newest mocap sample is older, s");
+  // flightd's mocap-lost failsafe holds position on the IMU-propagated estimate for a bounded
+  // time; that needs the estimate to stay valid beyond the mocap timeout (ESTIMATE_MOCAP_FRESH
+  // still says whether mocap is there).
+  app.add_option("--valid-without-mocap", valid_without_mocap_s,
+                 "the estimate stays valid on the IMU alone this long after the newest mocap sample, s (default: --mocap-timeout)");
   app.add_option("--mocap-rate", mocap_rate, "nominal mocap rate, Hz (sets the per-sample gains)");
   app.add_option("--gravity", gravity, "m/s^2");
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
@@ -54,6 +60,11 @@ int main(int argc, char** argv) {
     spdlog::error("--mocap-rate and --mocap-timeout must be positive");
     return 2;
   }
+  if (!(valid_without_mocap_s >= 0.0 && valid_without_mocap_s <= 60.0)) {
+    spdlog::error("--valid-without-mocap must be in [0, 60] s");
+    return 2;
+  }
+  const double valid_s = std::max(mocap_timeout_s, valid_without_mocap_s);
 
   flight::estimator::FilterGains gains;
   gains.gravity = gravity;
@@ -88,9 +99,10 @@ int main(int argc, char** argv) {
     e.mocap_sample_stamp_ns(static_cast<uint64_t>(filter.stats().last_mocap_sample_ns));
     e.seq(seq++);
     e.step(step);
-    const bool fresh = filter.initialised() &&
-                       static_cast<double>(static_cast<int64_t>(stamp) - filter.stats().last_mocap_sample_ns) * 1e-9 <= mocap_timeout_s;
-    e.flags((fresh ? fm::ESTIMATE_VALID : 0u) | (fresh ? fm::ESTIMATE_MOCAP_FRESH : 0u));
+    const double mocap_age_s = static_cast<double>(static_cast<int64_t>(stamp) - filter.stats().last_mocap_sample_ns) * 1e-9;
+    const bool fresh = filter.initialised() && mocap_age_s <= mocap_timeout_s;
+    const bool valid = filter.initialised() && mocap_age_s <= valid_s;
+    e.flags((valid ? fm::ESTIMATE_VALID : 0u) | (fresh ? fm::ESTIMATE_MOCAP_FRESH : 0u));
     for (int i = 0; i < 3; ++i) {
       e.position_m()[i] = s.p[i];
       e.velocity_mps()[i] = s.v[i];

@@ -172,8 +172,8 @@ int main(int argc, char** argv) {
   participant->close(reader);
   if (!link_path.empty()) {
     const auto& ls = link.stats();
-    spdlog::info("link: {} samples, {} delivered, lost {} (random {}, burst {}, out of range {}), {} reordered", ls.sent,
-                 ls.delivered, ls.lost(), ls.lost_random, ls.lost_burst, ls.lost_range, ls.reordered);
+    spdlog::info("link: {} samples, {} delivered, lost {} (random {}, burst {}, out of range {}, outage {}), {} reordered",
+                 ls.sent, ls.delivered, ls.lost(), ls.lost_random, ls.lost_burst, ls.lost_range, ls.lost_outage, ls.reordered);
   }
   return 0;
 }

@@ -128,3 +128,25 @@ TEST(LinkConfig, ParsesAndRefusesBadValues) {
   EXPECT_NE(parse_link_config(YAML::Load("{burst: {p_good_to_bad: 0.1, p_bad_to_good: 0}}"), d), "");
   EXPECT_NE(load_link_config("/nonexistent/link.yaml", d), "");
 }
+
+TEST(LinkModel, OutageLosesEverythingInItsWindowCountedFromTheFirstSample) {
+  LinkConfig c;
+  YAML::Node n = YAML::Load("{outage: {start_s: 1.0, end_s: 2.0}}");
+  ASSERT_EQ(parse_link_config(n, c), "");
+  EXPECT_TRUE(c.outage.enabled);
+  LinkModel m(c, 3);
+  const uint64_t t0 = 5'000'000'000;  // stamps need not start at 0
+  int delivered_before = 0, delivered_in = 0, delivered_after = 0;
+  for (int i = 0; i < 300; ++i) {
+    const auto at = m.transmit(t0 + i * kPeriod, {0, 0, 0});
+    (i < 100 ? delivered_before : i < 200 ? delivered_in : delivered_after) += at ? 1 : 0;
+  }
+  EXPECT_EQ(delivered_before, 100);
+  EXPECT_EQ(delivered_in, 0);
+  EXPECT_EQ(delivered_after, 100);
+  EXPECT_EQ(m.stats().lost_outage, 100u);
+  EXPECT_EQ(m.stats().lost(), 100u);
+  LinkConfig bad;
+  EXPECT_NE(parse_link_config(YAML::Load("{outage: {start_s: 2, end_s: 1}}"), bad), "");
+  EXPECT_NE(parse_link_config(YAML::Load("{outage: {begin_s: 2}}"), bad), "");
+}

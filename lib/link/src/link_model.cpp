@@ -22,7 +22,7 @@ bool probability(double p) { return std::isfinite(p) && p >= 0.0 && p <= 1.0; }
 std::string parse_link_config(const YAML::Node& n, LinkConfig& c) {
   try {
     if (!n || !n.IsMap()) return "link: expected a mapping";
-    if (auto e = check_keys(n, {"latency_s", "latency_exp_mean_s", "loss", "fifo", "burst", "range"}, "link"); !e.empty()) return e;
+    if (auto e = check_keys(n, {"latency_s", "latency_exp_mean_s", "loss", "fifo", "burst", "range", "outage"}, "link"); !e.empty()) return e;
     if (n["latency_s"]) c.latency_s = n["latency_s"].as<double>();
     if (n["latency_exp_mean_s"]) c.latency_exp_mean_s = n["latency_exp_mean_s"].as<double>();
     if (n["loss"]) c.loss = n["loss"].as<double>();
@@ -56,6 +56,15 @@ std::string parse_link_config(const YAML::Node& n, LinkConfig& c) {
       }
       if (!(g.path_loss_exponent >= 1.0 && g.path_loss_exponent <= 8.0)) return "link.range.path_loss_exponent must be within 1..8";
       if (!(g.tx_power_dbm > g.sensitivity_dbm)) return "link.range: tx_power_dbm must exceed sensitivity_dbm";
+    }
+    if (const auto o = n["outage"]) {
+      if (auto e = check_keys(o, {"enabled", "start_s", "end_s"}, "link.outage"); !e.empty()) return e;
+      auto& g = c.outage;
+      g.enabled = o["enabled"] ? o["enabled"].as<bool>() : true;
+      if (o["start_s"]) g.start_s = o["start_s"].as<double>();
+      if (o["end_s"]) g.end_s = o["end_s"].as<double>();
+      if (!(g.start_s >= 0 && std::isfinite(g.start_s)) || !(g.end_s > g.start_s))
+        return "link.outage: need 0 <= start_s < end_s";
     }
     return "";
   } catch (const YAML::Exception& e) {
@@ -93,6 +102,14 @@ double LinkModel::stationary_burst_loss(const LinkConfig::GilbertElliott& g) {
 
 std::optional<uint64_t> LinkModel::transmit(uint64_t t_ns, const std::array<double, 3>& v) {
   ++stats_.sent;
+  if (!first_ns_) first_ns_ = t_ns;
+  if (cfg_.outage.enabled) {
+    const double since = static_cast<double>(t_ns - *first_ns_) * 1e-9;
+    if (since >= cfg_.outage.start_s && since < cfg_.outage.end_s) {
+      ++stats_.lost_outage;
+      return std::nullopt;
+    }
+  }
   if (cfg_.range.enabled) {
     const auto& s = cfg_.range.station_m;
     const double d = std::sqrt((v[0] - s[0]) * (v[0] - s[0]) + (v[1] - s[1]) * (v[1] - s[1]) + (v[2] - s[2]) * (v[2] - s[2]));

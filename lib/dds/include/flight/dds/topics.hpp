@@ -11,4 +11,5 @@ inline constexpr const char* motor_feedback = "flight/motor_feedback";
 inline constexpr const char* control_request = "flight/control_request";
 inline constexpr const char* control_reply = "flight/control_reply";
 inline constexpr const char* controller_status = "flight/controller_status";
+inline constexpr const char* ground_setpoint = "flight/ground_setpoint";
 }  // namespace flight::dds::topic

@@ -2,7 +2,8 @@
 // seed 001's network: mean 30 ms), losses (independent, Bernoulli, or in bursts, Gilbert-Elliott),
 // reordering when delays differ (unless the link is FIFO), and a range: seed 004's link budget
 // P_r = P_s / d^a (eq. 15), in dB P_r = P_s - 10 a log10(d / 1 m); below the receiver's sensitivity
-// nothing arrives. With a = 4, 18 dBm and -100 dBm the range is 10^(118/40) = 891 m.
+// nothing arrives. With a = 4, 18 dBm and -100 dBm the range is 10^(118/40) = 891 m. An outage
+// (from start_s to end_s after the first sample) loses everything: a camera or a radio that fails.
 // Seeded, so that a flight with a lossy link is reproducible in lockstep.
 #pragma once
 #include <array>
@@ -30,6 +31,10 @@ struct LinkConfig {
     double tx_power_dbm = 18.0, sensitivity_dbm = -100.0, path_loss_exponent = 4.0;
     std::array<double, 3> station_m{0, 0, 0};
   } range;
+  struct Outage {
+    bool enabled = false;
+    double start_s = 0.0, end_s = 1e9;  // seconds after the first sample sent
+  } outage;
 };
 
 // Parses a `link:` mapping (every key optional, unknown keys refused). "" or why not.
@@ -37,8 +42,8 @@ std::string parse_link_config(const YAML::Node& n, LinkConfig& out);
 std::string load_link_config(const std::string& path, LinkConfig& out);
 
 struct LinkStats {
-  uint64_t sent = 0, delivered = 0, lost_random = 0, lost_burst = 0, lost_range = 0, reordered = 0;
-  uint64_t lost() const { return lost_random + lost_burst + lost_range; }
+  uint64_t sent = 0, delivered = 0, lost_random = 0, lost_burst = 0, lost_range = 0, lost_outage = 0, reordered = 0;
+  uint64_t lost() const { return lost_random + lost_burst + lost_range + lost_outage; }
 };
 
 class LinkModel {
@@ -60,6 +65,7 @@ class LinkModel {
   std::uniform_real_distribution<double> u_{0.0, 1.0};
   bool bad_ = false;
   uint64_t last_delivery_ns_ = 0;
+  std::optional<uint64_t> first_ns_;
   LinkStats stats_;
 };
 
