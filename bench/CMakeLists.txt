@@ -21,3 +21,7 @@ add_custom_target(bench_seed001_network
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/seed001_network.sh ${PROJECT_BINARY_DIR} 3
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_state_feedback_observer
   USES_TERMINAL COMMENT "seed 001's network: 35 ms poses, exponential 30 ms delay, with and without delay compensation")
+add_custom_target(bench_path_loss
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/path_loss.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/path-loss.svg
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade
+  USES_TERMINAL COMMENT "seed 004's path-loss run: setpoint link lost at 891 m, hold_last against hover")

@@ -290,10 +290,14 @@ mission::Reference FlightCore::reference(int64_t now_ns) const {
   r.position_m = hold_;
   r.yaw_rad = hold_yaw_;
   if (landing_) {
-    // Descend from where the landing began, at a constant rate, to below the ground.
+    // Descend from where the landing began, at a constant rate, to below the ground. On the IMU
+    // alone the estimate's height drifts (down, in our flights, by most of a metre within
+    // seconds): the reference then goes on down further, so that the drift cannot hold the
+    // vehicle up in the air until the landing's time bound disarms it.
+    const double floor = origin_[2] - (mode_ == Mode::failsafe_land && mocap_stale(now_ns) ? 2.0 : 0.3);
     const double z = hold_[2] - cfg_.landing_descent_mps * seconds(now_ns - landing_start_ns_);
-    r.position_m[2] = std::max(z, origin_[2] - 0.3);
-    r.velocity_mps[2] = z > origin_[2] - 0.3 ? -cfg_.landing_descent_mps : 0.0;
+    r.position_m[2] = std::max(z, floor);
+    r.velocity_mps[2] = z > floor ? -cfg_.landing_descent_mps : 0.0;
     r.landing = true;
   }
   return r;
@@ -424,6 +428,20 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
   const bool ref_on_ground = o.reference.position_m[2] - origin_[2] < kGroundBand_m;
   const bool on_ground = near_ground && ref_on_ground;
 
+  if (mode_ == Mode::failsafe_land) {
+    // Without mocap the estimate's height drifts, and touch-down may never be seen in it: the
+    // landing is bounded in time like the blind descent (the time the reference takes to reach
+    // the ground, plus descent_s).
+    const double to_ground_s = std::max(0.0, hold_[2] - origin_[2]) / cfg_.landing_descent_mps;
+    if (seconds(now_ns - landing_start_ns_) >= to_ground_s + cfg_.failsafe_descent_s) {
+      event("disarmed: failsafe landing time elapsed (estimate %.2f m above the arming point)", height);
+      mode_ = Mode::disarmed;
+      landing_ = false;
+      touchdown_since_ns_ = -1;
+      o.armed = false;
+      return o;
+    }
+  }
   // Touch-down while landing (the mission's land item, a land request, or failsafe): disarm.
   if ((o.reference.landing || landing_) && near_ground && ref_on_ground) {
     if (touchdown_since_ns_ < 0) touchdown_since_ns_ = now_ns;

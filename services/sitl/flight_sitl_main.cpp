@@ -6,10 +6,17 @@
 // (--plot, SVG). Exits non-zero when the flight failed: a crash, a process that died, a mission
 // that did not complete in time, or the flight's figures outside --max-hover-rms etc.
 //
+// --follow also starts flight-ground, which streams a reference (a pattern or --ground-mission)
+// over --ground-link; flightd flies the mission, then follows that stream (flightd --follow)
+// until it lands (a failsafe) or --duration simulated seconds have passed. The summary then
+// holds flightd's events (every failsafe transition, from its log) and the vehicle's distance
+// from the ground station (the link's range.station_m, else the origin).
+//
 // Subscriptions: flight/plant_truth, flight/setpoint, flight/controller_status
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -24,6 +31,7 @@
 #include "flight/dds/domain_lease.hpp"
 #include "flight/dds/participant.hpp"
 #include "flight/dds/topics.hpp"
+#include "flight/link/link_model.hpp"
 #include "flight/mission/mission.hpp"
 #include "flight/model/vehicle_model.hpp"
 #include "flight/msg/ControllerStatusPubSubTypes.h"
@@ -118,6 +126,19 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-link", mocap_link, "link model between flight-mocap and the estimator (YAML, see lib/link)");
   app.add_option("--mocap-rate", mocap_rate, "motion-capture rate, Hz (default: flight-mocap's own)");
   app.add_option("--mocap-timeout", mocap_timeout_s, "the estimator's motion-capture timeout, s (default: its own)");
+  bool follow = false;
+  std::string ground_link, ground_mission, ground_pattern = "sine", setpoint_loss;
+  double ground_speed = 1.0, ground_amplitude = 0.5, ground_period = 4.0, duration_s = 0, valid_without_mocap = 0;
+  app.add_flag("--follow", follow, "start flight-ground and follow its stream after the mission");
+  app.add_option("--ground-link", ground_link, "with --follow: link model between flight-ground and flightd (YAML, see lib/link)");
+  app.add_option("--ground-mission", ground_mission, "with --follow: flight-ground streams this mission instead of a pattern");
+  app.add_option("--ground-pattern", ground_pattern, "with --follow: hold, line or sine")->capture_default_str();
+  app.add_option("--ground-speed", ground_speed, "with --follow: the pattern's speed, m/s")->capture_default_str();
+  app.add_option("--ground-amplitude", ground_amplitude, "with --follow: the sine's amplitude, m")->capture_default_str();
+  app.add_option("--ground-period", ground_period, "with --follow: the sine's period, s")->capture_default_str();
+  app.add_option("--setpoint-loss", setpoint_loss, "flightd's failsafe.setpoint_loss: hover or hold_last");
+  app.add_option("--duration", duration_s, "stop after this much simulated time, s (with --follow: not a failure)");
+  app.add_option("--valid-without-mocap", valid_without_mocap, "the estimator keeps its IMU-only estimate valid this long without mocap, s");
   app.add_option("--record", record_path, "record every topic (PlantTruth included) to this MCAP file with flight-recorder");
   CLI11_PARSE(app, argc, argv);
 
@@ -126,6 +147,14 @@ int main(int argc, char** argv) {
     std::cerr << "flight-sitl: " << err << "\n";
     return 2;
   }
+  flight::link::LinkConfig ground_link_cfg;
+  if (!ground_link.empty()) {
+    if (auto e = flight::link::load_link_config(ground_link, ground_link_cfg); !e.empty()) {
+      std::cerr << "flight-sitl: " << e << "\n";
+      return 2;
+    }
+  }
+  const std::array<double, 3> station = ground_link_cfg.range.station_m;
   flight::model::VehicleModel vehicle;
   if (auto err = flight::model::load_vehicle_model(model, vehicle); !err.empty()) {
     std::cerr << "flight-sitl: " << err << "\n";
@@ -246,6 +275,21 @@ int main(int argc, char** argv) {
   if (no_delay_compensation) procs[2].second.push_back("--no-delay-compensation");
   if (!mocap_link.empty()) procs[1].second.insert(procs[1].second.end(), {"--link", mocap_link});
   if (mocap_timeout_s > 0) procs[2].second.insert(procs[2].second.end(), {"--mocap-timeout", std::to_string(mocap_timeout_s)});
+  if (valid_without_mocap > 0) procs[2].second.insert(procs[2].second.end(), {"--valid-without-mocap", std::to_string(valid_without_mocap)});
+  if (!setpoint_loss.empty()) procs[3].second.insert(procs[3].second.end(), {"--setpoint-loss", setpoint_loss});
+  if (follow) {
+    procs[3].second.push_back("--follow");
+    // The stream rests where the mission leaves the vehicle until the mission is over.
+    const auto end = mission.reference(mission.duration_s(), {0, 0, 0}).position_m;
+    std::vector<std::string> g = {(bin / "flight-ground").string(), "--seed", std::to_string(seed + 2000), "--domain", dom_s,
+                                  "--start", std::to_string(end[0]), std::to_string(end[1]), std::to_string(end[2]),
+                                  "--start-after", std::to_string(mission.duration_s()), "--pattern", ground_pattern,
+                                  "--speed", std::to_string(ground_speed), "--amplitude", std::to_string(ground_amplitude),
+                                  "--period", std::to_string(ground_period)};
+    if (!ground_link.empty()) g.insert(g.end(), {"--link", ground_link});
+    if (!ground_mission.empty()) g.insert(g.end(), {"--mission", ground_mission});
+    procs.push_back({"flight-ground", g});
+  }
   if (!can_if.empty()) {
     if (lockstep) {
       std::cerr << "flight-sitl: --can flies in real time only (a RawCommand carries no lockstep step)\n";
@@ -259,7 +303,8 @@ int main(int argc, char** argv) {
   if (lockstep) {
     for (auto& p : procs) p.second.push_back("--lockstep");
     // mocap and us, and the recorder: in lockstep the sim waits until all have matched
-    procs[0].second.insert(procs[0].second.end(), {"--wait-truth-readers", record_path.empty() ? "2" : "3"});
+    procs[0].second.insert(procs[0].second.end(),
+                           {"--wait-truth-readers", std::to_string(2 + (record_path.empty() ? 0 : 1) + (follow ? 1 : 0))});
   }
 
   std::signal(SIGINT, on_signal);
@@ -293,7 +338,8 @@ int main(int argc, char** argv) {
 
   std::string failure;
   const auto wall_start = std::chrono::steady_clock::now();
-  const double sim_limit_s = mission.duration_s() + 30.0;
+  const double sim_limit_s = duration_s > 0 ? duration_s : mission.duration_s() + 30.0;
+  bool was_armed = false, duration_reached = false;
   double next_progress_s = 0.0;
   bool complete = false;
   while (true) {
@@ -327,6 +373,12 @@ int main(int argc, char** argv) {
         complete = true;
         break;
       }
+      if (have_status && status.armed()) was_armed = true;
+      if (have_status && was_armed && !status.armed()) {
+        // A failsafe that ended in a landing: nothing more will happen.
+        failure = "disarmed before the mission completed: " + std::string(status.last_event().data());
+        break;
+      }
     }
     if (!quiet && sim_t >= next_progress_s) {
       const std::string name = phase >= 0 && phase < static_cast<int>(mission.items().size()) ? mission.items()[phase].name : "-";
@@ -335,7 +387,9 @@ int main(int argc, char** argv) {
       next_progress_s += 5.0;
     }
     if (sim_t > sim_limit_s) {
-      failure = "mission did not complete within its duration + 30 s of simulated time";
+      duration_reached = true;
+      if (!(follow && duration_s > 0))
+        failure = duration_s > 0 ? "mission did not complete within --duration" : "mission did not complete within its duration + 30 s of simulated time";
       break;
     }
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() > timeout_s) {
@@ -451,8 +505,65 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(w.swap_missed_cycles()));
     swaps.push_back(e);
   }
-  const bool ok = failure.empty() && complete;
-  if (ok) std::printf("result: ok (mission complete, landed and disarmed)\n");
+  // flightd's events, each once, from its log ("event at T s: text"; T in loop time).
+  nlohmann::json events = nlohmann::json::array();
+  {
+    std::ifstream log(fs::path(run_dir) / "flightd.log");
+    std::string line;
+    const std::string tag = "event at ";
+    while (std::getline(log, line)) {
+      const auto at = line.find(tag);
+      if (at == std::string::npos) continue;
+      const auto colon = line.find(" s: ", at);
+      if (colon == std::string::npos) continue;
+      const double t = std::atof(line.c_str() + at + tag.size());
+      events.push_back({{"t_s", t - static_cast<double>(mission_t0) * 1e-9}, {"text", line.substr(colon + 4)}});
+    }
+  }
+  if (!events.empty()) {
+    std::printf("\nflightd events:\n");
+    for (const auto& e : events) std::printf("  %8.2f s  %s\n", e["t_s"].get<double>(), e["text"].get<std::string>().c_str());
+  }
+  nlohmann::json ground = nlohmann::json::object();
+  if (follow && !truth.empty()) {
+    auto dist = [&](const std::array<double, 3>& p) {
+      return std::sqrt((p[0] - station[0]) * (p[0] - station[0]) + (p[1] - station[1]) * (p[1] - station[1]) +
+                       (p[2] - station[2]) * (p[2] - station[2]));
+    };
+    double max_d = 0, loss_t = -1, loss_d = -1;
+    for (const auto& e : events)
+      if (e["text"].get<std::string>().find("setpoint link lost (") != std::string::npos) {
+        loss_t = e["t_s"].get<double>();
+        break;
+      }
+    nlohmann::json series = nlohmann::json::array();
+    int64_t next_ns = truth.front().stamp_ns;
+    for (const auto& t : truth) {
+      const double d = dist(t.p), ts = static_cast<double>(t.stamp_ns - mission_t0) * 1e-9;
+      max_d = std::max(max_d, d);
+      if (loss_t >= 0 && loss_d < 0 && ts >= loss_t) loss_d = d;
+      if (t.stamp_ns >= next_ns) {  // 10 Hz is plenty for a plot of distance
+        series.push_back({ts, d});
+        next_ns = t.stamp_ns + 100'000'000;
+      }
+    }
+    const auto& last = truth.back().p;
+    ground = {{"station_m", station}, {"max_distance_m", max_d}, {"final_distance_m", dist(last)},
+              {"final_position_m", last}, {"setpoint_loss_t_s", loss_t}, {"distance_at_setpoint_loss_m", loss_d},
+              {"duration_reached", duration_reached}, {"distance_series", series}};
+    std::printf("ground station at %.1f %.1f %.1f: distance at setpoint loss %.2f m, max %.2f m, final %.2f m\n", station[0],
+                station[1], station[2], loss_d, max_d, dist(last));
+  }
+  const bool ok = failure.empty() && (complete || (follow && duration_reached));
+  std::array<double, 3> final_position{};
+  double max_horizontal = 0.0;  // from where the vehicle stood at the start
+  if (!truth.empty()) {
+    final_position = truth.back().p;
+    for (const auto& t : truth)
+      max_horizontal = std::max(max_horizontal, std::hypot(t.p[0] - truth.front().p[0], t.p[1] - truth.front().p[1]));
+  }
+  if (ok && !complete) std::printf("result: ok (followed the ground station until --duration)\n");
+  else if (ok) std::printf("result: ok (mission complete, landed and disarmed)\n");
   else std::printf("result: FAILED: %s\n", failure.empty() ? "mission not complete" : failure.c_str());
 
   nlohmann::json summary = {{"ok", ok},
@@ -469,6 +580,10 @@ int main(int argc, char** argv) {
                             {"truth_samples", truth.size()},
                             {"flightd", loop},
                             {"swaps", swaps},
+                            {"events", events},
+                            {"final_position_m", final_position},
+                            {"max_horizontal_from_start_m", max_horizontal},
+                            {"ground", ground},
                             {"phases", j_phases}};
   if (!can_if.empty()) {
     summary["motors"] = {{"interface", can_if}, {"feedback_samples", fb_count},

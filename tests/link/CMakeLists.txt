@@ -1,3 +1,10 @@
 flight_add_test(link_model_test LABEL unit SOURCES link_model_test.cpp LIBS flight::link yaml-cpp)
 flight_add_test(loss_flight_test LABEL integration SOURCES loss_flight_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 600)
 add_dependencies(loss_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_lqr)
+
+flight_add_test(input_failsafe_test LABEL unit SOURCES input_failsafe_test.cpp LIBS flight_daemon_core flight::model flight::mission)
+target_compile_definitions(input_failsafe_test PRIVATE FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so")
+add_dependencies(input_failsafe_test flight_plugin_pid_cascade)
+flight_add_test(failsafe_flight_test LABEL integration SOURCES failsafe_flight_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 600)
+add_dependencies(failsafe_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade)
+flight_add_test(ground_pattern_test LABEL unit SOURCES ground_pattern_test.cpp LIBS flight_ground_pattern)

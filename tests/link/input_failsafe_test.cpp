@@ -180,6 +180,22 @@ TEST_F(InputFailsafe, MocapLostHoldsThenLandsThenDisarms) {
   EXPECT_LT(secs(t_ - lost), 1.2 + 1.0 / 0.4 + 1.5);
 }
 
+TEST_F(InputFailsafe, AFailsafeLandingTheEstimateNeverSeesTouchDownIsBoundedInTime) {
+  // On the IMU alone the estimate's height drifts: here it stays at 1 m whatever happens.
+  arm_and_hover();
+  mocap_on_ = false;
+  run_for(0.3);
+  ASSERT_EQ(core_->mode(), Mode::mocap_hold);
+  track_ = false;
+  until_mode_leaves(Mode::mocap_hold, 3.0);
+  ASSERT_EQ(core_->mode(), Mode::failsafe_land);
+  // The reference reaches the ground in 1 m / 0.4 m/s, then descent_s (1 s here) more.
+  const double landing = until_mode_leaves(Mode::failsafe_land, 10.0);
+  EXPECT_NEAR(landing, 1.0 / 0.4 + 1.0, 0.01);
+  EXPECT_FALSE(core_->armed());
+  EXPECT_TRUE(has(core_->last_event().text, "failsafe landing time elapsed"));
+}
+
 TEST_F(InputFailsafe, MocapBackDuringTheHoldResumesThePreviousHold) {
   arm_and_hover();
   CommandEvent sp;
