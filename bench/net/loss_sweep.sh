@@ -23,7 +23,7 @@ for p in 0 0.1 0.2 0.3 0.4 0.5 0.6 0.7 0.8 0.85 0.9 0.95; do
     "$build/bin/flight-sitl" --lockstep --quiet --controller "$controller" --seed "$s" --rate "$rate" \
       --mission "$src/deploy/missions/can_hover.yaml" --mocap-link "$work/link.yaml" \
       --run-dir "$run" --json "$run/summary.json" > "$run/out.txt" 2>&1 || true
-    grep -q "failsafe" "$run/flightd.log" 2> /dev/null && fs=$((fs + 1))
+    grep -q "failsafe:" "$run/flightd.log" 2> /dev/null && fs=$((fs + 1))
     grep -q '"ok": true' "$run/summary.json" 2> /dev/null || continue
     ok=$((ok + 1))
     # hover figures of completed flights only

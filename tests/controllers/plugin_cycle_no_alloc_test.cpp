@@ -4,6 +4,7 @@
 // are interposed, so allocations inside a plugin, in C or C++, are counted too.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <new>
@@ -130,4 +131,82 @@ TEST(PluginCycleNoAlloc, EveryPluginInTheBuild) {
       EXPECT_EQ(n, 0) << path << " at " << period << " s";
     }
   }
+}
+
+// The per-input failsafes on the cycle's thread: follow mode on a ground stream, the link lost
+// (hover), back (follow), lost again until the landing, re-armed, mocap lost (hold) and back,
+// lost until its landing, and a bad ground setpoint: not one allocation.
+TEST(PluginCycleNoAlloc, InputFailsafeTransitions) {
+  flight::model::VehicleModel vehicle;
+  std::string err;
+  auto plugin = load_plugin(FLIGHT_PLUGIN_BUILD_DIR "/pid_cascade.so", PluginPolicy{}, to_abi(vehicle), "", 0.002, err);
+  ASSERT_NE(plugin, nullptr) << err;
+  CoreConfig cfg;
+  cfg.setpoint_land_after_s = 1.0;
+  cfg.mocap_hold_s = 1.0;
+  FlightCore core(vehicle, cfg);
+  core.set_plugin(plugin.get());
+  constexpr int64_t kP = 2'000'000;
+  int64_t t = 1'000'000'000, mocap_ns = t;
+  Estimate e;
+  e.flags = kEstimateValid;
+  bool ground_on = true, mocap_on = true;
+  long allocations = 0;
+  auto run = [&](double s, bool count = true) {
+    for (int64_t end = t + static_cast<int64_t>(s * 1e9); t < end; t += kP) {
+      e.stamp_ns = e.sample_stamp_ns = t;
+      if (mocap_on) mocap_ns = t;
+      e.mocap_sample_stamp_ns = mocap_ns;
+      GroundSetpoint g;
+      g.stamp_ns = t;
+      g.position_m = {0.5 * static_cast<double>(t) * 1e-9, 0, 1};
+      g.velocity_mps = {0.5, 0, 0};
+      if (static_cast<uint64_t>(t / kP) % 97 == 0) g.position_m[1] = std::nan("");
+      g_allocations = 0;
+      g_counting = count;
+      const CycleOutput o = core.cycle(t, &e, ground_on ? &g : nullptr);
+      g_counting = false;
+      allocations += g_allocations;
+      e.position_m = o.reference.position_m;
+      if (e.position_m[2] < 0) e.position_m[2] = 0;
+    }
+  };
+  auto command = [&](CommandEvent::Kind k, std::array<double, 3> p = {}) {
+    CommandEvent ev;
+    ev.kind = k;
+    ev.position_m = p;
+    core.apply(ev, t);
+  };
+  e.position_m = {0, 0, 0};
+  run(0.1, false);
+  command(CommandEvent::arm);
+  command(CommandEvent::setpoint, {0, 0, 1});
+  run(1.0, false);
+  command(CommandEvent::follow);
+  ASSERT_EQ(core.mode(), Mode::follow) << core.last_event().text;
+  run(1.0);
+  ground_on = false;
+  run(0.5);
+  EXPECT_EQ(core.mode(), Mode::setpoint_hover);
+  ground_on = true;
+  run(0.5);
+  EXPECT_EQ(core.mode(), Mode::follow);
+  ground_on = false;
+  run(6.0);
+  EXPECT_FALSE(core.armed()) << core.last_event().text;
+  ground_on = true;
+  command(CommandEvent::arm);
+  command(CommandEvent::setpoint, {0, 0, 1});
+  run(1.0);
+  mocap_on = false;
+  run(0.5);
+  EXPECT_EQ(core.mode(), Mode::mocap_hold);
+  mocap_on = true;
+  run(0.5);
+  EXPECT_EQ(core.mode(), Mode::position);
+  mocap_on = false;
+  run(8.0);
+  EXPECT_FALSE(core.armed()) << core.last_event().text;
+  EXPECT_GT(core.counters().ground_rejected, 0u);
+  EXPECT_EQ(allocations, 0);
 }

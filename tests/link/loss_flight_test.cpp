@@ -59,7 +59,9 @@ TEST(MocapLoss, FortyPercentLostStillHovers) {
   ASSERT_EQ(f.code, 0) << f.flightd_log;
   EXPECT_TRUE(f.summary["ok"].get<bool>());
   EXPECT_LT(f.summary["hover"]["rms_m"].get<double>(), 0.01);
-  EXPECT_EQ(f.flightd_log.find("failsafe"), std::string::npos) << f.flightd_log;
+  // "failsafe:" and not "failsafe": the log names the plugin's path, which may contain anything.
+  EXPECT_EQ(f.flightd_log.find("failsafe:"), std::string::npos) << f.flightd_log;
+  EXPECT_EQ(f.flightd_log.find("mocap lost"), std::string::npos) << f.flightd_log;
 }
 
 TEST(MocapLoss, NinetyFivePercentLostLandsInsteadOfFlyingAway) {
