@@ -126,3 +126,23 @@ TEST(MocapLost, MidHoverHoldsOnTheImuThenLandsAndDisarms) {
   EXPECT_LT(drift, 0.5);
   EXPECT_LT(f.summary["final_position_m"][2].get<double>(), 0.1);
 }
+
+// A one-second outage of the ground link mid-way along a line: hover, then the stream again.
+TEST(SetpointLink, OutageHoversThenResumesFollowing) {
+  const fs::path dir = fs::temp_directory_path() / ("flight-ground-outage-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "link.yaml") << "link: {latency_s: 0.02, outage: {start_s: 7, end_s: 8}}\n";
+  const Flight f = fly("outage", {"--mission", FLIGHT_SOURCE_DIR "/deploy/missions/follow_start.yaml", "--follow",
+                                  "--ground-link", (dir / "link.yaml").string(), "--ground-pattern", "line",
+                                  "--ground-speed", "0.5", "--duration", "12"});
+  fs::remove_all(dir);
+  ASSERT_TRUE(f.summary.is_object()) << f.flightd_log;
+  EXPECT_EQ(f.code, 0) << f.flightd_log;
+  EXPECT_TRUE(has_event(f.summary, "setpoint link lost (")) << f.flightd_log;
+  EXPECT_TRUE(has_event(f.summary, "setpoint link back")) << f.flightd_log;
+  EXPECT_FALSE(has_event(f.summary, "landing")) << f.flightd_log;
+  // Back on the stream, which did not wait: 0.5 m/s for the 8 s since the mission ended.
+  const double x = f.summary["final_position_m"][0].get<double>();
+  std::printf("outage: final x %.2f m\n", x);
+  EXPECT_NEAR(x, 4.0, 0.3);
+}
