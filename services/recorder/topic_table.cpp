@@ -12,6 +12,7 @@
 #include "flight/msg/ControlReplyPubSubTypes.h"
 #include "flight/msg/ControlRequestPubSubTypes.h"
 #include "flight/msg/ControllerStatusPubSubTypes.h"
+#include "flight/msg/GroundSetpointPubSubTypes.h"
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MocapPosePubSubTypes.h"
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
@@ -103,6 +104,10 @@ void columns(const M& m, Row r) {
   F(last_event);
   F(swap_seq); F(swap_final); F(swap_from); F(swap_to); F(swap_result); F(swap_output_step); F(swap_deviation_m);
   F(swap_missed_cycles); F(swap_time_ns);
+  if constexpr (requires { m.ground_setpoint_rejected(); }) F(ground_setpoint_rejected);
+}
+void columns(const fm::GroundSetpoint& m, Row r) {
+  F(stamp_ns); F(seq); F(step); F(valid); F(position_m); F(velocity_mps); F(yaw_rad);
 }
 #undef F
 
@@ -169,7 +174,7 @@ TopicType make(const char* topic, const char* type, QosKind realtime, QosKind lo
 
 const std::vector<TopicType>& topic_table() {
   namespace topic = flight::dds::topic;
-  // QoS per topic mirrors the writers in flightd, flight-sim, flight-mocap and flight-estimator.
+  // QoS per topic mirrors the writers in flightd, flight-sim, flight-mocap, flight-estimator and flight-ground.
   static const std::vector<TopicType> table = {
       make<fm::ImuSample, fm::ImuSamplePubSubType>(topic::imu_sample, "ImuSample", QosKind::sensor, QosKind::lockstep),
       make<fm::MocapPose, fm::MocapPosePubSubType>(topic::mocap_pose, "MocapPose", QosKind::sensor, QosKind::lockstep),
@@ -187,6 +192,8 @@ const std::vector<TopicType>& topic_table() {
                                                          QosKind::request),
       make<fm::ControllerStatus, fm::ControllerStatusPubSubType>(topic::controller_status, "ControllerStatus",
                                                                  QosKind::command, QosKind::command),
+      make<fm::GroundSetpoint, fm::GroundSetpointPubSubType>(topic::ground_setpoint, "GroundSetpoint", QosKind::sensor,
+                                                             QosKind::lockstep),
   };
   return table;
 }
