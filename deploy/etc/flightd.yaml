@@ -14,8 +14,13 @@ plugin:
   dir: /usr/lib/flight/plugins   # the package's root-owned plugin directory
   require_root_owned: true   # a plugin the flight user could write is refused
   params: {}
-failsafe:
+failsafe:                    # every key: deploy/config/flightd.yaml in the source tree
   estimate_timeout_s: 0.1
   descent_s: 3.0
+  mocap_timeout_s: 0.2       # estimate valid on the IMU, mocap older: hold, then land
+  mocap_hold_s: 2.0
+  setpoint_timeout_s: 0.25   # follow mode: ground setpoint older: setpoint_loss
+  setpoint_loss: hover       # or hold_last (seed 004's naive behaviour, for comparison only)
+  setpoint_land_after_s: 5.0
 dds:
   domain_id: 0               # FLIGHT_DOMAIN_ID in flight.env overrides, for every unit at once
