@@ -9,7 +9,7 @@ flight_add_test(flightctl_test LABEL integration SOURCES flightctl_test.cpp LIBS
   RUN_SERIAL)
 target_compile_definitions(flightctl_test PRIVATE FLIGHT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   FLIGHT_PLUGIN_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
-add_dependencies(flightctl_test flightctl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade)
+add_dependencies(flightctl_test flightctl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade)
 
 # Hot-swap through every ordered pair of the four quadrotor controllers (deploy/missions/swap_tour.yaml).
 flight_add_test(swap_flight_test LABEL integration SOURCES swap_flight_test.cpp

@@ -108,6 +108,41 @@ TEST_F(FlightctlAgainstStack, ArmSetpointLandDisarm) {
   EXPECT_NE(status()["last_event"].get<std::string>().find("landed"), std::string::npos);
 }
 
+// Follow mode in real time: flightctl follow tracks flight-ground's stream (at rest 1.5 m up);
+// when the station stops, flightd hovers where it is (setpoint_lost_hover). What comes after (the
+// landing) is asserted in lockstep (failsafe_flight_test): kept short here, since a real-time
+// flight on a loaded machine can meet the estimate's own freshness limit.
+TEST_F(FlightctlAgainstStack, FollowThenTheGroundStationStops) {
+  const pid_t ground = spawn({FLIGHT_BIN_DIR "/flight-ground", "--pattern", "hold", "--start", "0", "0", "1.5"},
+                             (dir_ / "ground.log").string());
+  ASSERT_GT(ground, 0);
+  pids_.push_back(ground);
+  // Discovery, and the estimator's first poses.
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  Result r;
+  for (int i = 0; i < 20 && (r = ctl({"arm"})).code != 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  ASSERT_EQ(r.code, 0) << r.out << log("flightd");
+  r = ctl({"follow"});
+  EXPECT_EQ(r.code, 1) << "armed on the ground: nothing to follow from yet\n" << r.out;
+  r = ctl({"setpoint", "0", "0", "1"});
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  r = ctl({"follow"});
+  ASSERT_EQ(r.code, 0) << r.out << log("flightd");
+  EXPECT_NE(r.out.find("following"), std::string::npos) << r.out;
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  auto s = status();
+  EXPECT_EQ(s["mode"], "follow") << s.dump(2);
+  kill(ground, SIGTERM);
+  bool hovering = false;
+  for (int i = 0; i < 20 && !hovering; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    hovering = status()["mode"] == "setpoint_lost_hover";
+  }
+  EXPECT_TRUE(hovering) << status().dump(2) << log("flightd");
+  EXPECT_NE(log("flightd").find("setpoint link lost ("), std::string::npos) << log("flightd");
+}
+
 TEST(Flightctl, NoDaemonIsAClearError) {
   setenv("FLIGHT_DOMAIN_ID", std::to_string(210 + getpid() % 20).c_str(), 1);  // a range no test runs a flightd in
   const std::string out = (fs::temp_directory_path() / ("flightctl-none-" + std::to_string(getpid()))).string();
