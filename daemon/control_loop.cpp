@@ -59,12 +59,10 @@ ControlLoop::~ControlLoop() {
 }
 
 void ControlLoop::on_ground_setpoint(const GroundSetpoint& g, bool valid) {
-  // Only news goes into the buffer, so that an old sample arriving late (reordering) cannot
-  // overwrite a newer one the RT thread has not read yet.
-  if (valid && (newest_ground_stamp_ns_ == 0 || g.stamp_ns > newest_ground_stamp_ns_ || g.stamp_ns <= 0)) {
-    if (g.stamp_ns > 0) newest_ground_stamp_ns_ = g.stamp_ns;
-    latest_ground_.write(g);
-  }
+  // Every sample goes to the core, which judges stamps (and counts the bad ones): a filter here
+  // that trusted a stamp could be shut by one sample stamped far in the future. A late sample
+  // overwriting a newer one not yet read costs one sample; the core ignores it as old.
+  if (valid) latest_ground_.write(g);
   if (cfg_.time_mode == TimeMode::lockstep) {
     uint64_t cur = ground_step_.load();
     while (g.step + 1 > cur && !ground_step_.compare_exchange_weak(cur, g.step + 1)) {

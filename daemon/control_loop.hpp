@@ -125,7 +125,6 @@ class ControlLoop {
 
   rt::TripleBuffer<Estimate> latest_estimate_;
   rt::TripleBuffer<GroundSetpoint> latest_ground_;
-  int64_t newest_ground_stamp_ns_ = 0;          // DDS listener thread only
   std::atomic<uint64_t> ground_step_{0};        // newest lockstep step the station answered, +1
   std::atomic<bool> ground_waiting_{false};     // lockstep: wait for the station's step
   struct TimedEvent {
