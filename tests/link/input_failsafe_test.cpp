@@ -403,6 +403,34 @@ TEST_F(InputFailsafe, AMissionEndingInTheAirHandsOverToFollow) {
   EXPECT_TRUE(core_->mission_complete());
 }
 
+TEST_F(InputFailsafe, AMissionPausesDuringAMocapHoldAndResumesWhereItWas) {
+  flight::mission::Mission m;
+  ASSERT_EQ(flight::mission::Mission::parse("name: line\nitems:\n  - {type: takeoff, altitude_m: 1.0, climb_mps: 0.5, duration_s: 3}\n"
+                                            "  - {type: circle, radius_m: 0.5, period_s: 4, laps: 2}\n", m),
+            "");
+  pos_ = {0, 0, 0};
+  run_for(0.05);
+  CommandEvent start;
+  start.kind = CommandEvent::start_mission;
+  start.mission = &m;
+  core_->apply(start, t_);
+  ASSERT_EQ(core_->mode(), Mode::mission);
+  run_for(3.0 + 5.0);  // at full speed on the circle (after its speed-up)
+  mocap_on_ = false;
+  CycleOutput before = step();
+  for (int i = 0; i < 500 && core_->mode() == Mode::mission; ++i) before = step();
+  ASSERT_EQ(core_->mode(), Mode::mocap_hold);
+  run_for(0.5);
+  ASSERT_EQ(core_->mode(), Mode::mocap_hold);
+  mocap_on_ = true;
+  const CycleOutput o = step();
+  ASSERT_EQ(core_->mode(), Mode::mission);
+  // The mission's clock stood still during the hold: its reference goes on from where it was.
+  // (before: the last cycle's reference, or the hold's, where the loss was noticed; a cycle's move)
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(o.reference.position_m[i], before.reference.position_m[i], 0.01) << i;
+  EXPECT_GT(std::hypot(o.reference.velocity_mps[0], o.reference.velocity_mps[1]), 0.5) << "a moving reference";
+}
+
 TEST(InputFailsafeConfig, KeysAreReadAndCheckedAndUnknownOnesRefused) {
   const auto dir = std::filesystem::temp_directory_path() / ("input_failsafe_cfg_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
