@@ -41,6 +41,7 @@
 #include "flight/msg/StateEstimatePubSubTypes.h"
 #include "flight_metrics.hpp"
 #include "flight_plot.hpp"
+#include "follow_report.hpp"
 #include "process_group.hpp"
 
 namespace fm = flight::msg;
@@ -73,10 +74,6 @@ fs::path plugin_dir_default() {
   return self_dir() / "../plugins";
 }
 
-struct TruthPoint {
-  int64_t stamp_ns;
-  std::array<double, 3> p;
-};
 struct RefPoint {
   int64_t stamp_ns;
   std::array<double, 3> p;
@@ -506,53 +503,18 @@ int main(int argc, char** argv) {
     swaps.push_back(e);
   }
   // flightd's events, each once, from its log ("event at T s: text"; T in loop time).
-  nlohmann::json events = nlohmann::json::array();
-  {
-    std::ifstream log(fs::path(run_dir) / "flightd.log");
-    std::string line;
-    const std::string tag = "event at ";
-    while (std::getline(log, line)) {
-      const auto at = line.find(tag);
-      if (at == std::string::npos) continue;
-      const auto colon = line.find(" s: ", at);
-      if (colon == std::string::npos) continue;
-      const double t = std::atof(line.c_str() + at + tag.size());
-      events.push_back({{"t_s", t - static_cast<double>(mission_t0) * 1e-9}, {"text", line.substr(colon + 4)}});
-    }
-  }
+  const nlohmann::json events = read_flightd_events((fs::path(run_dir) / "flightd.log").string(), mission_t0);
   if (!events.empty()) {
     std::printf("\nflightd events:\n");
     for (const auto& e : events) std::printf("  %8.2f s  %s\n", e["t_s"].get<double>(), e["text"].get<std::string>().c_str());
   }
   nlohmann::json ground = nlohmann::json::object();
   if (follow && !truth.empty()) {
-    auto dist = [&](const std::array<double, 3>& p) {
-      return std::sqrt((p[0] - station[0]) * (p[0] - station[0]) + (p[1] - station[1]) * (p[1] - station[1]) +
-                       (p[2] - station[2]) * (p[2] - station[2]));
-    };
-    double max_d = 0, loss_t = -1, loss_d = -1;
-    for (const auto& e : events)
-      if (e["text"].get<std::string>().find("setpoint link lost (") != std::string::npos) {
-        loss_t = e["t_s"].get<double>();
-        break;
-      }
-    nlohmann::json series = nlohmann::json::array();
-    int64_t next_ns = truth.front().stamp_ns;
-    for (const auto& t : truth) {
-      const double d = dist(t.p), ts = static_cast<double>(t.stamp_ns - mission_t0) * 1e-9;
-      max_d = std::max(max_d, d);
-      if (loss_t >= 0 && loss_d < 0 && ts >= loss_t) loss_d = d;
-      if (t.stamp_ns >= next_ns) {  // 10 Hz is plenty for a plot of distance
-        series.push_back({ts, d});
-        next_ns = t.stamp_ns + 100'000'000;
-      }
-    }
-    const auto& last = truth.back().p;
-    ground = {{"station_m", station}, {"max_distance_m", max_d}, {"final_distance_m", dist(last)},
-              {"final_position_m", last}, {"setpoint_loss_t_s", loss_t}, {"distance_at_setpoint_loss_m", loss_d},
-              {"duration_reached", duration_reached}, {"distance_series", series}};
+    ground = ground_report(truth, events, station, mission_t0);
+    ground["duration_reached"] = duration_reached;
     std::printf("ground station at %.1f %.1f %.1f: distance at setpoint loss %.2f m, max %.2f m, final %.2f m\n", station[0],
-                station[1], station[2], loss_d, max_d, dist(last));
+                station[1], station[2], ground["distance_at_setpoint_loss_m"].get<double>(),
+                ground["max_distance_m"].get<double>(), ground["final_distance_m"].get<double>());
   }
   const bool ok = failure.empty() && (complete || (follow && duration_reached));
   std::array<double, 3> final_position{};
