@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "flight_core.hpp"
+#include "setpoint_loss.hpp"
 
 namespace flight::daemon {
 

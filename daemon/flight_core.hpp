@@ -10,6 +10,7 @@
 #include "flight/model/mixer.hpp"
 #include "flight/model/vehicle_model.hpp"
 #include "controller_switch.hpp"
+#include "setpoint_loss.hpp"
 #include "flight/plugin_api.h"
 
 namespace flight::daemon {
@@ -42,11 +43,6 @@ struct GroundSetpoint {
   std::array<double, 3> velocity_mps{};
   double yaw_rad = 0.0;
 };
-
-// What follow mode does when the ground link goes quiet. hover: hold the position where the loss
-// was noticed, then land (DESIGN.md "Failures"). hold_last: keep flying the last reference,
-// extrapolated with its velocity: seed 004's naive behaviour, kept to show how a vehicle flies away.
-enum class SetpointLoss : uint8_t { hover, hold_last };
 
 // Requests from the service thread, already checked there (finite, in range, mission loaded).
 struct CommandEvent {
