@@ -282,7 +282,9 @@ TEST_F(InputFailsafe, SetpointLinkLostHoversWhereItIsThenLands) {
   EXPECT_TRUE(has(core_->last_event().text, "landing"));
   for (int i = 0; i < 5000 && core_->armed(); ++i) {
     o = step();
-    if (core_->armed()) ASSERT_NEAR(o.reference.position_m[0], x_hold, 1e-9) << "lands where it hovered";
+    if (core_->armed()) {
+      ASSERT_NEAR(o.reference.position_m[0], x_hold, 1e-9) << "lands where it hovered";
+    }
   }
   EXPECT_FALSE(core_->armed());
   EXPECT_TRUE(has(core_->last_event().text, "landed after failsafe"));
