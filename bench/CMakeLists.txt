@@ -26,3 +26,7 @@ add_custom_target(bench_security_cost
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/security_cost.sh ${PROJECT_BINARY_DIR} 3
   DEPENDS flight-dds-ping flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade
   USES_TERMINAL COMMENT "one-hop latency and lockstep flight time, open and with DDS-Security")
+add_custom_target(bench_path_loss
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/path_loss.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/path-loss.svg
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade
+  USES_TERMINAL COMMENT "seed 004's path-loss run: setpoint link lost at 891 m, hold_last against hover")
