@@ -13,6 +13,8 @@ packages=(
   libceres-dev libzstd-dev liblz4-dev libsystemd-dev zlib1g-dev
   # measurement
   rt-tests stress-ng procps
+  # bench/net/path_loss.sh draws its plot with the standard library only
+  python3
   # packaging and the systemd-vm test (tests/systemd/vm: a Debian guest under qemu without KVM;
   # its kernel is fetched there with apt-get download, not installed on this machine)
   dpkg-dev debootstrap qemu-system-x86 busybox-static cpio e2fsprogs

@@ -40,8 +40,9 @@ cp "$build"/plugins/*.so "$root/opt/flight/plugins/"
 cp "$(command -v candump)" "$root/opt/flight/bin/"
 cp -r "$src/deploy/models" "$src/deploy/missions" "$src/deploy/config" "$root/opt/flight/share/"
 # The emulated CPU is many times slower than this one: the guest's flightd accepts older
-# estimates (a real vehicle keeps the configured 0.1 s).
+# estimates and older poses (a real vehicle keeps the configured 0.1 s and 0.2 s).
 sed -i "s/^  estimate_timeout_s: .*/  estimate_timeout_s: 1.0/" "$root/opt/flight/share/config/flightd.yaml"
+sed -i "s/^  mocap_timeout_s: [0-9.]*/  mocap_timeout_s: 1.0/" "$root/opt/flight/share/config/flightd.yaml"
 # Every shared library the programs and plugins need, at the path the loader looks for it.
 for f in "$root"/opt/flight/bin/* "$root"/opt/flight/plugins/*.so; do
   ldd "$f" 2> /dev/null | awk '/=> \// {print $3} /^\s*\/lib/ {print $1}'

@@ -122,13 +122,14 @@ getent passwd flight > /dev/null && pass "install: flight system user" || fail i
 # that emulation brings (a real vehicle keeps the installed 10 % and 0.1 s).
 sed -i "s/^loop_rate_hz: .*/loop_rate_hz: $rate/" /etc/flight/flightd.yaml
 sed -i "s/^  estimate_timeout_s: .*/  estimate_timeout_s: 0.5/" /etc/flight/flightd.yaml
+sed -i "s/^  mocap_timeout_s: [0-9.]*/  mocap_timeout_s: 1.0/" /etc/flight/flightd.yaml
 sed -i "s/^FLIGHT_SIM_ARGS=.*/FLIGHT_SIM_ARGS=--step-rate $rate --physics-rate $((2 * rate))/" /etc/flight/flight-sim.env
 sed -i "s/^FLIGHT_MOCAP_ARGS=.*/FLIGHT_MOCAP_ARGS=--rate $rate/" /etc/flight/flight-mocap.env
 sed -i "s/^FLIGHT_ESTIMATOR_ARGS=.*/FLIGHT_ESTIMATOR_ARGS=--mocap-rate $rate --mocap-timeout 1.0/" /etc/flight/flight-estimator.env
 # The height is all the checks read: record that topic only.
 sed -i "s|^FLIGHT_RECORDER_ARGS=.*|FLIGHT_RECORDER_ARGS=--topics flight/plant_truth|" /etc/flight/flight-recorder.env
 sed -i "s/^FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO=.*/FLIGHT_WATCHDOG_MAX_OVERRUN_RATIO=0.5/" /etc/flight/flight.env
-note "loop, simulator and mocap at $rate Hz, estimate timeout 0.5 s, estimator's mocap timeout 1 s, watchdog overrun ratio 0.5, recorder on flight/plant_truth"
+note "loop, simulator and mocap at $rate Hz, estimate timeout 0.5 s, mocap timeouts 1 s (flightd and estimator), watchdog overrun ratio 0.5, recorder on flight/plant_truth"
 
 # --- start ---
 systemctl start flight-simulation.target
