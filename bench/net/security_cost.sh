@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# What DDS-Security costs: the bare one-hop ping-pong (flight-dds-ping, ping and pong in separate
+# What DDS-Security (and the UDP-only transport of the systemd units) costs: the bare one-hop ping-pong (flight-dds-ping, ping and pong in separate
 # processes, 500 Hz) and a lockstep flight of the default mission, open and under the governance
 # make-keys.sh writes with --protection none (authentication and access control only), sign
 # (GMAC) and encrypt (AES-GCM). The conditions take turns, round after round, so that a change
@@ -14,13 +14,21 @@ flight=1
 src=$(cd "$(dirname "$0")/../.." && pwd)
 work=$(mktemp -d /tmp/flight-security-cost.XXXXXX)
 trap 'kill $(jobs -p) 2> /dev/null || true; rm -rf "$work"' EXIT
-conds=(open none sign encrypt)
+conds=(open open-udp none sign encrypt)
 for c in none sign encrypt; do
   bash "$src/deploy/security/make-keys.sh" "$work/$c" --profile simulation --protection "$c" \
     --extra 'flight-bench-ping:bench/ping:bench/pong' --extra 'flight-bench-pong:bench/pong:bench/ping' > /dev/null
 done
 domain=$((200 + $$ % 30))
-env_for() { [ "$1" = open ] && echo "FLIGHT_DDS_SECURITY=" || echo "FLIGHT_DDS_SECURITY=$work/$1"; }
+# open: no security, Fast DDS's default transports (shared memory and UDP); open-udp: UDP only,
+# as the systemd units run (deploy/etc/flight.env).
+env_for() {
+  case $1 in
+    open) echo "FLIGHT_DDS_SECURITY=" ;;
+    open-udp) echo "FLIGHT_DDS_TRANSPORT=udp" ;;
+    *) echo "FLIGHT_DDS_SECURITY=$work/$1" ;;
+  esac
+}
 
 echo "one-hop ping-pong, 500 Hz for 5 s, $rounds rounds (one-way latency, us)"
 for r in $(seq 1 "$rounds"); do

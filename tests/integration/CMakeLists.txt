@@ -18,3 +18,7 @@ flight_add_test(heli_sim_test LABEL integration
   LIBS flight::dds flight::idl flight::model TIMEOUT 120)
 add_dependencies(heli_sim_test flight-sim)
 target_compile_definitions(heli_sim_test PRIVATE FLIGHT_SIM="$<TARGET_FILE:flight-sim>")
+
+# The systemd units' UDP-only transport: a flightd restarted after a stop-and-kill hears its peers.
+flight_add_test(dds_transport_test LABEL integration SOURCES dds_transport_test.cpp LIBS flight::dds TIMEOUT 180)
+add_dependencies(dds_transport_test flight-sim flight-mocap flight-estimator flightd flightctl flight_plugin_pid_cascade)

@@ -244,7 +244,9 @@ TEST(RecorderFlight, DiskFullMidFlightIsAClearErrorTheFlightGoesOnAndTheFileReco
   // The flight did not wait for the recorder: it flew its whole mission.
   EXPECT_EQ(sitl_rc, 0) << flight::test::slurp(dir + "/sitl.log");
   const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
-  EXPECT_GT(summary["truth_samples"].get<size_t>(), 3000u);
+  EXPECT_TRUE(summary["ok"].get<bool>());
+  // Take-off and hover are 4 s (2000 steps at 500 Hz); the flight ends at the touch-down's disarm.
+  EXPECT_GT(summary["truth_samples"].get<size_t>(), 2500u);
 
   const size_t on_disk = complete_chunks(file);
   ASSERT_GE(on_disk, 2u) << rec_log;

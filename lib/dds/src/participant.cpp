@@ -1,9 +1,11 @@
 #include "flight/dds/participant.hpp"
 
 #include <cstdlib>
+#include <memory>
 #include <string>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include "flight/dds/security.hpp"
 
@@ -29,6 +31,20 @@ std::unique_ptr<Participant> Participant::create(int domain, const std::string& 
   p->domain_ = domain;
   DomainParticipantQos pq = PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
+  // FLIGHT_DDS_TRANSPORT=udp: UDPv4 only, without Fast DDS's shared-memory transport. The
+  // shared-memory ports of a process that was stopped (SIGSTOP, a debugger, a starved VM) and then
+  // killed can leave its peers unable to reach the process that replaces it; UDP has no such
+  // shared state. The systemd units use it (flight.env); the default keeps both transports.
+  if (const char* t = std::getenv("FLIGHT_DDS_TRANSPORT"); t && *t) {
+    const std::string kind = t;
+    if (kind == "udp") {
+      pq.transport().use_builtin_transports = false;
+      pq.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    } else if (kind != "default") {
+      err = "FLIGHT_DDS_TRANSPORT is '" + kind + "'; it takes udp or default";
+      return nullptr;
+    }
+  }
   SecuritySettings sec;
   if (!security_settings(name, sec, err)) return nullptr;
   for (const auto& [k, v] : sec.properties) pq.properties().properties().emplace_back(k, v);
