@@ -45,8 +45,9 @@ for r in $(seq 1 "$rounds"); do
     kill "$pong" 2> /dev/null; wait "$pong" 2> /dev/null || true
   done
 done
-# Median over rounds of column $2 of a condition's result lines.
-med() { cat "$work"/ping-"$1"-*.txt 2> /dev/null | awk -v k="$2" '{print $k}' | sort -g \
+# Median over rounds of column $2 of a condition's result lines ("open-[0-9]" so that "open" does
+# not take in "open-udp").
+med() { cat "$work"/ping-"$1"-[0-9]*.txt 2> /dev/null | awk -v k="$2" '{print $k}' | sort -g \
           | awk '{a[NR]=$1} END {if (NR) print a[int((NR + 1) / 2)]; else print "nan"}'; }
 printf "\n%-9s %9s %9s %9s %9s   %s\n" "security" "p50 us" "p99 us" "p99.9 us" "max us" "p50 / p99 vs open"
 for c in "${conds[@]}"; do
@@ -66,11 +67,11 @@ for r in $(seq 1 "$rounds"); do
       awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f\n", b - a }' > "$work/wall-$c-$r.txt"
       printf "  round %d %-8s %s s wall\n" "$r" "$c" "$(cat "$work/wall-$c-$r.txt")"
     else
-      printf "  round %d %-8s failed: %s\n" "$r" "$c" "$(tail -1 "$work/flight-$c-$r.out")"
+      printf "  round %d %-8s failed: %s\n" "$r" "$c" "$(grep -m1 -E "^result|error|failed" "$work/flight-$c-$r.out" || tail -1 "$work/flight-$c-$r.out")"
     fi
   done
 done
-wmed() { cat "$work"/wall-"$1"-*.txt 2> /dev/null | sort -g | awk '{a[NR]=$1} END {if (NR) print a[int((NR + 1) / 2)]; else print "nan"}'; }
+wmed() { cat "$work"/wall-"$1"-[0-9]*.txt 2> /dev/null | sort -g | awk '{a[NR]=$1} END {if (NR) print a[int((NR + 1) / 2)]; else print "nan"}'; }
 printf "\n%-9s %12s %10s\n" "security" "wall s" "vs open"
 for c in "${conds[@]}"; do
   printf "%-9s %12s %9.2fx\n" "$c" "$(wmed "$c")" "$(awk -v a="$(wmed "$c")" -v b="$(wmed open)" 'BEGIN { print a / b }')"
