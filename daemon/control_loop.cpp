@@ -242,6 +242,7 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   stats_.phase = item.out.reference.phase;
   stats_.core = core_.counters();
   stats_.event = core_.last_event();
+  stats_.command_reply = core_.command_reply();
   // A 2 kB copy every few cycles is cheap; every cycle would be wasteful. Mode changes and
   // events go out at once.
   if ((stats_.core.cycles & 7) == 0 || swap_event || stats_.event.seq != published_event_seq_ ||

@@ -41,6 +41,7 @@ struct LoopSnapshot {
   int phase = -1;
   CoreCounters core;
   EventText event;
+  EventText command_reply;  // FlightCore::command_reply()
   rt::LatencyHistogram wake_latency, cycle_time, input_age;
   // Real time only (lockstep stamps are simulated time): from the instant the camera saw the
   // vehicle to the command computed from it, and the part of that spent reaching flightd.

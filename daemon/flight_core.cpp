@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <cstring>
 
 #include "plugin_loader.hpp"
 
@@ -71,6 +72,12 @@ void FlightCore::event(const char* fmt, ...) {
   va_end(ap);
   ++event_.seq;
   recent_[event_.seq % kRecentEvents] = event_;
+  if (in_apply_) {
+    // The answer to the request being applied: kept apart from the event stream, where an
+    // unrelated event of the same cycle (an estimate rejected) could be newer.
+    std::memcpy(command_reply_.text, event_.text, sizeof(command_reply_.text));
+    ++command_reply_.seq;
+  }
 }
 
 bool FlightCore::plausible(const Estimate& e) {
@@ -210,6 +217,12 @@ void FlightCore::enter_failsafe(int64_t now_ns, const char* why) {
 }
 
 void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
+  in_apply_ = true;
+  apply_command(ev, now_ns);
+  in_apply_ = false;
+}
+
+void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
   switch (ev.kind) {
     case CommandEvent::arm:
     case CommandEvent::start_mission:

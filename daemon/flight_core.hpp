@@ -131,6 +131,9 @@ class FlightCore {
   [[nodiscard]] bool mission_complete() const { return mission_complete_; }
   [[nodiscard]] const CoreCounters& counters() const { return counters_; }
   [[nodiscard]] const EventText& last_event() const { return event_; }
+  // The last event an apply() produced (its seq counts applies that said something): what a
+  // request's reply quotes.
+  [[nodiscard]] const EventText& command_reply() const { return command_reply_; }
   // The newest kRecentEvents events by seq, for a reader that must see every one of them.
   static constexpr uint64_t kRecentEvents = 8;
   [[nodiscard]] const EventText& recent_event(uint64_t seq) const { return recent_[seq % kRecentEvents]; }
@@ -146,6 +149,7 @@ class FlightCore {
  private:
   static bool plausible(const Estimate& e);
   void event(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+  void apply_command(const CommandEvent& ev, int64_t now_ns);
   void enter_failsafe(int64_t now_ns, const char* why);
   void take_ground(int64_t now_ns, const GroundSetpoint& g);
   [[nodiscard]] bool mocap_stale(int64_t now_ns) const;
@@ -209,6 +213,8 @@ class FlightCore {
   CoreCounters counters_;
   EventText event_;
   std::array<EventText, kRecentEvents> recent_{};
+  EventText command_reply_;
+  bool in_apply_ = false;
 };
 
 }  // namespace flight::daemon

@@ -403,7 +403,7 @@ int main(int argc, char** argv) {
   auto await_event = [&](uint64_t before_seq) {
     for (int i = 0; i < 200; ++i) {
       auto s = loop.snapshot();
-      if (s.event.seq != before_seq) return std::string(s.event.text);
+      if (s.command_reply.seq != before_seq) return std::string(s.command_reply.text);
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     return std::string("no answer from the control loop within 2 s (is an estimate arriving?)");
@@ -453,7 +453,7 @@ int main(int argc, char** argv) {
           reply(r, false, "control loop busy, try again");
           break;
         }
-        const auto what = await_event(before.event.seq);
+        const auto what = await_event(before.command_reply.seq);
         const bool ok = what.rfind("refused") == std::string::npos && what.rfind("no answer", 0) != 0;
         reply(r, ok, what);
         break;
@@ -491,7 +491,7 @@ int main(int argc, char** argv) {
           reply(r, false, "control loop busy, try again");
           break;
         }
-        const auto what = await_event(before.event.seq);
+        const auto what = await_event(before.command_reply.seq);
         reply(r, what.find("started") != std::string::npos, what);
         break;
       }

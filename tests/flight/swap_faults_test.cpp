@@ -48,10 +48,11 @@ class SwapAgainstStack : public ::testing::Test {
                                          << "\n"
                                          // A shared 2-core machine running the suite can hold the
                                          // SCHED_OTHER estimator back for 100 ms; this test is about
-                                         // swaps, not about that failsafe (tests/faults has it).
-                                         << "failsafe:\n  estimate_timeout_s: 0.5\n"
+                                         // swaps, not about those failsafes (tests/faults and
+                                         // tests/link have them).
+                                         << "failsafe:\n  estimate_timeout_s: 0.5\n  mocap_timeout_s: 0.5\n"
                                          << swap_yaml;
-    setenv("FLIGHT_DOMAIN_ID", std::to_string(230 + getpid() % 20).c_str(), 1);
+    setenv("FLIGHT_DOMAIN_ID", std::to_string(90 + getpid() % 20).c_str(), 1);
     const std::string bin = FLIGHT_BIN_DIR;
     start({bin + "/flight-sim", "--model", src + "/deploy/models/quadrotor.yaml"}, "sim");
     start({bin + "/flight-mocap"}, "mocap");
@@ -81,7 +82,8 @@ class SwapAgainstStack : public ::testing::Test {
     Result r{1, ""};
     for (int i = 0; i < 20 && (r = ctl({"arm"})).code != 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(250));
     ASSERT_EQ(r.code, 0) << r.out << log("flightd");
-    ASSERT_EQ(ctl({"setpoint", "0", "0", "1"}).code, 0);
+    r = ctl({"setpoint", "0", "0", "1"});
+    ASSERT_EQ(r.code, 0) << r.out << log("flightd");
     std::this_thread::sleep_for(std::chrono::seconds(3));
   }
   void expect_flying_on(const std::string& controller) {

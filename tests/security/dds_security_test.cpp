@@ -116,6 +116,10 @@ class DdsSecurity : public ::testing::Test {
       ADD_FAILURE() << err;
       return -1;
     }
+    // A permitted writer gets a few seconds to authenticate and match (slower on a loaded
+    // machine), so that the count below is about permission, not about start-up; a stranger's
+    // never matches, and it sends all the same.
+    flight::dds::wait_until([&] { return w->matched() > 0; }, std::chrono::seconds(identity ? 15 : 3));
     int matched = 0;
     fm::ActuatorCommand c;
     c.armed(true);
