@@ -79,7 +79,9 @@ TEST_P(RoundTrip, EveryMessageComesBackInOrder) {
   for (const auto& c : r.chunks()) {
     EXPECT_EQ(c.compression, compression_name(GetParam()));
     // Payloads repeat with period 13: anything that compresses at all makes them smaller.
-    if (GetParam() != Compression::none) EXPECT_LT(c.compressed, c.uncompressed);
+    if (GetParam() != Compression::none) {
+      EXPECT_LT(c.compressed, c.uncompressed);
+    }
   }
   ASSERT_EQ(r.messages().size(), 1000u);
   for (uint32_t i = 0; i < 1000; ++i) {
