@@ -30,3 +30,9 @@ add_custom_target(bench_path_loss
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/path_loss.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/path-loss.svg
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade
   USES_TERMINAL COMMENT "seed 004's path-loss run: setpoint link lost at 891 m, hold_last against hover")
+# The four plugins on one mission, with and without acceleration feed-forward (README table).
+add_custom_target(bench_compare_plugins
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_plugins.sh ${PROJECT_BINARY_DIR}
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd bench_plugin_step flight_plugin_pid_cascade
+    flight_plugin_lqr flight_plugin_state_feedback_observer flight_plugin_lpf_pid
+  USES_TERMINAL COMMENT "the four plugins: hover, 1 m step, 0.5 m circle; step() time")

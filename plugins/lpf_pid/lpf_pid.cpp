@@ -93,6 +93,11 @@ class LpfPidController final : public plugin::Controller {
     cg.max_tilt_rad = positive(p, "max_tilt_rad", cg.max_tilt_rad);
     cg.max_speed_mps = positive(p, "max_speed_mps", cg.max_speed_mps);
     cg.accel_filter_s = positive(p, "speed_derivative_filter_s", cg.accel_filter_s);
+    cg.acceleration_feedforward = param(p, "acceleration_feedforward", true);
+    const std::string ht = param<std::string>(p, "handover_torque", "blend");
+    if (ht != "blend" && ht != "integral") throw std::invalid_argument("handover_torque must be blend or integral");
+    torque_into_integrals_ = ht == "integral";
+    cg.gravity_mps2 = v_.gravity_mps2;
     cg.position = pid_from(child(p, "position"), "position", cg.position);
     cg.speed = pid_from(child(p, "speed"), "speed", cg.speed);
     loops_.cascade = control::PositionCascade(cg);
@@ -129,7 +134,10 @@ class LpfPidController final : public plugin::Controller {
     loops_.yaw_last = e.yaw;
     const double yaw_ref = loops_.yaw_unwrapped + control::wrap_pi(in.ref_yaw_rad - loops_.yaw_unwrapped);
 
-    alpha_ = Eigen::Vector3d(loops_.roll.update(tilt.roll, e.roll), loops_.pitch.update(tilt.pitch, e.pitch),
+    // The derivative acts on the measurement only (no kick on reference steps), so the tilt rate
+    // that the reference's acceleration asks for is fed forward through the same gain.
+    alpha_ = Eigen::Vector3d(loops_.roll.update(tilt.roll, e.roll) + loops_.roll.gains().kd * tilt.roll_rate,
+                             loops_.pitch.update(tilt.pitch, e.pitch) + loops_.pitch.gains().kd * tilt.pitch_rate,
                              loops_.yaw.update(yaw_ref, loops_.yaw_unwrapped));
     const Eigen::Vector3d w = plugin::vec3(in.angular_velocity_radps);
     const Eigen::Vector3d torque = j_.cwiseProduct(alpha_) + w.cross(j_.cwiseProduct(w));
@@ -151,16 +159,22 @@ class LpfPidController final : public plugin::Controller {
   }
 
   // Bumpless: every filter starts in the steady state of the measured motion (angles moving at
-  // the measured rates), the speed loop asks for the tilt the vehicle has, and each axis'
-  // integral takes whatever makes the next output the applied one. The outer loops make the
-  // attitude references depend on the whole state, so the integrals are found from a trial
-  // step: the output is linear in each integral, and the trial's state is thrown away.
+  // the measured rates), the speed loop asks for the tilt the vehicle has, and the altitude
+  // integral takes whatever makes the next thrust the applied one (a trim: it persists). The
+  // torques differ by a transient of the two controllers' loops; stored in the attitude
+  // integrals it would stay for about kp/ki = 2 s and, on a circle, push the vehicle 4-5 cm off,
+  // so by default (handover_torque: blend) those integrals start empty and flightd fades the
+  // difference out over swap.blend_s (0.4-1.4 cm). handover_torque: integral makes every axis
+  // exact. The outer loops make the references depend on the whole state, so the integrals are
+  // found from a trial step: the output is linear in each integral, and the trial's state is
+  // thrown away.
   int32_t handover(const flight_plugin_input& in, const flight_plugin_output& applied) noexcept override {
     reset();
     const control::Euler e = control::euler_zyx(plugin::attitude(in));
     const Eigen::Vector3d w = plugin::vec3(in.angular_velocity_radps);
     const Eigen::Vector3d de = euler_rates(e, w);
-    loops_.cascade.preset({e.roll, e.pitch}, plugin::vec3(in.velocity_mps));
+    loops_.cascade.preset({e.roll, e.pitch}, plugin::vec3(in.velocity_mps), plugin::vec3(in.ref_acceleration_mps2),
+                          e.yaw);
     loops_.roll.preset(0.0, e.roll, e.roll, de.x());
     loops_.pitch.preset(0.0, e.pitch, e.pitch, de.y());
     // The next step() sees yaw_last == yaw and so feeds the yaw filter exactly e.yaw.
@@ -184,9 +198,11 @@ class LpfPidController final : public plugin::Controller {
 
     const Eigen::Vector3d tau(applied.values[1], applied.values[2], applied.values[3]);
     const Eigen::Vector3d want_alpha = (tau - w.cross(j_.cwiseProduct(w))).cwiseQuotient(j_);
-    loops_.roll.shift_integral(want_alpha.x() - trial_alpha.x());
-    loops_.pitch.shift_integral(want_alpha.y() - trial_alpha.y());
-    loops_.yaw.shift_integral(want_alpha.z() - trial_alpha.z());
+    if (torque_into_integrals_) {
+      loops_.roll.shift_integral(want_alpha.x() - trial_alpha.x());
+      loops_.pitch.shift_integral(want_alpha.y() - trial_alpha.y());
+      loops_.yaw.shift_integral(want_alpha.z() - trial_alpha.z());
+    }
     loops_.alt.shift_integral((applied.values[0] - trial_thrust) / (v_.mass_kg * comp));
     return FLIGHT_PLUGIN_OK;
   }
@@ -216,6 +232,7 @@ class LpfPidController final : public plugin::Controller {
   // What the last step() computed before the conversion to thrust and torque.
   Eigen::Vector3d alpha_ = Eigen::Vector3d::Zero();
   double tilt_comp_ = 1.0, thrust_unclamped_ = 0.0;
+  bool torque_into_integrals_ = false;
 };
 
 }  // namespace flight::plugins::lpf_pid

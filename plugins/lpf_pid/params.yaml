@@ -8,6 +8,8 @@
 max_tilt_rad:   {description: tilt the speed loop may ask for, unit: rad, min: 0.05, max: 0.8, default: 0.35}
 max_speed_mps:  {description: horizontal speed the position loop may ask for, unit: m/s, min: 0.1, max: 10, default: 2.0}
 speed_derivative_filter_s: {description: time constant of the filtered velocity difference used by the speed D term, unit: s, min: 0.001, max: 1, default: 0.05}
+acceleration_feedforward: {description: "feed the tilt (and tilt rate) of the reference's acceleration forward (ours, not in seed 000 or 002)", values: [true, false], default: true}
+handover_torque: {description: "at a swap the attitude integrals start empty and flightd fades the torque difference out (blend), or they take the applied torques (integral)", values: [blend, integral], default: blend}
 position:   # seed 000 eq. 15 form: u = kp (e + 1/ti_s int e + td_s de/dt) -> velocity reference
   kp:   {description: position gain, unit: 1/s, min: 0, max: 10, default: 0.9}
   ti_s: {description: integral time (.inf = none), unit: s, min: 0.01, max: .inf, default: .inf}

@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 
 #include "flight/control/attitude.hpp"
+#include "flight/control/flat_feedforward.hpp"
 #include "flight/control/hover_lqr.hpp"
 #include "flight/model/vehicle_model.hpp"
 #include "flight/plugin.hpp"
@@ -97,6 +98,8 @@ class Lqr final : public plugin::Controller {
     s.weight_integral = non_negative(integ, "weight", s.weight_integral);
     integral_ = s.integral;
     max_int_ = s.max_integral_m_s;
+    flat_ff_ = param(p ? p["reference"] : YAML::Node(), "acceleration_feedforward", true);
+    ff_ = control::FlatFeedforward(m.gravity_mps2, positive(mx, "angle_rad", s.max_angle_rad));
     max_thrust_ = 0.95 * m.rotor_count * m.k_thrust * m.rotor_speed_max_radps * m.rotor_speed_max_radps;
     hover_thrust_ = m.mass_kg * m.gravity_mps2;
     const control::HoverLqr lqr = control::design_hover_lqr({m.mass_kg, m.gravity_mps2, m.inertia_kgm2},
@@ -117,6 +120,16 @@ class Lqr final : public plugin::Controller {
     x << cy * ep.x() + sy * ep.y(), -sy * ep.x() + cy * ep.y(), ep.z(), e.roll, e.pitch,
         control::wrap_pi(e.yaw - in.ref_yaw_rad), cy * ev.x() + sy * ev.y(), -sy * ev.x() + cy * ev.y(), ev.z(),
         in.angular_velocity_radps[0], in.angular_velocity_radps[1], in.angular_velocity_radps[2];
+    // Not in seed 004, whose references are positions: the tilt and tilt rate that fly the
+    // reference's acceleration are where the state should be (lib/control/flat_feedforward.hpp),
+    // so the law does not fight the tilt a curved path needs. Zero in hover and on steps.
+    if (flat_ff_) {
+      const control::FlatTilt ff = ff_.update(plugin::vec3(in.ref_acceleration_mps2), e.yaw, in.dt_s);
+      x[3] -= ff.roll;
+      x[4] -= ff.pitch;
+      x[9] -= ff.roll_rate;
+      x[10] -= ff.pitch_rate;
+    }
     const bool on_ground = (in.flags & FLIGHT_INPUT_ON_GROUND) != 0;
     if (integral_) {
       if (on_ground) xi_.setZero();
@@ -144,6 +157,7 @@ class Lqr final : public plugin::Controller {
   // new law disagree by, along z, so the collective thrust does not jump.
   int32_t handover(const flight_plugin_input& in, const flight_plugin_output& applied) noexcept override {
     reset();
+    if (flat_ff_) ff_.preset(plugin::vec3(in.ref_acceleration_mps2), control::euler_zyx(plugin::attitude(in)).yaw);
     if (!integral_ || applied.count < 1 || std::abs(k_int_(0, 2)) < 1e-12) return FLIGHT_PLUGIN_OK;
     // The next step() adds the same T e to the integral as this trial does, so the offset that
     // makes the trial's thrust the applied one is the integral's starting value.
@@ -155,11 +169,15 @@ class Lqr final : public plugin::Controller {
     return FLIGHT_PLUGIN_OK;
   }
 
-  void reset() noexcept override { xi_.setZero(); }
+  void reset() noexcept override {
+    xi_.setZero();
+    ff_.reset();
+  }
 
  private:
   double period_;
-  bool integral_ = false;
+  bool integral_ = false, flat_ff_ = true;
+  control::FlatFeedforward ff_;
   double max_thrust_ = 0.0, hover_thrust_ = 0.0, max_int_ = 0.0;
   Eigen::Matrix<double, 4, kNx> k_;
   Eigen::Matrix<double, 4, kNi> k_int_;

@@ -22,3 +22,7 @@ integral:
   enabled: {description: add integral action on the position error, values: [false, true], default: false}
   max_m_s: {description: Bryson maximum of the integral state (also its clamp), unit: m s, min: 0.001, max: 100, default: 0.5}
   weight:  {description: alpha of the integral states, unit: '', min: 0, max: 1000, default: 0.5}
+reference:
+  # Not in the paper: the tilt and tilt rate that fly the reference's acceleration are fed in as
+  # the state to regulate to (flat_feedforward.hpp); no effect in hover or on position steps.
+  acceleration_feedforward: {description: regulate to the reference's flat tilt, values: [true, false], default: true}

@@ -4,6 +4,7 @@ max_tilt_rad:   {description: tilt the speed loop may ask for, unit: rad, min: 0
 max_speed_mps:  {description: horizontal speed the position loop may ask for, unit: m/s, min: 0.1, max: 10, default: 2.0}
 max_climb_mps:  {description: climb/descent rate clamp on the reference, unit: m/s, min: 0.1, max: 5, default: 1.5}
 speed_derivative_filter_s: {description: time constant of the filtered velocity difference used by the speed D term, unit: s, min: 0.001, max: 1, default: 0.05}
+acceleration_feedforward: {description: "feed the tilt (and tilt rate) of the reference's acceleration forward (ours, not in seed 000)", values: [true, false], default: true}
 position:
   kp:   {description: position gain Kpp, unit: 1/s, min: 0, max: 10, default: 0.9}
   ti_s: {description: integral time Tip (.inf = none), unit: s, min: 0.01, max: .inf, default: .inf}

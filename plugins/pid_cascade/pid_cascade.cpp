@@ -25,6 +25,7 @@
 #include <stdexcept>
 
 #include "flight/control/attitude.hpp"
+#include "flight/control/flat_feedforward.hpp"
 #include "flight/control/pid.hpp"
 #include "flight/control/sliding_mode_altitude.hpp"
 #include "flight/control/ziegler_nichols.hpp"
@@ -89,6 +90,8 @@ class PidCascade final : public plugin::Controller {
     spd.integral_limit = 0.5 * max_tilt_;
     spd_fwd_ = spd_left_ = Pid(spd);
     accel_filter_s_ = positive(p, "speed_derivative_filter_s", 0.05);
+    flat_ff_ = param(p, "acceleration_feedforward", true);
+    ff_ = control::FlatFeedforward(v_.gravity_mps2, max_tilt_);
 
     const YAML::Node att = p ? p["attitude"] : YAML::Node();
     k_att_ = positive(att, "kp", 8.0);
@@ -140,8 +143,12 @@ class PidCascade final : public plugin::Controller {
     const Eigen::Vector2d ea_world = racc.head<2>() - accel_est_;
     const Eigen::Vector2d ea(cy * ea_world.x() + sy * ea_world.y(), -sy * ea_world.x() + cy * ea_world.y());
     // Positive pitch tilts thrust toward +x (forward); positive roll toward -y (right).
-    const double pitch_ref = spd_fwd_.update(ev.x(), ea.x(), dt);
-    const double roll_ref = -spd_left_.update(ev.y(), ea.y(), dt);
+    // Not in the paper: the tilt (and tilt rate) that flies the reference's own acceleration, so
+    // that a curved path is not followed late by the lag of every loop inside
+    // (lib/control/flat_feedforward.hpp). Zero on steps and in hover.
+    const control::FlatTilt ff = flat_ff_ ? ff_.update(racc, e.yaw, dt) : control::FlatTilt{};
+    const double pitch_ref = std::clamp(spd_fwd_.update(ev.x(), ea.x(), dt) + ff.pitch, -max_tilt_, max_tilt_);
+    const double roll_ref = std::clamp(-spd_left_.update(ev.y(), ea.y(), dt) + ff.roll, -max_tilt_, max_tilt_);
 
     // Altitude: sliding mode (eq. 19) with the climb rate of the reference clamped.
     const double vz_ref = std::clamp(rvel.z(), -max_vz_, max_vz_);
@@ -150,8 +157,8 @@ class PidCascade final : public plugin::Controller {
     thrust = std::clamp(thrust, 0.0, max_thrust_);
 
     // Attitude P -> body rate references; rate P -> angular acceleration -> torque.
-    const Eigen::Vector3d rate_ref(std::clamp(k_att_ * (roll_ref - e.roll), -max_rate_, max_rate_),
-                                   std::clamp(k_att_ * (pitch_ref - e.pitch), -max_rate_, max_rate_),
+    const Eigen::Vector3d rate_ref(std::clamp(k_att_ * (roll_ref - e.roll) + ff.roll_rate, -max_rate_, max_rate_),
+                                   std::clamp(k_att_ * (pitch_ref - e.pitch) + ff.pitch_rate, -max_rate_, max_rate_),
                                    std::clamp(k_att_yaw_ * control::wrap_pi(in.ref_yaw_rad - e.yaw), -max_rate_, max_rate_));
     const Eigen::Vector3d w = plugin::vec3(in.angular_velocity_radps);
     const Eigen::Vector3d gains(k_rate_, k_rate_, k_rate_yaw_);
@@ -169,14 +176,16 @@ class PidCascade final : public plugin::Controller {
     return FLIGHT_PLUGIN_OK;
   }
 
-  // Bumpless: the speed integrators take the tilt the vehicle has now, so the attitude loop asks
-  // for no sudden rate; the position integrators start empty.
+  // Bumpless: the speed integrators take the tilt the vehicle has now (less the feed-forward),
+  // so the attitude loop asks for no sudden rate; the position integrators start empty.
   int32_t handover(const flight_plugin_input& in, const flight_plugin_output& applied) noexcept override {
     (void)applied;
     const control::Euler e = control::euler_zyx(plugin::attitude(in));
     reset();
-    spd_fwd_.preset(e.pitch, 0.0, 0.0);
-    spd_left_.preset(-e.roll, 0.0, 0.0);
+    const control::FlatTilt ff =
+        flat_ff_ ? ff_.preset(plugin::vec3(in.ref_acceleration_mps2), e.yaw) : control::FlatTilt{};
+    spd_fwd_.preset(e.pitch - ff.pitch, 0.0, 0.0);
+    spd_left_.preset(-(e.roll - ff.roll), 0.0, 0.0);
     prev_vel_ = Eigen::Vector2d(in.velocity_mps[0], in.velocity_mps[1]);
     have_prev_vel_ = true;
     return FLIGHT_PLUGIN_OK;
@@ -189,6 +198,7 @@ class PidCascade final : public plugin::Controller {
     spd_left_.reset();
     accel_est_.setZero();
     have_prev_vel_ = false;
+    ff_.reset();
   }
 
  private:
@@ -198,6 +208,8 @@ class PidCascade final : public plugin::Controller {
   double k_att_, k_att_yaw_, k_rate_, k_rate_yaw_, max_rate_;
   double max_tilt_, max_speed_, max_vz_, max_thrust_;
   double accel_filter_s_;
+  bool flat_ff_ = true;
+  control::FlatFeedforward ff_;
   Eigen::Vector2d prev_vel_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d accel_est_ = Eigen::Vector2d::Zero();
   bool have_prev_vel_ = false;

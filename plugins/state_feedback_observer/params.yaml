@@ -6,6 +6,7 @@ attitude:
   poles:          {description: closed-loop poles of the 6 attitude states + 3 integrals (eq. 18-20), unit: rad/s, default: [-6.0, -6.2, -6.4, -6.6, -6.8, -7.0, -7.2, -7.4, -7.6]}
   observer_poles: {description: poles of the reduced-order rate observer (eq. 21), unit: rad/s, default: [-20, -25, -30]}
   use_measured_rates: {description: use the estimate's angular velocity instead of the observer, values: [false, true], default: false}
+  handover_torque: {description: "at a swap the attitude integrators start empty and flightd fades the torque difference out (blend), or they take the applied torques (integral)", values: [blend, integral], default: blend}
   max_tilt_rad:   {description: clamp on the roll / pitch references of the velocity loops (ours), unit: rad, min: 0.01, max: 1.0, default: 0.35}
 position:
   c_xdot:      {description: velocity P gain C_xdot (paper frame, eq. 22), unit: rad/(m/s), min: -10, max: 0, default: -0.1}

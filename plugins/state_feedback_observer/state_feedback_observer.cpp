@@ -39,6 +39,7 @@
 
 #include "flight/control/attitude.hpp"
 #include "flight/control/attitude_observer_design.hpp"
+#include "flight/control/flat_feedforward.hpp"
 #include "flight/plugin.hpp"
 
 namespace flight::plugins::state_feedback_observer {
@@ -85,6 +86,9 @@ class StateFeedbackObserver final : public plugin::Controller {
     const control::Poles fb = poles_from(att, "poles", {-6.0, -6.2, -6.4, -6.6, -6.8, -7.0, -7.2, -7.4, -7.6});
     const control::Poles ob = poles_from(att, "observer_poles", {-20.0, -25.0, -30.0});
     use_measured_rates_ = param(att, "use_measured_rates", false);
+    const std::string ht = param<std::string>(att, "handover_torque", "blend");
+    if (ht != "blend" && ht != "integral") throw std::invalid_argument("handover_torque must be blend or integral");
+    torque_into_integrals_ = ht == "integral";
     max_tilt_ = positive(att, "max_tilt_rad", 0.35);
     if (!(v_.mass_kg > 0.0) || !(v_.k_thrust > 0.0) || v_.rotor_count < 1)
       throw std::invalid_argument("vehicle model: mass, k_thrust and rotor_count must be positive");
@@ -127,6 +131,7 @@ class StateFeedbackObserver final : public plugin::Controller {
                                   "(paper's frame: c_xdot < 0, c_ydot > 0, c_x, c_y > 0, c_zdot_gain < 0, c_z > 0)");
     feedforward_ = param(pos, "velocity_feedforward", true);
     accel_feedforward_ = param(pos, "acceleration_feedforward", true);
+    ff_ = control::FlatFeedforward(v_.gravity_mps2, max_tilt_);
     max_speed_ = positive(pos, "max_speed_mps", 2.0);
     max_climb_ = positive(pos, "max_climb_mps", 1.5);
     hover_radps_ = std::sqrt(v_.mass_kg * v_.gravity_mps2 / (v_.rotor_count * v_.k_thrust));
@@ -148,16 +153,13 @@ class StateFeedbackObserver final : public plugin::Controller {
     const Eigen::Vector2d evw = vref - v.head<2>();
     const double cy = std::cos(e.yaw), sy = std::sin(e.yaw);
     const double ev_fwd = cy * evw.x() + sy * evw.y(), ev_left = -sy * evw.x() + cy * evw.y();
-    // Not in the paper: the tilt that produces the reference's own acceleration (small angles,
-    // a = g tan(tilt)), so that a curved path is not followed only through the velocity error.
-    double ff_pitch = 0.0, ff_roll = 0.0;
-    if (accel_feedforward_) {
-      const Eigen::Vector3d ra = plugin::vec3(in.ref_acceleration_mps2);
-      ff_pitch = (cy * ra.x() + sy * ra.y()) / v_.gravity_mps2;
-      ff_roll = -(-sy * ra.x() + cy * ra.y()) / v_.gravity_mps2;
-    }
-    const double pitch_ref = std::clamp(k_vx_ * ev_fwd + ff_pitch, -max_tilt_, max_tilt_);
-    const double roll_ref = std::clamp(k_vy_ * ev_left + ff_roll, -max_tilt_, max_tilt_);
+    // Not in the paper: the tilt (and tilt rate) that flies the reference's own acceleration
+    // (lib/control/flat_feedforward.hpp), so that a curved path is not followed only through the
+    // velocity error and the attitude integrators.
+    const control::FlatTilt ff =
+        accel_feedforward_ ? ff_.update(plugin::vec3(in.ref_acceleration_mps2), e.yaw, in.dt_s) : control::FlatTilt{};
+    const double pitch_ref = std::clamp(k_vx_ * ev_fwd + ff.pitch, -max_tilt_, max_tilt_);
+    const double roll_ref = std::clamp(k_vy_ * ev_left + ff.roll, -max_tilt_, max_tilt_);
 
     // Altitude P -> climb rate; PI (Tustin) -> sum of rotor speeds -> thrust.
     double vz_ref = k_z_ * (rp.z() - p.z());
@@ -181,14 +183,18 @@ class StateFeedbackObserver final : public plugin::Controller {
     const Eigen::Vector3d err = y - r;
     xi_ += 0.5 * t_ * (err + prev_err_);
     prev_err_ = err;
+    // Eq. 18-20 let the reference in only through the integrators, which follow a moving tilt
+    // late; the feed-forward part of it also enters the state feedback, as the state the
+    // vehicle should be in (at that state the term is zero, so a held tilt needs no integral).
+    const Eigen::Vector3d x_ff(ff.roll, ff.pitch, 0.0), w_ff(ff.roll_rate, ff.pitch_rate, 0.0);
     Eigen::Vector3d torque, rates;
     const Eigen::Matrix3d k1 = k_.leftCols<3>(), k2 = k_.rightCols<3>();
     if (use_measured_rates_) {
       rates = plugin::vec3(in.angular_velocity_radps);
-      torque.noalias() = -(k1 * y + k2 * rates + k_int_ * xi_);
+      torque.noalias() = -(k1 * (y - x_ff) + k2 * (rates - w_ff) + k_int_ * xi_);
     } else {
       const Eigen::Vector3d known = ob_c_ * zeta_ + ob_dy_ * y;  // rate estimate without the u term
-      torque.noalias() = loop_inv_ * (-(k1 * y + k2 * known + k_int_ * xi_));
+      torque.noalias() = loop_inv_ * (-(k1 * (y - x_ff) + k2 * (known - w_ff) + k_int_ * xi_));
       rates.noalias() = known + ob_du_ * torque;
       Eigen::Matrix<double, 6, 1> w;
       w << y, torque;
@@ -206,8 +212,12 @@ class StateFeedbackObserver final : public plugin::Controller {
     return sat_z ? FLIGHT_PLUGIN_SATURATED : FLIGHT_PLUGIN_OK;
   }
 
-  // Bumpless: the vertical integrator takes the applied thrust, the observer starts from the
-  // measured rates, and the attitude integrators take the applied torques.
+  // Bumpless: the vertical integrator takes the applied thrust (a trim, it persists) and the
+  // observer starts from the measured rates. The attitude integrators start empty by default
+  // (handover_torque: blend): the torque difference at a switch is a transient of two different
+  // laws, and stored in the integrators it stays for their whole settling time (swaps onto a
+  // circle deviated 2.4-2.9 cm that way, 0.3-0.6 cm with flightd fading the difference out over
+  // swap.blend_s). handover_torque: integral solves them for the applied torques instead.
   int32_t handover(const flight_plugin_input& in, const flight_plugin_output& applied) noexcept override {
     reset();
     if (applied.count >= 4 && k_vz_ * a_vz_ > 0.0) {
@@ -217,13 +227,16 @@ class StateFeedbackObserver final : public plugin::Controller {
     const control::Euler e = control::euler_zyx(plugin::attitude(in));
     const Eigen::Vector3d y(e.roll, e.pitch, e.yaw);
     const Eigen::Vector3d w = plugin::vec3(in.angular_velocity_radps);
-    if (applied.count >= 4) {
+    if (applied.count >= 4 && torque_into_integrals_) {
       const Eigen::Vector3d tau(applied.values[1], applied.values[2], applied.values[3]);
       // With the observer, step() solves tau = -(K1 y + K2 (w + Du tau) + Ki xi) for tau.
       const Eigen::Matrix3d k2 = k_.rightCols<3>();
       const Eigen::Vector3d loop_tau = use_measured_rates_ ? tau : Eigen::Vector3d(tau + k2 * ob_du_ * tau);
+      const control::FlatTilt ff =
+          accel_feedforward_ ? ff_.preset(plugin::vec3(in.ref_acceleration_mps2), e.yaw) : control::FlatTilt{};
+      const Eigen::Vector3d x_ff(ff.roll, ff.pitch, 0.0);
       Eigen::FullPivLU<Eigen::Matrix3d> lu(k_int_);
-      if (lu.isInvertible()) xi_ = lu.solve(-loop_tau - k_.leftCols<3>() * y - k2 * w);
+      if (lu.isInvertible()) xi_ = lu.solve(-loop_tau - k_.leftCols<3>() * (y - x_ff) - k2 * w);
     }
     // zeta such that Cd zeta + Dy y = w (ignoring the torque term, which is small at handover).
     Eigen::FullPivLU<Eigen::Matrix3d> lc(ob_c_);
@@ -237,12 +250,13 @@ class StateFeedbackObserver final : public plugin::Controller {
     zeta_.setZero();
     vz_int_ = prev_evz_ = 0.0;
     rates_hat_.setZero();
+    ff_.reset();
   }
 
  private:
   double t_;
   flight_vehicle v_;
-  bool use_measured_rates_ = false, feedforward_ = true, accel_feedforward_ = true;
+  bool use_measured_rates_ = false, feedforward_ = true, accel_feedforward_ = true, torque_into_integrals_ = false;
   double max_tilt_, max_speed_, max_climb_;
   double k_vx_, k_vy_, k_x_, k_y_, k_vz_, a_vz_, k_z_;
   double hover_radps_, max_thrust_, max_dw_sum_;
@@ -251,6 +265,7 @@ class StateFeedbackObserver final : public plugin::Controller {
   Eigen::Matrix<double, 3, 6> ob_b_;
   Eigen::Vector3d xi_, prev_err_, zeta_, rates_hat_;
   double vz_int_ = 0.0, prev_evz_ = 0.0;
+  control::FlatFeedforward ff_;
 };
 
 }  // namespace flight::plugins::state_feedback_observer

@@ -18,7 +18,7 @@ std::vector<PhaseMetrics> phase_metrics(const std::vector<Sample>& samples, cons
     out[i].name = phases[i].name;
     out[i].type = phases[i].type;
   }
-  std::vector<double> sq(phases.size(), 0.0), est_sq(phases.size(), 0.0);
+  std::vector<double> sq(phases.size(), 0.0), est_sq(phases.size(), 0.0), effort_sq(phases.size(), 0.0);
   std::vector<int> est_n(phases.size(), 0);
   std::vector<std::array<double, 3>> before(phases.size());  // reference just before the phase
   std::vector<bool> have_before(phases.size(), false);
@@ -38,6 +38,7 @@ std::vector<PhaseMetrics> phase_metrics(const std::vector<Sample>& samples, cons
     auto& m = out[s.phase];
     const double e = dist(s.position, s.reference);
     sq[s.phase] += e * e;
+    effort_sq[s.phase] += s.rotor_dev_radps * s.rotor_dev_radps;
     m.max_m = std::max(m.max_m, e);
     if (s.has_estimate) {
       const double ee = dist(s.estimate, s.position);
@@ -50,6 +51,7 @@ std::vector<PhaseMetrics> phase_metrics(const std::vector<Sample>& samples, cons
   for (size_t i = 0; i < out.size(); ++i) {
     auto& m = out[i];
     if (m.samples > 0) m.rms_m = std::sqrt(sq[i] / m.samples);
+    if (m.samples > 0) m.effort_rms_radps = std::sqrt(effort_sq[i] / m.samples);
     if (est_n[i] > 0) m.estimate_rms_m = std::sqrt(est_sq[i] / est_n[i]);
     if (m.type != "goto" || m.samples == 0 || !have_before[i]) continue;
     // Step response: progress along the direction from the previous reference to the target.
@@ -85,7 +87,7 @@ std::vector<PhaseMetrics> phase_metrics(const std::vector<Sample>& samples, cons
 nlohmann::json to_json(const PhaseMetrics& m) {
   nlohmann::json j = {{"type", m.type}, {"start_s", m.start_s}, {"duration_s", m.end_s - m.start_s},
                       {"rms_m", m.rms_m}, {"max_m", m.max_m}, {"estimate_rms_m", m.estimate_rms_m},
-                      {"samples", m.samples}};
+                      {"effort_rms_radps", m.effort_rms_radps}, {"samples", m.samples}};
   if (m.is_step) {
     j["step_size_m"] = m.step_size_m;
     j["overshoot_pct"] = m.overshoot_pct;

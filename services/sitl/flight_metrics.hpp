@@ -17,6 +17,7 @@ struct Sample {
   int phase;                        // mission item index, -1 outside
   std::array<double, 3> estimate;   // the state estimate flightd used
   bool has_estimate;
+  double rotor_dev_radps = 0.0;     // control effort: RMS over the rotors of (speed - hover speed)
 };
 
 struct PhaseMetrics {
@@ -26,6 +27,9 @@ struct PhaseMetrics {
   int samples = 0;
   double rms_m = 0, max_m = 0;
   double estimate_rms_m = 0;  // estimate against truth: how much of the error is the estimator's
+  // Control effort: RMS over the phase of the rotors' speed deviation from hover, rad/s. What a
+  // controller spends on tracking and on noise (a stiff loop on noisy poses pays here).
+  double effort_rms_radps = 0;
   // Steps (goto items): along the step direction, relative to the step size.
   bool is_step = false;
   double step_size_m = 0, overshoot_pct = 0, settling_s = 0;

@@ -13,8 +13,10 @@
 // from the ground station (the link's range.station_m, else the origin).
 //
 // Subscriptions: flight/plant_truth, flight/setpoint, flight/controller_status
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -160,6 +162,7 @@ int main(int argc, char** argv) {
     std::cerr << "flight-sitl: " << err << "\n";
     return 2;
   }
+  const double hover_radps = vehicle.hover_rotor_speed();  // the effort figure's zero
   if (run_dir.empty()) run_dir = "/tmp/flight-sitl-" + std::to_string(getpid());
   fs::create_directories(run_dir);
   if (plot_path.empty()) plot_path = (fs::path(run_dir) / "flight.svg").string();
@@ -200,7 +203,11 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> l(m);
         // A step sent again (lockstep's answer to a lost sample) is counted once.
         if (!truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= truth.back().stamp_ns) return;
-        truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]}});
+        double dev_sq = 0.0;
+        const uint32_t n = std::min<uint32_t>(t.rotor_count(), 8);
+        for (uint32_t i = 0; i < n; ++i) dev_sq += std::pow(t.rotor_speed_radps()[i] - hover_radps, 2);
+        truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]},
+                         n ? std::sqrt(dev_sq / n) : 0.0});
         crashed = crashed || t.crashed();
         last_truth_wall = wall_ns();
         if (!first_truth_wall) first_truth_wall = last_truth_wall;
@@ -428,7 +435,8 @@ int main(int argc, char** argv) {
   for (const auto& t : truth) {
     while (j + 1 < refs.size() && refs[j + 1].stamp_ns <= t.stamp_ns) ++j;
     if (refs.empty() || refs[j].stamp_ns > t.stamp_ns || t.stamp_ns < mission_t0) continue;
-    Sample smp{static_cast<double>(t.stamp_ns - mission_t0) * 1e-9, t.p, refs[j].p, refs[j].phase, t.p, false};
+    Sample smp{static_cast<double>(t.stamp_ns - mission_t0) * 1e-9, t.p, refs[j].p, refs[j].phase, t.p, false,
+               t.rotor_dev_radps};
     // The newest estimate not after the truth sample (same stamp in lockstep).
     auto e = estimates.upper_bound(t.stamp_ns);
     if (e != estimates.begin()) {
@@ -446,14 +454,15 @@ int main(int argc, char** argv) {
   const double wall_s = static_cast<double>(last_truth_wall - first_truth_wall) * 1e-9;
   const double ratio = wall_s > 0 ? sim_s / wall_s : 0.0;
 
-  std::printf("\n%-10s %-10s %8s %9s %9s %10s %9s %13s\n", "phase", "type", "time (s)", "rms (cm)", "max (cm)", "overshoot",
-              "settling", "est rms (cm)");
+  std::printf("\n%-10s %-10s %8s %9s %9s %10s %9s %13s %15s\n", "phase", "type", "time (s)", "rms (cm)", "max (cm)",
+              "overshoot", "settling", "est rms (cm)", "effort (rad/s)");
   nlohmann::json j_phases = nlohmann::json::object();
   for (const auto& p : phases) {
     std::printf("%-10s %-10s %8.1f %9.2f %9.2f", p.name.c_str(), p.type.c_str(), p.end_s - p.start_s, p.rms_m * 100, p.max_m * 100);
     if (p.is_step) std::printf(" %9.1f%% %8.2fs", p.overshoot_pct, p.settling_s);
     else std::printf(" %10s %9s", "", "");
-    std::printf(" %13.2f%s", p.estimate_rms_m * 100, p.is_step && !p.settled ? "  (not settled)" : "");
+    std::printf(" %13.2f %15.1f%s", p.estimate_rms_m * 100, p.effort_rms_radps,
+                p.is_step && !p.settled ? "  (not settled)" : "");
     std::printf("\n");
     j_phases[p.name] = to_json(p);
   }
@@ -520,6 +529,15 @@ int main(int argc, char** argv) {
                 station[1], station[2], ground["distance_at_setpoint_loss_m"].get<double>(),
                 ground["max_distance_m"].get<double>(), ground["final_distance_m"].get<double>());
   }
+  // A mission flown to the end whose truth stops early (a starved or unmatched reader) would be
+  // judged on part of the flight: a phase without a single truth sample fails it.
+  if (failure.empty() && complete)
+    for (const auto& p : phases)
+      if (p.samples == 0) {
+        failure = "no plant truth during phase '" + p.name + "' (the truth stream stopped at " +
+                  std::to_string(sim_s) + " s): the figures would be incomplete";
+        break;
+      }
   const bool ok = failure.empty() && (complete || (follow && duration_reached));
   std::array<double, 3> final_position{};
   double max_horizontal = 0.0;  // from where the vehicle stood at the start

@@ -14,6 +14,7 @@ namespace flight::sitl {
 struct TruthPoint {
   int64_t stamp_ns;
   std::array<double, 3> p;
+  double rotor_dev_radps = 0.0;  // RMS over the rotors of their speed less the hover speed
 };
 
 // [{t_s, text}] from flightd's "event at T s: text" lines; t_s relative to t0_ns.

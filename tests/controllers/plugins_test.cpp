@@ -159,10 +159,14 @@ TEST(PluginHandover, TheNextStepContinuesTheAppliedOutput) {
     const char* params;
     bool torques;  // the plugin can take over the torques too, not only the thrust
   };
-  for (const Case& c : {Case{"state_feedback_observer", "", true},
-                        Case{"state_feedback_observer", "attitude: {use_measured_rates: true}", true},
+  // handover_torque: integral makes the torques exact too; the default (blend) leaves them to
+  // flightd's fade, see BlendLeavesTheTorquesToTheHost.
+  for (const Case& c : {Case{"state_feedback_observer", "attitude: {handover_torque: integral}", true},
+                        Case{"state_feedback_observer", "attitude: {use_measured_rates: true, handover_torque: integral}", true},
+                        Case{"state_feedback_observer", "", false},
                         Case{"lqr", "integral: {enabled: true}", false},
-                        Case{"lpf_pid", "", true}}) {
+                        Case{"lpf_pid", "handover_torque: integral", true},
+                        Case{"lpf_pid", "", false}}) {
     Plugin p(c.plugin);
     ASSERT_NE(p.entry, nullptr);
     char err[256] = "";
@@ -199,7 +203,7 @@ TEST(PluginHandover, LpfPidContinuesExactlyWhileMoving) {
   ASSERT_NE(p.entry, nullptr);
   const flight_vehicle v = vehicle();
   char err[256] = "";
-  flight_plugin_instance* inst = p.entry->create(&v, "", 0.002, err, sizeof err);
+  flight_plugin_instance* inst = p.entry->create(&v, "handover_torque: integral", 0.002, err, sizeof err);
   ASSERT_NE(inst, nullptr) << err;
   flight_plugin_input in = hover_input(0.002);
   in.position_m[0] = 0.3;
@@ -237,4 +241,37 @@ TEST(PluginHandover, LpfPidContinuesExactlyWhileMoving) {
   EXPECT_NEAR(out.values[0], prev.values[0], 0.01 * applied.values[0]);
   for (int i = 1; i < 4; ++i) EXPECT_NEAR(out.values[i], prev.values[i], 0.01) << i;
   p.entry->destroy(inst);
+}
+
+TEST(PluginHandover, BlendLeavesTheTorquesToTheHost) {
+  // By default the attitude integrators start empty at a swap: the first torques do not depend
+  // on the torques applied before (flightd fades that difference out), while the thrust, a trim,
+  // still continues the applied one.
+  const flight_vehicle v = vehicle();
+  for (const char* name : {"state_feedback_observer", "lpf_pid"}) {
+    Plugin p(name);
+    ASSERT_NE(p.entry, nullptr);
+    char err[256] = "";
+    auto first_output = [&](double torque_scale) {
+      flight_plugin_instance* inst = p.entry->create(&v, "", 0.002, err, sizeof err);
+      EXPECT_NE(inst, nullptr) << err;
+      flight_plugin_input in = hover_input(0.002);
+      in.attitude_q[0] = std::cos(0.01);
+      in.attitude_q[1] = std::sin(0.01);
+      flight_plugin_output applied{};
+      applied.struct_size = sizeof(applied);
+      applied.count = 4;
+      applied.values[0] = 0.95 * v.mass_kg * v.gravity_mps2;
+      for (int i = 1; i < 4; ++i) applied.values[i] = torque_scale * 0.01 * i;
+      EXPECT_EQ(p.entry->handover(inst, &in, &applied), FLIGHT_PLUGIN_OK);
+      flight_plugin_output out{};
+      out.struct_size = sizeof(out);
+      p.entry->step(inst, &in, &out);
+      p.entry->destroy(inst);
+      EXPECT_NEAR(out.values[0], applied.values[0], 0.02 * applied.values[0]) << name;
+      return out;
+    };
+    const flight_plugin_output a = first_output(0.0), b = first_output(3.0);
+    for (int i = 1; i < 4; ++i) EXPECT_NEAR(a.values[i], b.values[i], 1e-12) << name << " torque " << i;
+  }
 }

@@ -24,13 +24,14 @@ struct FlightRun {
   std::string output;
 };
 
-FlightRun fly(const std::string& tag, std::vector<std::string> extra) {
+FlightRun fly(const std::string& tag, std::vector<std::string> extra,
+              const std::string& mission = FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml") {
   const fs::path dir = fs::temp_directory_path() / ("flight-ctl-test-" + std::to_string(getpid()) + "-" + tag);
   fs::create_directories(dir);
   std::vector<std::string> argv = {FLIGHT_SITL, "--lockstep", "--quiet", "--seed", "7", "--run-dir", dir.string(),
                                    "--json", (dir / "summary.json").string(), "--timeout", "300",
                                    // From the source tree, so that a build directory outside it works too.
-                                   "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml",
+                                   "--mission", mission,
                                    "--model", FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml",
                                    "--config", FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml",
                                    "--plugin-dir", FLIGHT_PLUGIN_BUILD_DIR};
@@ -128,4 +129,25 @@ TEST(ControllerFlight, LpfPidMeetsTheTargets) {
   EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0) << r.output;
   EXPECT_LT(s["square"]["max_m"].get<double>(), 1.1) << r.output;
   EXPECT_LT(s["takeoff"]["max_m"].get<double>(), 0.2) << r.output;
+}
+
+TEST(ControllerFlight, EveryPluginFollowsACircleWithTheReferencesAccelerationFedForward) {
+  // deploy/missions/compare.yaml: two laps of a 0.5 m circle at 0.52 m/s. With the flat tilt and
+  // tilt rate fed forward (lib/control/flat_feedforward.hpp) every plugin stays within about a
+  // centimetre of the reference; pid_cascade without it lags by 7-8 cm, each loop inside adding
+  // its share, which is what the feed-forward removes.
+  const std::string mission = FLIGHT_SOURCE_DIR "/deploy/missions/compare.yaml";
+  for (const char* plugin : {"pid_cascade", "lqr", "state_feedback_observer", "lpf_pid"}) {
+    const FlightRun r = fly(std::string("circle-") + plugin, {"--controller", plugin}, mission);
+    ASSERT_NO_FATAL_FAILURE(expect_mission_flown(r)) << plugin;
+    EXPECT_LT(r.summary["circle"]["rms_m"].get<double>(), 0.01) << plugin << "\n" << r.output;
+    EXPECT_LT(r.summary["circle"]["max_m"].get<double>(), 0.02) << plugin << "\n" << r.output;
+    EXPECT_GT(r.summary["circle"]["effort_rms_radps"].get<double>(), 0.0) << plugin;
+  }
+  const fs::path params = fs::temp_directory_path() / ("flight-ctl-test-noff-" + std::to_string(getpid()) + ".yaml");
+  std::ofstream(params) << "acceleration_feedforward: false\n";
+  const FlightRun r = fly("circle-noff", {"--controller", "pid_cascade", "--params", params.string()}, mission);
+  fs::remove(params);
+  ASSERT_NO_FATAL_FAILURE(expect_mission_flown(r));
+  EXPECT_GT(r.summary["circle"]["rms_m"].get<double>(), 0.04) << r.output;
 }

@@ -51,3 +51,30 @@ TEST(PositionCascade, PresetStartsAtTheCurrentTilt) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PositionCascade, FeedsTheReferencesAccelerationForwardAsTilt) {
+  // On the reference (no error) with the reference accelerating 1 m/s^2 forward, the tilt asked
+  // for is the one that produces that acceleration plus the speed loop's D term on the
+  // acceleration error; without feed-forward only that D term (Kps Tds = 0.0675 rad).
+  fc::PositionCascadeGains g;
+  fc::PositionCascade on(g);
+  g.acceleration_feedforward = false;
+  fc::PositionCascade off(g);
+  const Eigen::Vector3d acc(1.0, 0.0, 0.0);
+  const fc::TiltReference a = on.update(kZero, kZero, kZero, kZero, acc, 0.0, 0.002);
+  const fc::TiltReference b = off.update(kZero, kZero, kZero, kZero, acc, 0.0, 0.002);
+  const double d_term = 0.45 * 0.15 * 1.0;
+  EXPECT_NEAR(b.pitch, d_term, 1e-9);
+  EXPECT_NEAR(a.pitch, std::atan2(1.0, 9.81) + d_term, 1e-9);
+  // preset() takes the current tilt with the feed-forward in it: the next tilt is that one (plus
+  // the D term, as the vehicle does not accelerate yet), not that one plus the feed-forward.
+  fc::PositionCascade c{fc::PositionCascadeGains{}};
+  c.preset({0.0, 0.15}, kZero, acc, 0.0);
+  const fc::TiltReference t = c.update(kZero, kZero, kZero, kZero, acc, 0.0, 0.002);
+  EXPECT_NEAR(t.pitch, 0.15 + d_term, 1e-9);
+  EXPECT_EQ(t.pitch_rate, 0.0);
+}
+
+}  // namespace

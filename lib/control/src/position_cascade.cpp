@@ -12,6 +12,7 @@ PositionCascade::PositionCascade(const PositionCascadeGains& g) : g_(g) {
   g_.speed.integral_limit = 0.5 * g_.max_tilt_rad;
   pos_x_ = pos_y_ = Pid(g_.position);
   spd_fwd_ = spd_left_ = Pid(g_.speed);
+  ff_ = FlatFeedforward(g_.gravity_mps2, g_.max_tilt_rad);
 }
 
 TiltReference PositionCascade::update(const Eigen::Vector3d& pos, const Eigen::Vector3d& vel,
@@ -36,16 +37,22 @@ TiltReference PositionCascade::update(const Eigen::Vector3d& pos, const Eigen::V
   const Eigen::Vector2d eaw = ref_acc.head<2>() - accel_est_;
   const double ev_fwd = cy * evw.x() + sy * evw.y(), ev_left = -sy * evw.x() + cy * evw.y();
   const double ea_fwd = cy * eaw.x() + sy * eaw.y(), ea_left = -sy * eaw.x() + cy * eaw.y();
+  const FlatTilt ff = g_.acceleration_feedforward ? ff_.update(ref_acc, yaw, dt) : FlatTilt{};
   TiltReference t;
-  t.pitch = spd_fwd_.update(ev_fwd, ea_fwd, dt);
-  t.roll = -spd_left_.update(ev_left, ea_left, dt);
+  t.pitch = std::clamp(spd_fwd_.update(ev_fwd, ea_fwd, dt) + ff.pitch, -g_.max_tilt_rad, g_.max_tilt_rad);
+  t.roll = std::clamp(-spd_left_.update(ev_left, ea_left, dt) + ff.roll, -g_.max_tilt_rad, g_.max_tilt_rad);
+  t.roll_rate = ff.roll_rate;
+  t.pitch_rate = ff.pitch_rate;
   return t;
 }
 
-void PositionCascade::preset(const TiltReference& current, const Eigen::Vector3d& vel) {
+void PositionCascade::preset(const TiltReference& current, const Eigen::Vector3d& vel, const Eigen::Vector3d& ref_acc,
+                             double yaw) {
   reset();
-  spd_fwd_.preset(current.pitch, 0.0, 0.0);
-  spd_left_.preset(-current.roll, 0.0, 0.0);
+  FlatTilt ff;
+  if (g_.acceleration_feedforward) ff = ff_.preset(ref_acc, yaw);
+  spd_fwd_.preset(current.pitch - ff.pitch, 0.0, 0.0);
+  spd_left_.preset(-(current.roll - ff.roll), 0.0, 0.0);
   prev_vel_ = vel.head<2>();
   have_prev_vel_ = true;
 }
@@ -57,6 +64,7 @@ void PositionCascade::reset() {
   spd_left_.reset();
   accel_est_.setZero();
   have_prev_vel_ = false;
+  ff_.reset();
 }
 
 }  // namespace flight::control

@@ -6,6 +6,7 @@
 // any airframe. Used by controllers whose inner loops differ (lpf_pid); no allocation.
 #include <Eigen/Core>
 
+#include "flight/control/flat_feedforward.hpp"
 #include "flight/control/pid.hpp"
 
 namespace flight::control {
@@ -18,11 +19,18 @@ struct PositionCascadeGains {
   // The speed loop's derivative needs the acceleration, which the estimate does not carry: a
   // first-order filtered difference of the measured velocity with this time constant.
   double accel_filter_s = 0.05;
+  // Ours, not in seed 000: the tilt and tilt rate that fly the reference's acceleration
+  // (flat_feedforward.hpp); gravity is the model's.
+  bool acceleration_feedforward = true;
+  double gravity_mps2 = 9.81;
 };
 
 struct TiltReference {
   double roll = 0.0;   // FLU: positive roll tilts the thrust toward -y
   double pitch = 0.0;  // positive pitch tilts the thrust toward +x
+  // The part of the tilts' rate that the reference's acceleration asks for (feed-forward for the
+  // attitude loop); 0 without acceleration feed-forward.
+  double roll_rate = 0.0, pitch_rate = 0.0;
 };
 
 class PositionCascade {
@@ -35,9 +43,11 @@ class PositionCascade {
   TiltReference update(const Eigen::Vector3d& pos, const Eigen::Vector3d& vel, const Eigen::Vector3d& ref_pos,
                        const Eigen::Vector3d& ref_vel, const Eigen::Vector3d& ref_acc, double yaw, double dt);
 
-  // Bumpless: the speed integrators take the tilt the vehicle has, so the attitude loop is not
-  // asked for a sudden change; the position integrators start empty.
-  void preset(const TiltReference& current, const Eigen::Vector3d& vel);
+  // Bumpless: the speed integrators take the tilt the vehicle has (less the feed-forward of
+  // ref_acc), so the attitude loop is not asked for a sudden change; the position integrators
+  // start empty.
+  void preset(const TiltReference& current, const Eigen::Vector3d& vel, const Eigen::Vector3d& ref_acc = {0, 0, 0},
+              double yaw = 0.0);
   void reset();
 
  private:
@@ -46,6 +56,7 @@ class PositionCascade {
   Eigen::Vector2d prev_vel_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d accel_est_ = Eigen::Vector2d::Zero();
   bool have_prev_vel_ = false;
+  FlatFeedforward ff_;
 };
 
 }  // namespace flight::control
