@@ -1,7 +1,6 @@
 // flight-design: the design routines on the command line. `papers` prints the seeds' numbers
 // next to ours with the interpretation each needed (a table, or --json FILE).
-// Seeds 001 and 004 (papers_seed001_004.hpp) and 002 (papers_seed002.hpp); seed 000's numbers
-// are still only in its papers test.
+// Seeds 000 (papers_seed000.hpp), 001 and 004 (papers_seed001_004.hpp) and 002 (papers_seed002.hpp).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,8 +11,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "papers_seed000.hpp"
 #include "papers_seed001_004.hpp"
 #include "papers_seed002.hpp"
+#include "robustness_seed002.hpp"
 
 namespace {
 
@@ -48,6 +49,52 @@ std::string default_model() {
   return "deploy/models/quadrotor.yaml";
 }
 
+nlohmann::json number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+nlohmann::json run_json(const flight::design::AxisRun& r) {
+  return {{"iae_step_per_unit", number(r.iae_step)},     {"iae_disturbance_rad_s", number(r.iae_disturbance)},
+          {"recovery_s", number(r.recovery_s)},          {"peak_deviation_rad", number(r.peak_deviation_rad)},
+          {"other_axis_max_rad", number(r.other_axis_rad)}, {"follows", r.follows},
+          {"max_command_v", number(r.max_command_v)}};
+}
+
+nlohmann::json spread_json(const flight::design::Spread& s) {
+  return {{"min", number(s.min)}, {"median", number(s.median)}, {"max", number(s.max)}, {"defined", s.defined}};
+}
+
+int robustness(const flight::design::RobustnessSettings& s, const std::string& json_path, const std::string& plot_path) {
+  const auto rows = flight::design::robustness_study(s);
+  std::fputs(flight::design::robustness_table(rows, s).c_str(), stdout);
+  if (!plot_path.empty()) {
+    const std::string err = flight::design::write_robustness_plot(plot_path, rows, s);
+    if (!err.empty()) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 1;
+    }
+  }
+  if (!json_path.empty()) {
+    nlohmann::json j;
+    j["settings"] = {{"period_s", s.period_s}, {"pitch_step_rad", s.pitch_step_rad}, {"yaw_step_rad", s.yaw_step_rad},
+                     {"pulse_start_s", s.pulse_start_s}, {"pulse_length_s", s.pulse_length_s}, {"pulse_nm", s.pulse_nm},
+                     {"t_end_s", s.t_end_s}, {"noise_rad", s.noise_rad}, {"variation", s.variation},
+                     {"samples", s.samples}, {"seed", s.seed}};
+    for (const auto& r : rows) {
+      auto& e = j[r.pitch_axis ? "pitch" : "yaw"][flight::design::heli_controller_name(r.controller)];
+      e["nominal"] = run_json(r.clean);
+      e["nominal_noise"] = run_json(r.noisy);
+      e["varied"] = {{"follows", r.follows}, {"runs", r.varied.size()}, {"iae_step_per_unit", spread_json(r.iae_step)},
+                     {"iae_disturbance_rad_s", spread_json(r.iae_disturbance)},
+                     {"recovery_s", spread_json(r.recovery_s)}, {"peak_deviation_rad", spread_json(r.peak_deviation_rad)}};
+    }
+    std::ofstream f(json_path);
+    if (!(f << j.dump(2) << "\n")) {
+      std::fprintf(stderr, "cannot write %s\n", json_path.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,13 +103,23 @@ int main(int argc, char** argv) {
   auto* papers = app.add_subcommand("papers", "the seeds' printed numbers next to ours");
   std::string json_path, model = default_model();
   papers->add_option("--json", json_path, "also write them as JSON: {seed: {key: {paper, ours, note}}}");
-  papers->add_option("--model", model, "vehicle model file for seed 001's numbers (its Table I)")->check(CLI::ExistingFile);
+  papers->add_option("--model", model, "vehicle model file for seeds 001 and 004 (seed 001's Table I)")->check(CLI::ExistingFile);
+  auto* robust = app.add_subcommand("robustness", "seed 002's robustness study on the nonlinear helicopter");
+  flight::design::RobustnessSettings rs;
+  std::string robust_json, robust_plot;
+  robust->add_option("--json", robust_json, "also write the results as JSON");
+  robust->add_option("--plot", robust_plot, "write an SVG plot (responses and IAE)");
+  robust->add_option("--samples", rs.samples, "Monte Carlo plants (+-20 % on every Table I parameter)")->check(CLI::Range(1, 10000));
+  robust->add_option("--seed", rs.seed, "seed of the plants and the noise");
+  robust->add_option("--noise", rs.noise_rad, "measurement noise, standard deviation (rad)")->check(CLI::Range(0.0, 0.1));
   CLI11_PARSE(app, argc, argv);
+  if (robust->parsed()) return robustness(rs, robust_json, robust_plot);
 
   const std::vector<std::pair<std::string, std::vector<flight::design::PaperRow>>> seeds = {
+      {"seed000", flight::design::seed000_rows()},
       {"seed001", flight::design::seed001_rows(model)},
       {"seed002", flight::design::seed002_rows()},
-      {"seed004", flight::design::seed004_rows()}};
+      {"seed004", flight::design::seed004_rows(model)}};
   nlohmann::json j;
   for (const auto& [seed, rows] : seeds) {
     if (rows.empty()) {

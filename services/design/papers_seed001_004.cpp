@@ -7,6 +7,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "flight/control/hover_lqr.hpp"
+#include "flight/control/mjls.hpp"
 #include "flight/link/link_model.hpp"
 #include "flight/model/vehicle_model.hpp"
 
@@ -184,16 +186,39 @@ std::vector<PaperRow> seed001_rows(const std::string& model_file) {
   return rows;
 }
 
-std::vector<PaperRow> seed004_rows() {
+double seed004_loss_threshold(const std::string& model_file, double period_s) {
+  model::VehicleModel m;
+  if (!model::load_vehicle_model(model_file, m).empty()) return kNaN;
+  const control::HoverLqr d = control::design_hover_lqr({m.mass_kg, m.gravity_mps2, m.inertia_kgm2}, m.allocation(),
+                                                        period_s, control::HoverLqrSettings{}, m.hover_rotor_speed(),
+                                                        m.rotor_speed_max_radps);
+  return control::hold_loss_threshold(control::hold_last_value_modes(d.discrete.A, d.discrete.B, d.K), 1e-3);
+}
+
+std::vector<PaperRow> seed004_rows(const std::string& model_file) {
   std::vector<PaperRow> rows;
   link::LinkConfig::Range r;  // eq. 15's numbers: a = 4, 18 dBm, -100 dBm
   rows.push_back({"path_loss.max_range_m", {890.0}, {link::LinkModel::max_range_m(r)},
                   "eq. 15, P_r = P_s / d^a: 10^((18 + 100) / 40) = 891 m; the paper reads about 890 m off its plot"});
-  rows.push_back({"packet_loss.threshold", {0.5}, {kNaN},
-                  "measured, not computed: bench/net/loss_sweep.sh flies LQR in lockstep (500 Hz loop, 100 Hz poses, "
-                  "Bernoulli loss on the poses only) and ends in the failsafe from about 85 % loss, because the "
-                  "500 Hz IMU carries the estimate between poses; the paper loses the whole state at the control rate "
-                  "and holds the last value, which goes unstable near 50 %"});
+  // The paper prints no loop period (TrueTime simulation); ours at flightd's default 500 Hz, and
+  // the same computation at slower rates for the note.
+  const double p500 = seed004_loss_threshold(model_file, 0.002);
+  const double p100 = seed004_loss_threshold(model_file, 0.01), p50 = seed004_loss_threshold(model_file, 0.02);
+  const double p28 = seed004_loss_threshold(model_file, 0.035);
+  char note[1200];
+  std::snprintf(note, sizeof note,
+                "computed: the paper's discrete LQR (12-state hover linearisation, ZOH, Bryson weights as in the lqr "
+                "plugin, deploy/models/quadrotor.yaml) with each sample's command lost independently with "
+                "probability p and the last one held (the same as losing the state it is computed from), as a Markov "
+                "jump linear system; the threshold is where the second-moment operator's spectral radius crosses 1 "
+                "(bisection). The paper prints no loop period; at flightd's 500 Hz it is %.3f; at 100 Hz %.3f, 50 Hz "
+                "%.3f, 35 ms %.3f, against the paper's about 0.5 (stable at 40 %%, unstable between 50 and 60 %%). "
+                "Measured: bench/net/loss_sweep.sh flies LQR in lockstep (500 Hz loop, 100 Hz poses, Bernoulli loss "
+                "on the poses only) and ends in the failsafe from about 85 %% loss, because the 500 Hz IMU carries "
+                "the estimate between poses; the paper loses the whole state at the control rate and holds the last "
+                "value",
+                p500, p100, p50, p28);
+  rows.push_back({"packet_loss.threshold", {0.5}, {p500}, note});
   return rows;
 }
 

@@ -19,7 +19,13 @@ double seed001_continuous_delay_margin_s(const control::AttitudeObserverDesign& 
 // whole periods of delay between the computed and the applied torques: its spectral radius.
 double seed001_discrete_spectral_radius(const control::AttitudeObserverDesign& d, double period_s, int extra);
 
+// Seed 004's discrete LQR (12-state hover model, ZOH at period_s, Bryson weights of the lqr
+// plugin's defaults) with Bernoulli loss of each sample's command (equivalently of the state it
+// is computed from) and hold-last-value: the loss probability at which the loop stops being
+// mean-square stable (control/mjls.hpp). NaN if the model file cannot be read.
+double seed004_loss_threshold(const std::string& model_file, double period_s);
+
 std::vector<PaperRow> seed001_rows(const std::string& model_file);
-std::vector<PaperRow> seed004_rows();
+std::vector<PaperRow> seed004_rows(const std::string& model_file);
 
 }  // namespace flight::design

@@ -42,6 +42,8 @@ void add_step(std::vector<PaperRow>& rows, const std::string& prefix, const std:
 
 }  // namespace
 
+TransferFunction seed002_hinf(bool pitch) { return pitch ? hinf_pitch() : hinf_yaw(); }
+
 TransferFunction seed002_pitch_model() { return {{0.924, 13.64}, {1.0, 29.52, 217.9, 0.0}}; }
 TransferFunction seed002_yaw_model() { return {{3.677, 0.04055}, {1.0, 0.02206, 0.0001217, 0.0}}; }
 

@@ -26,6 +26,9 @@ control::TransferFunction seed002_yaw_model();
 // Which controller of Tables II-III, and how the optimal PID's printed N is read.
 enum class Seed002Controller { proposed, optimal_pid, optimal_pid_n_as_time_constant, hinf };
 
+// The standard H-infinity controllers as printed (section VI), pitch or yaw.
+control::TransferFunction seed002_hinf(bool pitch);
+
 // Closed-loop unit-step response r -> y (eq. 23) of one axis ("pitch" or "yaw") with one
 // controller, sampled every dt for t_end seconds.
 std::vector<double> seed002_step(Seed002Controller c, bool pitch, double dt, double t_end);

@@ -5,57 +5,17 @@
 #include <fstream>
 #include <sstream>
 
+#include "flight/plot/svg.hpp"
+
 namespace flight::sitl {
+
+using plot::axes;
+using plot::Box;
+using plot::polyline;
 
 namespace {
 
-struct Box {
-  double x, y, w, h;            // pixels
-  double x0, x1, y0, y1;        // data range
-  double px(double v) const { return x + (v - x0) / (x1 - x0) * w; }
-  double py(double v) const { return y + h - (v - y0) / (y1 - y0) * h; }
-};
-
-void range(double& lo, double& hi) {
-  if (hi - lo < 1e-3) {
-    lo -= 0.5;
-    hi += 0.5;
-  }
-  const double pad = 0.06 * (hi - lo);
-  lo -= pad;
-  hi += pad;
-}
-
-std::string polyline(const Box& b, const std::vector<std::pair<double, double>>& pts, const char* color, bool dashed) {
-  std::ostringstream o;
-  o << "<polyline fill='none' stroke='" << color << "' stroke-width='1.5'" << (dashed ? " stroke-dasharray='5,3'" : "")
-    << " points='";
-  // Thin to about one point per pixel column: a 50 s flight at 500 Hz is 25 000 samples.
-  const size_t stride = std::max<size_t>(1, pts.size() / static_cast<size_t>(std::max(1.0, b.w * 2)));
-  for (size_t i = 0; i < pts.size(); i += stride) o << b.px(pts[i].first) << ',' << b.py(pts[i].second) << ' ';
-  o << "'/>\n";
-  return o.str();
-}
-
-std::string axes(const Box& b, const std::string& xlabel, const std::string& ylabel) {
-  std::ostringstream o;
-  o << "<rect x='" << b.x << "' y='" << b.y << "' width='" << b.w << "' height='" << b.h
-    << "' fill='none' stroke='#444'/>\n";
-  for (int i = 0; i <= 4; ++i) {
-    const double vx = b.x0 + (b.x1 - b.x0) * i / 4, vy = b.y0 + (b.y1 - b.y0) * i / 4;
-    o << "<text x='" << b.px(vx) << "' y='" << b.y + b.h + 14 << "' font-size='10' text-anchor='middle'>"
-      << std::round(vx * 100) / 100 << "</text>\n";
-    o << "<text x='" << b.x - 4 << "' y='" << b.py(vy) + 3 << "' font-size='10' text-anchor='end'>"
-      << std::round(vy * 100) / 100 << "</text>\n";
-    o << "<line x1='" << b.x << "' x2='" << b.x + b.w << "' y1='" << b.py(vy) << "' y2='" << b.py(vy)
-      << "' stroke='#eee'/>\n";
-  }
-  o << "<text x='" << b.x + b.w / 2 << "' y='" << b.y + b.h + 28 << "' font-size='11' text-anchor='middle'>" << xlabel
-    << "</text>\n";
-  o << "<text x='" << b.x - 36 << "' y='" << b.y + b.h / 2 << "' font-size='11' text-anchor='middle' transform='rotate(-90 "
-    << b.x - 36 << ' ' << b.y + b.h / 2 << ")'>" << ylabel << "</text>\n";
-  return o.str();
-}
+void range(double& lo, double& hi) { plot::pad_range(lo, hi); }
 
 }  // namespace
 
@@ -64,9 +24,7 @@ std::string write_flight_plot(const std::string& path, const std::vector<Sample>
   std::ofstream f(path);
   if (!f) return "cannot write plot '" + path + "'";
   const double W = 1100, H = 760;
-  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif'>\n"
-    << "<rect width='100%' height='100%' fill='white'/>\n"
-    << "<text x='20' y='24' font-size='15'>" << title << "</text>\n"
+  f << plot::svg_begin(W, H) << "<text x='20' y='24' font-size='15'>" << title << "</text>\n"
     << "<text x='20' y='42' font-size='11' fill='#555'>solid: flown (truth)   dashed: reference tracked by flightd</text>\n";
   if (samples.empty()) return {};
 
@@ -130,7 +88,7 @@ std::string write_flight_plot(const std::string& path, const std::vector<Sample>
     if (p.is_step) line << "   " << p.overshoot_pct << " %   " << p.settling_s << " s";
     f << "<text x='20' y='" << y << "' font-size='12'>" << line.str() << "</text>\n";
   }
-  f << "</svg>\n";
+  f << plot::svg_end();
   return f ? std::string() : "error writing plot '" + path + "'";
 }
 

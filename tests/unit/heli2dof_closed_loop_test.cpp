@@ -57,10 +57,9 @@ struct HeliRun {
   double pitch_during_yaw_step = 0.0;  // largest |pitch - 0.2| after the yaw step
 };
 
-// Ours, not the paper's (its gains are for its models (17)-(18), not Table I's, see papers):
-// each decoupled loop placed at (s + a)(s^2 + 2 0.8 w s + w^2), pitch w = 8, yaw w = 4 rad/s.
-fc::LpfPidGains pitch_gains() { return {49.0, 45.0, 3.19, 0.01, 0.005, 0.0, 10.0, 24.0}; }
-fc::LpfPidGains yaw_gains() { return {36.7, 18.0, 6.25, 0.01, 0.005, 0.0, 10.0, 24.0}; }
+// Ours, not the paper's (its gains are for its models (17)-(18), not Table I's, see papers).
+fc::LpfPidGains pitch_gains() { return fc::heli2dof_table1_pitch_gains(); }
+fc::LpfPidGains yaw_gains() { return fc::heli2dof_table1_yaw_gains(); }
 
 HeliRun fly(const flight::mission::AttitudeSteps& steps, double period, int substeps) {
   const fm::Heli2DofModel m;

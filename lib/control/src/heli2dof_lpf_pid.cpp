@@ -18,6 +18,9 @@ DecoupledPlants decoupled_plants(double a33, double a44, const Eigen::Matrix2d& 
   return p;
 }
 
+LpfPidGains heli2dof_table1_pitch_gains() { return {49.0, 45.0, 3.19, 0.01, 0.005, 0.0, 10.0, 24.0}; }
+LpfPidGains heli2dof_table1_yaw_gains() { return {36.7, 18.0, 6.25, 0.01, 0.005, 0.0, 10.0, 24.0}; }
+
 Heli2DofLpfPid::Heli2DofLpfPid(const LpfPidGains& pitch, const LpfPidGains& yaw, const Heli2DofDecoupler& d,
                                const Eigen::Vector2d& trim_v, double period_s)
     : pitch_(pitch, period_s), yaw_(yaw, period_s), d_(d), trim_(trim_v) {

@@ -6,11 +6,13 @@
 
 namespace flight::control {
 
-StepMetrics step_metrics(const std::vector<double>& y, double dt, double reference, double band) {
+namespace {
+
+StepMetrics metrics(const std::vector<double>& y, double dt, double f, double reference, double band) {
   StepMetrics m;
   if (y.empty()) return m;
-  m.final_value = y.back();
-  const double f = m.final_value, af = std::abs(f);
+  m.final_value = f;
+  const double af = std::abs(f);
   if (af > 0.0) {
     double peak = f > 0 ? *std::max_element(y.begin(), y.end()) : *std::min_element(y.begin(), y.end());
     m.overshoot_pct = std::max(0.0, (f > 0 ? peak - f : f - peak) / af * 100.0);
@@ -32,6 +34,16 @@ StepMetrics step_metrics(const std::vector<double>& y, double dt, double referen
   }
   for (double v : y) m.iae += std::abs(reference - v) * dt;
   return m;
+}
+
+}  // namespace
+
+StepMetrics step_metrics(const std::vector<double>& y, double dt, double reference, double band) {
+  return metrics(y, dt, y.empty() ? 0.0 : y.back(), reference, band);
+}
+
+StepMetrics step_metrics_about(const std::vector<double>& y, double dt, double final_value, double band) {
+  return metrics(y, dt, final_value, final_value, band);
 }
 
 std::vector<double> discrete_step(const StateSpace& d, int samples, Eigen::Index in, Eigen::Index out) {

@@ -37,6 +37,12 @@ struct DecoupledPlants {
 // a33, a44 of (9) and B of (10) with the decoupler above.
 DecoupledPlants decoupled_plants(double a33, double a44, const Eigen::Matrix2d& b_rates, const Heli2DofDecoupler& d);
 
+// Our gains for Table I's helicopter (not the paper's, which are for its models (17)-(18)): each
+// decoupled loop placed at (s + a)(s^2 + 2 0.8 w s + w^2), pitch w = 8, yaw w = 4 rad/s; no
+// derivative kick (b = 0), integral clamped at 10 V, output at 24 V (the amplifier).
+LpfPidGains heli2dof_table1_pitch_gains();
+LpfPidGains heli2dof_table1_yaw_gains();
+
 class Heli2DofLpfPid {
  public:
   Heli2DofLpfPid() = default;

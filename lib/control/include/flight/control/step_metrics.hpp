@@ -16,6 +16,10 @@ struct StepMetrics {
 
 // y[k] sampled every dt from the step at t = 0; reference is what the IAE is measured against.
 StepMetrics step_metrics(const std::vector<double>& y, double dt, double reference = 1.0, double band = 0.02);
+// The same figures against a given final value (the reference a loop with integral action must
+// reach) instead of the record's last sample: overshoot, rise and the settling band are measured
+// against it, and so is the IAE; `settled` then means the record ends inside that band.
+StepMetrics step_metrics_about(const std::vector<double>& y, double dt, double final_value, double band = 0.02);
 
 // Response of output `out` of x+ = A x + B u, y = C x + D u to a unit step on input `in`, from rest.
 std::vector<double> discrete_step(const StateSpace& d, int samples, Eigen::Index in = 0, Eigen::Index out = 0);
