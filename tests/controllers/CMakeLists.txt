@@ -37,3 +37,10 @@ flight_add_test(papers_seed001_004_test LABEL papers SOURCES papers_seed001_004_
   LIBS flight_papers flight::control flight::model nlohmann_json::nlohmann_json)
 target_compile_definitions(papers_seed001_004_test PRIVATE FLIGHT_DESIGN="$<TARGET_FILE:flight-design>")
 add_dependencies(papers_seed001_004_test flight-design)
+# Seed 000's numbers (services/design/papers_seed000.hpp) and seed 002's robustness study on the
+# nonlinear helicopter (robustness_seed002.hpp), with their flight-design subcommands.
+foreach(_t papers_seed000_test robustness_seed002_test)
+  flight_add_test(${_t} LABEL papers SOURCES ${_t}.cpp LIBS flight_papers flight::control flight::model nlohmann_json::nlohmann_json)
+  target_compile_definitions(${_t} PRIVATE FLIGHT_DESIGN="$<TARGET_FILE:flight-design>")
+  add_dependencies(${_t} flight-design)
+endforeach()

@@ -3,6 +3,7 @@
 // the continuous and the discrete computation.
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -52,11 +53,27 @@ TEST(Seed001, DiscreteLoopUnstableWithEnoughDelay) {
 }
 
 TEST(Seed004, PathLossRangeRow) {
-  const auto rows = flight::design::seed004_rows();
+  const auto rows = flight::design::seed004_rows(FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml");
   ASSERT_FALSE(rows.empty());
   EXPECT_EQ(rows[0].key, "path_loss.max_range_m");
   EXPECT_NEAR(rows[0].ours[0], 891.3, 0.1);  // 10^(118/40)
   EXPECT_NEAR(rows[0].ours[0], rows[0].paper[0], 2.0);
+}
+
+// Hold-last-value loss as a Markov jump linear system: the loop tolerates more loss the faster
+// it runs (each lost sample holds the command for a shorter time); the paper's ~50 % lies
+// between our 100 Hz and 50 Hz loops, and flightd's 500 Hz tolerates 90 %.
+TEST(Seed004, PacketLossThresholdFallsWithTheLoopPeriod) {
+  const std::string model = FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml";
+  const double p500 = flight::design::seed004_loss_threshold(model, 0.002);
+  const double p100 = flight::design::seed004_loss_threshold(model, 0.01);
+  const double p50 = flight::design::seed004_loss_threshold(model, 0.02);
+  EXPECT_NEAR(p500, 0.90, 0.02);
+  EXPECT_GT(p100, 0.5);
+  EXPECT_LT(p50, 0.5);
+  EXPECT_GT(p500, p100);
+  EXPECT_GT(p100, p50);
+  EXPECT_TRUE(std::isnan(flight::design::seed004_loss_threshold("/nonexistent.yaml", 0.002)));
 }
 
 TEST(FlightDesign, PapersJsonHasSeeds001And004) {
@@ -71,7 +88,7 @@ TEST(FlightDesign, PapersJsonHasSeeds001And004) {
   EXPECT_EQ(j["seed001"]["attitude.closed_loop_poles"]["ours"].size(), 9u);
   EXPECT_TRUE(j["seed001"]["attitude.delay_margin_s"]["paper"].is_null());
   EXPECT_GT(j["seed001"]["attitude.delay_margin_s"]["ours"].get<double>(), 0.03);
-  EXPECT_TRUE(j["seed004"]["packet_loss.threshold"]["ours"].is_null());
+  EXPECT_NEAR(j["seed004"]["packet_loss.threshold"]["ours"].get<double>(), 0.90, 0.02);
   EXPECT_EQ(j["seed004"]["packet_loss.threshold"]["paper"].get<double>(), 0.5);
   EXPECT_TRUE(j.contains("seed002"));
   std::filesystem::remove_all(dir);
