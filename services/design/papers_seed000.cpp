@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <stdexcept>
 
@@ -118,8 +119,10 @@ std::vector<PaperRow> seed000_rows() {
                 "read as the closed rate loop 19000 Krp/(s^2 + 1000 s + 19000 Krp): the printed one is 0 at DC): "
                 "Kcr %.3f, Tcr %.2f s, not the paper's 0.4 and 2.5. No single reading gives both: without the "
                 "attitude loop (STF alone) %.3f and %.2f s; with a first-order Pade delay %.3f (the paper's 0.4) "
-                "but %.2f s; a gain in degrees or the rate loop's C in series is off by 57x or 19x",
-                u.gain, u.period_s, no_att.gain, no_att.period_s, pade1.gain, pade1.period_s);
+                "but %.2f s; the unit and gain readings only scale Kcr (attitude in degrees: %.1f; C(s) once more in "
+                "series: %.4f) and leave Tcr at %.2f s",
+                u.gain, u.period_s, no_att.gain, no_att.period_s, pade1.gain, pade1.period_s, u.gain * 180.0 / std::numbers::pi,
+                u.gain / 19.0, u.period_s);
   rows.push_back({"speed_loop.ultimate_gain", {0.4}, {u.found ? u.gain : kNaN}, note});
   rows.push_back({"speed_loop.ultimate_period_s", {2.5}, {u.found ? u.period_s : kNaN}, note});
 

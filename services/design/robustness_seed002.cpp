@@ -259,7 +259,7 @@ std::string robustness_table(const std::vector<RobustnessRow>& rows, const Robus
   }
   o << "IAE/step: int |r - y| dt / step before the pulse (s); dist IAE: after it (rad s); recov: from the pulse until "
        "back within 2 % of the step for good; peak: largest |r - y| after the pulse (rad); follows: mean |r - y| over "
-       "the last second under 5 % of the step\n";
+       "the last second under 5 % of the step; medians over the runs where the figure is defined\n";
   return o.str();
 }
 
