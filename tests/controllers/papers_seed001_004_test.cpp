@@ -73,6 +73,8 @@ TEST(Seed004, PacketLossThresholdFallsWithTheLoopPeriod) {
   EXPECT_LT(p50, 0.5);
   EXPECT_GT(p500, p100);
   EXPECT_GT(p100, p50);
+  // The paper's 50 % is reached at a 14.7 ms period (68 Hz).
+  EXPECT_NEAR(flight::design::seed004_loss_threshold(model, 0.0147), 0.5, 0.01);
   EXPECT_TRUE(std::isnan(flight::design::seed004_loss_threshold("/nonexistent.yaml", 0.002)));
 }
 
