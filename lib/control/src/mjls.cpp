@@ -9,12 +9,25 @@ namespace flight::control {
 
 namespace {
 
-Eigen::MatrixXd kron_self(const Eigen::MatrixXd& a) {
-  const Eigen::Index n = a.rows();
-  Eigen::MatrixXd k(n * n, n * n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) k.block(i * n, j * n, n, n) = a(i, j) * a;
-  return k;
+// The map Z -> A Z A' on symmetric n x n matrices, in the coordinates of vech (the upper
+// triangle, row by row): n (n + 1) / 2 wide instead of the n^2 of A (x) A. The second-moment
+// operator is a positive map, so its spectral radius has a positive semidefinite eigenvector
+// (Krein-Rutman) and the symmetric part alone gives the radius.
+Eigen::MatrixXd congruence_on_symmetric(const Eigen::MatrixXd& a) {
+  const Eigen::Index n = a.rows(), m = n * (n + 1) / 2;
+  Eigen::MatrixXd op(m, m);
+  Eigen::Index col = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = i; j < n; ++j, ++col) {
+      // Basis element e_i e_j' + e_j e_i' (e_i e_i' on the diagonal).
+      Eigen::MatrixXd img = a.col(i) * a.col(j).transpose();
+      if (i != j) img += a.col(j) * a.col(i).transpose();
+      Eigen::Index row = 0;
+      for (Eigen::Index r = 0; r < n; ++r)
+        for (Eigen::Index c = r; c < n; ++c) op(row++, col) = img(r, c);
+    }
+  }
+  return op;
 }
 
 // Diagonal similarity that evens out the row and column norms (Parlett and Reinsch's balancing,
@@ -62,15 +75,15 @@ double mjls_second_moment_radius(const std::vector<Eigen::MatrixXd>& modes, cons
   bool independent = true;
   for (Eigen::Index i = 1; i < N; ++i) independent = independent && (P.row(i) - P.row(0)).cwiseAbs().maxCoeff() < 1e-15;
   if (independent) {
-    Eigen::MatrixXd op = Eigen::MatrixXd::Zero(n * n, n * n);
+    Eigen::MatrixXd op = Eigen::MatrixXd::Zero(n * (n + 1) / 2, n * (n + 1) / 2);
     for (Eigen::Index i = 0; i < N; ++i)
-      if (P(0, i) > 0.0) op += P(0, i) * kron_self(modes[static_cast<size_t>(i)]);
+      if (P(0, i) > 0.0) op += P(0, i) * congruence_on_symmetric(modes[static_cast<size_t>(i)]);
     return radius(op);
   }
-  const Eigen::Index m = n * n;
+  const Eigen::Index m = n * (n + 1) / 2;
   Eigen::MatrixXd op = Eigen::MatrixXd::Zero(N * m, N * m);
   for (Eigen::Index i = 0; i < N; ++i) {
-    const Eigen::MatrixXd k = kron_self(modes[static_cast<size_t>(i)]);
+    const Eigen::MatrixXd k = congruence_on_symmetric(modes[static_cast<size_t>(i)]);
     for (Eigen::Index j = 0; j < N; ++j)
       if (P(i, j) > 0.0) op.block(j * m, i * m, m, m) = P(i, j) * k;
   }

@@ -6,7 +6,9 @@
 // P(i, j) A_i (x) A_i (Kronecker). The system is mean-square stable iff that radius is < 1
 // (Costa, Fragoso, Marques, Discrete-Time Markov Jump Linear Systems, 2005, th. 3.9).
 // When every row of P is the same distribution pi (independent modes, e.g. Bernoulli packet
-// loss) the nonzero spectrum is that of sum_i pi_i A_i (x) A_i, n^2 instead of N n^2 wide.
+// loss) the nonzero spectrum is that of sum_i pi_i A_i (x) A_i, n^2 instead of N n^2 wide. The
+// operator is a positive map, so the radius is reached on symmetric matrices: it is computed
+// there, on n (n + 1) / 2 coordinates per mode rather than n^2.
 //
 // Packet loss with hold-last-value. A plant x+ = A x + B u under u = -K x, where each sample's
 // command (or, equivalently for a static state feedback, the state it is computed from) is lost
