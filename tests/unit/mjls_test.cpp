@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 namespace fc = flight::control;
 
 namespace {
@@ -55,6 +57,27 @@ TEST(Mjls, HoldLastValueThresholdAgreesWithTheSecondMomentRecursion) {
   EXPECT_GT(growth(p_star + 0.02), 1e3);
   // A stable plant under hold stays mean-square stable at any loss short of all.
   EXPECT_EQ(fc::hold_loss_threshold(fc::hold_last_value_modes(scalar(0.5), B, scalar(0.3))), 1.0);
+}
+
+// The radius is computed on symmetric matrices; against the full Kronecker operator (block
+// (j, i) = P(i, j) A_i (x) A_i) built here, on random modes, i.i.d. and Markov.
+TEST(Mjls, SymmetricReductionHasTheKroneckerRadius) {
+  std::srand(7);
+  const std::vector<Eigen::MatrixXd> modes = {Eigen::MatrixXd::Random(3, 3), 1.3 * Eigen::MatrixXd::Random(3, 3)};
+  for (const bool markov : {false, true}) {
+    Eigen::MatrixXd P(2, 2);
+    if (markov) P << 0.8, 0.2, 0.4, 0.6;
+    else P << 0.7, 0.3, 0.7, 0.3;
+    Eigen::MatrixXd full = Eigen::MatrixXd::Zero(18, 18);
+    for (int i = 0; i < 2; ++i) {
+      Eigen::MatrixXd k(9, 9);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) k.block(r * 3, c * 3, 3, 3) = modes[static_cast<size_t>(i)](r, c) * modes[static_cast<size_t>(i)];
+      for (int j = 0; j < 2; ++j) full.block(j * 9, i * 9, 9, 9) = P(i, j) * k;
+    }
+    const double rho = Eigen::EigenSolver<Eigen::MatrixXd>(full, false).eigenvalues().cwiseAbs().maxCoeff();
+    EXPECT_NEAR(fc::mjls_second_moment_radius(modes, P), rho, 1e-9 * rho) << markov;
+  }
 }
 
 }  // namespace
