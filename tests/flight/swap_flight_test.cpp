@@ -54,14 +54,10 @@ TEST(SwapFlight, EveryOrderedPairHoveringAndOnACircle) {
     EXPECT_EQ(w["result"].get<std::string>(), "switched");
     EXPECT_LT(w["output_step"].get<double>(), 0.01);
     EXPECT_EQ(w["missed_cycles"].get<uint64_t>(), 0u);
-    if (hovering) {
-      EXPECT_LT(w["true_deviation_m"].get<double>(), 0.02);
-      EXPECT_LT(w["altitude_loss_m"].get<double>(), 0.02);
-    } else {
-      // On the circle every controller lags the reference by 8-18 cm at 0.52 m/s, each by its
-      // own amount, so the window's error above the level before the switch is mostly the
-      // difference between two controllers' lags, not a bump: bounded by that, not by 2 cm.
-      EXPECT_LT(w["true_deviation_m"].get<double>(), 0.12);
-    }
+    // Hovering and on the circle alike: with the reference's acceleration fed forward every
+    // controller tracks the circle within about a centimetre, so what is left is the swap's own.
+    (void)hovering;
+    EXPECT_LT(w["true_deviation_m"].get<double>(), 0.02);
+    EXPECT_LT(w["altitude_loss_m"].get<double>(), 0.02);
   }
 }
