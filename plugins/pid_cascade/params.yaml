@@ -13,6 +13,17 @@ speed:
   # Seed 000's own speed loop: {kcr: 0.4, tcr: 2.5} gives Kps 0.24, Tis 1.25, Tds 0.3125.
   kcr:  {description: Ziegler-Nichols critical gain (sets kp, ti_s, td_s), unit: rad/(m/s), min: 0, max: 10, default: none}
   tcr:  {description: Ziegler-Nichols critical period, unit: s, min: 0, max: 60, default: none}
+  # Or seed 000's design from identified transfer functions (eq. 11-16): the Ziegler-Nichols
+  # experiment on the model of the speed loop, exact delay; `identified: {}` takes the paper's
+  # Tables I-II (Kcr 0.337, Tcr 2.68 s -> Kps 0.202, Tis 1.34, Tds 0.335).
+  identified:
+    c_gain:              {description: gain of the identified C(s) = Kc / (tc s + 1) (Table I), min: 0, default: 19}
+    c_time_constant_s:   {description: its time constant tc, unit: s, min: 0, default: 0.001}
+    stf_gain:            {description: gain of the identified STF(s) = Ks e^(-L s) / (ts s + 1) (Table II), min: 0, default: 11.7}
+    stf_time_constant_s: {description: its time constant ts, unit: s, min: 0, default: 1.6}
+    stf_delay_s:         {description: its delay L, unit: s, min: 0, default: 0.7}
+    krp:                 {description: rate gain the identification flew with, min: 0, default: 10}
+    kap:                 {description: attitude gain the identification flew with, min: 0, default: 12}
   zn_type: {description: Ziegler-Nichols row, values: [p, pi, pid], default: pid}
   kp:   {description: speed gain Kps (overrides kcr), unit: rad/(m/s), min: 0, max: 5, default: 0.45}
   ti_s: {description: integral time Tis, unit: s, min: 0.01, max: .inf, default: 3.0}

@@ -18,7 +18,10 @@
 // from Kcr = 0.4, Tcr = 2.5 (Kps 0.24, Tis 1.25, Tds 0.3125), is `speed: {kcr: 0.4, tcr: 2.5}`;
 // with the paper's position gains too (params/seed000_ziegler_nichols.yaml) it flies this
 // airframe but overshoots a 1 m step by about 40 %: both integrators wind up during the
-// transient. Explicit kp/ti_s/td_s override kcr/tcr.
+// transient. `speed: {identified: {...}}` does the paper's Ziegler-Nichols experiment on the model
+// of the speed loop built from identified C(s) and STF(s) (eq. 11-16) instead of taking (Kcr,
+// Tcr): an airframe identified the same way gets its speed gains from its own transfer functions.
+// Explicit kp/ti_s/td_s override both.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -26,6 +29,7 @@
 
 #include "flight/control/attitude.hpp"
 #include "flight/control/flat_feedforward.hpp"
+#include "flight/control/identified_speed_loop.hpp"
 #include "flight/control/pid.hpp"
 #include "flight/control/sliding_mode_altitude.hpp"
 #include "flight/control/ziegler_nichols.hpp"
@@ -41,8 +45,33 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Reads {kp, ti_s, td_s} (and optional kcr/tcr for Ziegler-Nichols) from a params sub-map.
+// Seed 000's design from identified transfer functions (eq. 11-16): the Ziegler-Nichols
+// experiment done on the model of the speed loop (lib/control/identified_speed_loop.hpp).
+control::ZnGains zn_from_identified(const YAML::Node& id, control::ZnType type) {
+  control::IdentifiedSpeedLoop l;
+  l.c_gain = param(id, "c_gain", l.c_gain);
+  l.c_time_constant_s = param(id, "c_time_constant_s", l.c_time_constant_s);
+  l.stf_gain = param(id, "stf_gain", l.stf_gain);
+  l.stf_time_constant_s = param(id, "stf_time_constant_s", l.stf_time_constant_s);
+  l.stf_delay_s = param(id, "stf_delay_s", l.stf_delay_s);
+  l.krp = param(id, "krp", l.krp);
+  l.kap = param(id, "kap", l.kap);
+  return control::design_speed_pid(l, type).gains;
+}
+
+// Reads {kp, ti_s, td_s} (and optional kcr/tcr, or identified transfer functions, for
+// Ziegler-Nichols) from a params sub-map.
 PidGains pid_from(const YAML::Node& n, PidGains g) {
+  if (n && n["identified"]) {
+    if (n["kcr"]) throw std::invalid_argument("give either kcr/tcr or identified, not both");
+    control::ZnType type = control::ZnType::pid;
+    if (!control::parse_zn_type(param<std::string>(n, "zn_type", "pid"), type))
+      throw std::invalid_argument("zn_type must be p, pi or pid");
+    const auto zn = zn_from_identified(n["identified"], type);
+    g.kp = zn.kp;
+    g.ti_s = zn.ti_s > 0.0 ? zn.ti_s : kInf;
+    g.td_s = zn.td_s;
+  }
   if (n && n["kcr"]) {
     const double kcr = param(n, "kcr", 0.0), tcr = param(n, "tcr", 0.0);
     if (!(kcr > 0.0) || !(tcr > 0.0)) throw std::invalid_argument("Ziegler-Nichols needs kcr > 0 and tcr > 0");

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "flight/control/identified_speed_loop.hpp"
 #include "flight/control/step_metrics.hpp"
 #include "flight/control/ziegler_nichols.hpp"
 
@@ -40,11 +41,15 @@ TransferFunction series(const TransferFunction& a, const TransferFunction& b) {
 }  // namespace
 
 Seed000Loops seed000_loops(double krp, double kap) {
-  // R_C = k / (s^2 + 1000 s + k), k = 19000 Krp; A_C = Kap k / (s (s^2 + 1000 s + k) + Kap k).
-  const double k = 19000.0 * krp;
+  // R_C = k / (s^2 + 1000 s + k), k = 19000 Krp; A_C = Kap k / (s (s^2 + 1000 s + k) + Kap k)
+  // (lib/control/identified_speed_loop.hpp, with Tables I-II's C(s) and STF(s)).
+  control::IdentifiedSpeedLoop id;
+  id.krp = krp;
+  id.kap = kap;
   Seed000Loops l;
-  l.attitude_closed = {{kap * k}, {1.0, 1000.0, k, kap * k}};
-  l.speed_plant = series(l.attitude_closed, {{11.7}, {1.6, 1.0}});
+  l.attitude_closed = control::attitude_closed_loop(id);
+  l.speed_plant = control::speed_plant(id);
+  l.delay_s = id.stf_delay_s;
   return l;
 }
 

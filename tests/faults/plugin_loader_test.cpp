@@ -229,6 +229,16 @@ TEST(FaultPluginLoader, PidCascadeRefusesOutOfRangeParams) {
   EXPECT_TRUE(contains(refusal(kPidCascade, {}, "max_tilt_rad: .nan"), "max_tilt_rad"));
 }
 
+TEST(FaultPluginLoader, PidCascadeDesignsItsSpeedLoopFromIdentifiedTransferFunctions) {
+  // Seed 000 eq. 11-16: `identified: {}` takes the paper's C(s) and STF(s); unusable ones, or
+  // both kcr and identified, are refused with the reason.
+  std::string err;
+  auto ok = load_plugin(kPidCascade, {}, vehicle(), "speed: {identified: {}}", 0.002, err);
+  EXPECT_NE(ok, nullptr) << err;
+  EXPECT_TRUE(contains(refusal(kPidCascade, {}, "speed: {identified: {stf_gain: -2}}"), "STF"));
+  EXPECT_TRUE(contains(refusal(kPidCascade, {}, "speed: {identified: {}, kcr: 0.4, tcr: 2.5}"), "either"));
+}
+
 TEST(FaultPluginLoader, PidCascadeRefusesNonPositivePeriod) {
   std::string err;
   auto p = load_plugin(kPidCascade, {}, vehicle(), "", 0.0, err);

@@ -5,7 +5,7 @@ flight_add_test(model_test LABEL unit
 
 flight_add_test(control_test LABEL unit
   SOURCES pid_test.cpp sliding_mode_altitude_test.cpp ziegler_nichols_test.cpp attitude_test.cpp lpf_pid_test.cpp siso_loop_test.cpp
-    position_cascade_test.cpp flat_feedforward_test.cpp delay_loop_test.cpp mjls_test.cpp
+    position_cascade_test.cpp flat_feedforward_test.cpp delay_loop_test.cpp mjls_test.cpp identified_speed_loop_test.cpp
   LIBS flight::control)
 
 # The numbers printed in seed 000 (Ziegler-Nichols for its speed loop), labelled `papers`.
