@@ -30,3 +30,12 @@ add_custom_target(bench_path_loss
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/path_loss.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/path-loss.svg
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade
   USES_TERMINAL COMMENT "seed 004's path-loss run: setpoint link lost at 891 m, hold_last against hover")
+# Experiments 4 and 5 (several vehicles): seed 004's formation speed limit, and what a vehicle costs.
+add_custom_target(bench_formation_speed
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/formation_speed.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/formation-speed.svg
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_lqr
+  USES_TERMINAL COMMENT "three vehicles 2 m apart: minimum separation against the master's peak speed")
+add_custom_target(bench_formation_scaling
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/formation_scaling.sh ${PROJECT_BINARY_DIR}
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade
+  USES_TERMINAL COMMENT "1, 3, 6 and 10 vehicles in lockstep: CPU per vehicle, simulated against wall time")

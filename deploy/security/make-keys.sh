@@ -5,6 +5,7 @@
 #
 # Usage: make-keys.sh OUTDIR [--profile hardware|simulation] [--protection encrypt|sign|none]
 #                     [--extra NAME:PUB,PUB:SUB,SUB]... [--days N] [--ca-dir DIR] [--owner USER]
+#                     [--vehicle NAME]
 #   --profile     hardware (default): only flight-motors and flight-recorder may read
 #                 flight/actuator_command. simulation: flight-sim may read it too (it stands in for
 #                 the ESCs when no CAN bus is used).
@@ -18,11 +19,16 @@
 #                 is needed only to add identities later and does not belong on the vehicle.
 #   --owner       user that owns the private keys (the units run as `flight`; default: whoever
 #                 runs this script).
+#   --vehicle     the vehicle namespace (FLIGHT_VEHICLE=NAME): every grant is for NAME/flight/...
+#                 instead of flight/..., so that one vehicle's processes may use their own topics
+#                 and no other vehicle's. One OUTDIR per vehicle; give them one CA with the same
+#                 --ca-dir (and OUTDIR's ca.pem copied beside), so that the vehicles of a fleet
+#                 authenticate each other. --extra patterns are taken as written.
 # Then run the processes with FLIGHT_DDS_SECURITY=OUTDIR (each finds OUTDIR/<its name>/).
 set -euo pipefail
 [ $# -ge 1 ] || { sed -n 2,23p "$0"; exit 2; }
 out=$1; shift
-profile=hardware protection=encrypt days=3650 ca_dir="" owner="" extras=()
+profile=hardware protection=encrypt days=3650 ca_dir="" owner="" extras=() vehicle=""
 while [ $# -gt 0 ]; do
   case $1 in
     --profile) profile=$2; shift 2 ;;
@@ -31,6 +37,7 @@ while [ $# -gt 0 ]; do
     --days) days=$2; shift 2 ;;
     --ca-dir) ca_dir=$2; shift 2 ;;
     --owner) owner=$2; shift 2 ;;
+    --vehicle) vehicle=$2; shift 2 ;;
     *) echo "make-keys: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -48,7 +55,13 @@ umask 077
 # Who may publish and subscribe what: "name|published topics|subscribed topics". Every process
 # gets exactly the topics it uses (the grep of each main's topic:: uses), so that a compromised
 # or buggy process cannot drive another's input.
-T=flight
+# A vehicle namespace prefixes every topic (lib/dds/include/flight/dds/topics.hpp).
+if [ -n "$vehicle" ]; then
+  [[ $vehicle =~ ^[A-Za-z0-9_][A-Za-z0-9_-]{0,31}$ ]] || { echo "make-keys: --vehicle is 1-32 of letters, digits, _ and -" >&2; exit 2; }
+  T=$vehicle/flight
+else
+  T=flight
+fi
 grants=(
   "flightd|$T/actuator_command $T/setpoint $T/controller_status $T/control_reply|$T/state_estimate $T/control_request $T/ground_setpoint $T/plant_truth"
   "flight-estimator|$T/state_estimate|$T/imu_sample $T/mocap_pose $T/motor_feedback"

@@ -113,7 +113,8 @@ int record(const RecordArgs& a) {
       const auto it = idl_texts().find(t->type);
       schema_ids[t->type] = w.add_schema(t->schema_name, "omgidl", it == idl_texts().end() ? "" : it->second);
     }
-    channel_of[i] = w.add_channel(schema_ids[t->type], t->topic, "cdr",
+    // The channel is named as the topic is on the wire: in the vehicle's namespace, if any.
+    channel_of[i] = w.add_channel(schema_ids[t->type], flight::dds::topic::scoped(flight::dds::vehicle_namespace(), t->topic), "cdr",
                                   {{"qos", a.lockstep ? "lockstep" : "realtime"}});
   }
   const int domain = flight::dds::domain_id(a.domain);

@@ -15,12 +15,20 @@
 // CLOCK_MONOTONIC timer with the newest command, and stops the rotors when commands stop coming
 // (what an ESC does on a command timeout).
 //
+// Several vehicles (--vehicles N, N > 1): the simulator is the world of a formation. It keeps N
+// plants, vehicle i in namespace "v<i>" (topics.hpp) starting at --start + i * --spacing along y,
+// and one lockstep step waits for the ActuatorCommand of every vehicle, so that all share one
+// clock. Each vehicle's sensors have their own noise (seed + i; vehicle 0 draws what a single
+// vehicle draws). Vehicles do not touch each other in the physics: flight-sitl measures how close
+// they came.
+//
 // Fault injection for tests: FLIGHT_SIM_DROP_COMMAND_OF_STEP=K (lockstep) throws away the first
 // command that answers step K, as if Fast DDS had lost it, so that step K is sent again.
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <functional>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -64,6 +72,26 @@ Command from_msg(const fm::ActuatorCommand& m, int actuators) {
   for (int i = 0; i < actuators && i < kMaxRotors; ++i) c.rotor[i] = m.armed() ? m.rotor_speed_radps()[i] : 0.0;
   return c;
 }
+
+// One simulated vehicle of the world: its plant, its topics, its step's samples and command.
+struct SimVehicle {
+  std::string ns;  // vehicle namespace ("" : none)
+  std::unique_ptr<flight::sim::SimPlant> plant;
+  std::unique_ptr<flight::dds::Writer<fm::ImuSample>> imu_w;
+  std::unique_ptr<flight::dds::Writer<fm::PlantTruth>> truth_w;
+  std::unique_ptr<flight::dds::Writer<fm::MotorFeedback>> motor_w;
+  std::unique_ptr<flight::dds::Reader<fm::ActuatorCommand>> cmd_r;
+  flight::dds::StepMailbox<Command> mailbox;
+  std::mutex latest_m;
+  Command latest;
+  int64_t latest_ns = 0;
+  Command cmd;
+  bool reported_crash = false;
+  std::mt19937_64 rng;
+  fm::ImuSample imu;
+  fm::PlantTruth truth;
+  fm::MotorFeedback fb;
+};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -73,7 +101,8 @@ int main(int argc, char** argv) {
   double physics_hz = 1000.0, step_hz = 500.0, duration_s = 0.0, gyro_noise = 0.002, accel_noise = 0.02;
   double command_timeout_s = 0.2, step_timeout_s = 10.0;
   uint64_t seed = 1;
-  int domain = 0, wait_truth_readers = 1;
+  int domain = 0, wait_truth_readers = 1, vehicles = 1;
+  double spacing_m = 2.0;
   std::array<double, 3> start{0, 0, 0};
   app.add_option("--model", model_path, "vehicle model file (deploy/models)")->required();
   app.add_option("--plant", plant_kind, "multirotor, or heli2dof (seed 002; the model file is then a heli2dof one)")
@@ -92,6 +121,10 @@ int main(int argc, char** argv) {
   app.add_option("--step-timeout", step_timeout_s, "lockstep: give up when a step's command takes longer (wall), s");
   app.add_option("--wait-truth-readers", wait_truth_readers, "lockstep: PlantTruth readers to wait for before step 0");
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  app.add_option("--vehicles", vehicles, "simulate this many vehicles, in namespaces v0, v1, ... (1: no namespace)")
+      ->check(CLI::Range(1, 64));
+  app.add_option("--spacing", spacing_m, "with --vehicles: vehicle i starts i * this far along y from --start, m")
+      ->capture_default_str();
   std::string esc_can;
   std::vector<int> esc_nodes;
   double esc_status_hz = 100.0;
@@ -102,6 +135,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("flight-sim [%l] %v");
 
   std::unique_ptr<flight::sim::SimPlant> plant;
+  std::function<std::unique_ptr<flight::sim::SimPlant>(const Eigen::Vector3d&)> make_plant;
   double rotor_k_drag = 0, rotor_speed_max = 0;  // multirotor: what the simulated ESCs need
   flight::mission::AttitudeSteps disturbance;
   const Eigen::Vector3d start_v(start[0], start[1], start[2]);
@@ -117,6 +151,10 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
+    if (vehicles > 1) {
+      spdlog::error("--vehicles applies to --plant multirotor only");
+      return 2;
+    }
     plant = flight::sim::make_heli2dof(heli, start_v, disturbance_path.empty() ? nullptr : &disturbance);
   } else {
     flight::model::VehicleModel vehicle;
@@ -131,6 +169,7 @@ int main(int argc, char** argv) {
     rotor_k_drag = vehicle.k_drag;
     rotor_speed_max = vehicle.rotor_speed_max_radps;
     plant = flight::sim::make_multirotor(vehicle, start_v);
+    make_plant = [vehicle](const Eigen::Vector3d& at) { return flight::sim::make_multirotor(vehicle, at); };
   }
   const int actuators = plant->actuator_count();
   const int substeps = static_cast<int>(std::lround(physics_hz / step_hz));
@@ -140,6 +179,10 @@ int main(int argc, char** argv) {
   }
   if (!esc_can.empty() && lockstep) {
     spdlog::error("--esc-can runs in real time only: a RawCommand carries no step number to answer a lockstep step with");
+    return 2;
+  }
+  if (!esc_can.empty() && vehicles > 1) {
+    spdlog::error("--esc-can drives one vehicle's rotors: it does not go with --vehicles");
     return 2;
   }
   if (!esc_can.empty() && plant_kind != "multirotor") {
@@ -169,32 +212,39 @@ int main(int argc, char** argv) {
   namespace topic = flight::dds::topic;
   const QosKind stream = lockstep ? QosKind::lockstep : QosKind::sensor;
   const QosKind command = lockstep ? QosKind::lockstep : QosKind::command;
-  auto imu_w = participant->writer<fm::ImuSample, fm::ImuSamplePubSubType>(topic::imu_sample, stream, err);
-  auto truth_w = participant->writer<fm::PlantTruth, fm::PlantTruthPubSubType>(topic::plant_truth, stream, err);
-  // Through CAN, MotorFeedback is what flight-motors hears from the ESCs.
-  std::unique_ptr<flight::dds::Writer<fm::MotorFeedback>> motor_w;
-  if (esc_can.empty())
-    motor_w = participant->writer<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(topic::motor_feedback, QosKind::sensor, err);
-  flight::dds::StepMailbox<Command> mailbox;
-  std::mutex latest_m;
-  Command latest;
-  int64_t latest_ns = 0;
-  auto cmd_r = participant->reader<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(
-      topic::actuator_command, command,
-      [&](const fm::ActuatorCommand& m) {
-        const Command c = from_msg(m, actuators);
-        if (lockstep) {
-          mailbox.put(m.step(), c);
-        } else {
-          std::lock_guard<std::mutex> l(latest_m);
-          latest = c;
-          latest_ns = flight::rt::monotonic_ns();
-        }
-      },
-      err);
-  if (!imu_w || !truth_w || (esc_can.empty() && !motor_w) || !cmd_r) {
-    spdlog::error("{}", err);
-    return 4;
+  // One plant and its topics per vehicle; a single vehicle keeps the process's own namespace
+  // (FLIGHT_VEHICLE, usually none), a formation's vehicle i is "v<i>".
+  std::vector<std::unique_ptr<SimVehicle>> world;
+  for (int v = 0; v < vehicles; ++v) {
+    auto sv = std::make_unique<SimVehicle>();
+    SimVehicle& x = *sv;
+    x.ns = vehicles == 1 ? participant->vehicle() : flight::dds::formation_vehicle(v);
+    x.plant = v == 0 ? std::move(plant) : make_plant(start_v + Eigen::Vector3d(0.0, v * spacing_m, 0.0));
+    x.rng.seed(seed + static_cast<uint64_t>(v));
+    x.imu_w = participant->writer_in<fm::ImuSample, fm::ImuSamplePubSubType>(x.ns, topic::imu_sample, stream, err);
+    x.truth_w = participant->writer_in<fm::PlantTruth, fm::PlantTruthPubSubType>(x.ns, topic::plant_truth, stream, err);
+    // Through CAN, MotorFeedback is what flight-motors hears from the ESCs.
+    if (esc_can.empty())
+      x.motor_w = participant->writer_in<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(x.ns, topic::motor_feedback,
+                                                                                          QosKind::sensor, err);
+    x.cmd_r = participant->reader_in<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(
+        x.ns, topic::actuator_command, command,
+        [&x, actuators, lockstep](const fm::ActuatorCommand& m) {
+          const Command c = from_msg(m, actuators);
+          if (lockstep) {
+            x.mailbox.put(m.step(), c);
+          } else {
+            std::lock_guard<std::mutex> l(x.latest_m);
+            x.latest = c;
+            x.latest_ns = flight::rt::monotonic_ns();
+          }
+        },
+        err);
+    if (!x.imu_w || !x.truth_w || (esc_can.empty() && !x.motor_w) || !x.cmd_r) {
+      spdlog::error("{}", err);
+      return 4;
+    }
+    world.push_back(std::move(sv));
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -251,27 +301,32 @@ int main(int argc, char** argv) {
     if (esc_rx.joinable()) esc_rx.join();
   };
 
-  std::mt19937_64 rng(seed);
   std::normal_distribution<double> gyro_n(0.0, gyro_noise), accel_n(0.0, accel_noise);
 
   if (lockstep) {
-    spdlog::info("lockstep: waiting for the estimator, flightd and {} truth reader(s)", wait_truth_readers);
+    spdlog::info("lockstep: waiting for the estimator, flightd and {} truth reader(s) of {} vehicle(s)", wait_truth_readers,
+                 vehicles);
+    // Discovery of many processes on a loaded machine takes longer: 30 s, and 5 s more per vehicle.
     const bool ok = flight::dds::wait_until(
-        [&] { return imu_w->matched() >= 1 && truth_w->matched() >= wait_truth_readers && cmd_r->matched() >= 1; },
-        std::chrono::seconds(30), &g_stop);
+        [&] {
+          for (const auto& x : world)
+            if (x->imu_w->matched() < 1 || x->truth_w->matched() < wait_truth_readers || x->cmd_r->matched() < 1) return false;
+          return true;
+        },
+        std::chrono::seconds(30 + 5 * (vehicles - 1)), &g_stop);
     if (!ok) {
-      spdlog::error("lockstep: the other processes did not appear within 30 s (imu readers {}, truth readers {}, command writers {})",
-                    imu_w->matched(), truth_w->matched(), cmd_r->matched());
+      for (const auto& x : world)
+        spdlog::error("lockstep: {} did not appear in time (imu readers {}, truth readers {}, command writers {})",
+                      x->ns.empty() ? "the other processes" : "vehicle " + x->ns + "'s processes", x->imu_w->matched(),
+                      x->truth_w->matched(), x->cmd_r->matched());
       return 5;
     }
   }
-  spdlog::info("{} at {} Hz (physics {} Hz), {}", lockstep ? "lockstep" : "real time", step_hz, physics_hz,
-               plant->describe());
+  spdlog::info("{} at {} Hz (physics {} Hz), {} vehicle(s), {}", lockstep ? "lockstep" : "real time", step_hz, physics_hz,
+               vehicles, world[0]->plant->describe());
 
   const int64_t t0_wall = flight::rt::monotonic_ns();
-  Command cmd;
   uint32_t seq = 0;
-  bool reported_crash = false;
   uint64_t resent_steps = 0;
   uint64_t drop_command_of_step = UINT64_MAX;
   if (const char* env = std::getenv("FLIGHT_SIM_DROP_COMMAND_OF_STEP"); env && lockstep) {
@@ -281,82 +336,100 @@ int main(int argc, char** argv) {
   for (uint64_t k = 0; !g_stop.load(); ++k) {
     const int64_t t_ns = lockstep ? static_cast<int64_t>(k) * step_ns : t0_wall + static_cast<int64_t>(k) * step_ns;
     if (duration_s > 0 && static_cast<double>(k) * (1.0 / step_hz) > duration_s) break;
-    fm::ImuSample imu;
-    imu.stamp_ns(static_cast<uint64_t>(t_ns));
-    imu.sample_stamp_ns(static_cast<uint64_t>(t_ns));
-    imu.seq(seq);
-    imu.step(k);
-    fm::PlantTruth truth;
-    truth.stamp_ns(static_cast<uint64_t>(t_ns));
-    truth.seq(seq);
-    truth.step(k);
-    fm::MotorFeedback fb;
-    fb.stamp_ns(static_cast<uint64_t>(t_ns));
-    fb.seq(seq);
-    const flight::sim::Sensed sensed = plant->fill(truth, fb);
-    for (int i = 0; i < 3; ++i) {
-      imu.gyro_radps()[i] = sensed.gyro_radps[i] + gyro_n(rng);
-      imu.accel_mps2()[i] = sensed.specific_force[i] + accel_n(rng);
+    for (auto& xp : world) {
+      SimVehicle& x = *xp;
+      x.imu = fm::ImuSample{};
+      x.imu.stamp_ns(static_cast<uint64_t>(t_ns));
+      x.imu.sample_stamp_ns(static_cast<uint64_t>(t_ns));
+      x.imu.seq(seq);
+      x.imu.step(k);
+      x.truth = fm::PlantTruth{};
+      x.truth.stamp_ns(static_cast<uint64_t>(t_ns));
+      x.truth.seq(seq);
+      x.truth.step(k);
+      x.fb = fm::MotorFeedback{};
+      x.fb.stamp_ns(static_cast<uint64_t>(t_ns));
+      x.fb.seq(seq);
+      const flight::sim::Sensed sensed = x.plant->fill(x.truth, x.fb);
+      for (int i = 0; i < 3; ++i) {
+        x.imu.gyro_radps()[i] = sensed.gyro_radps[i] + gyro_n(x.rng);
+        x.imu.accel_mps2()[i] = sensed.specific_force[i] + accel_n(x.rng);
+      }
+      x.truth_w->write(x.truth);
+      x.imu_w->write(x.imu);
+      if (x.motor_w) x.motor_w->write(x.fb);
+      if (x.plant->crashed() && !x.reported_crash) {
+        x.reported_crash = true;
+        spdlog::error("crash{} at t = {:.3f} s, {}", x.ns.empty() ? "" : " of " + x.ns, static_cast<double>(t_ns) * 1e-9,
+                      x.plant->where());
+      }
     }
     ++seq;
-    truth_w->write(truth);
-    imu_w->write(imu);
-    if (motor_w) motor_w->write(fb);
-    if (plant->crashed() && !reported_crash) {
-      reported_crash = true;
-      spdlog::error("crash at t = {:.3f} s, {}", static_cast<double>(t_ns) * 1e-9, plant->where());
-    }
 
     if (lockstep) {
       // Fast DDS can lose a reliable transient-local sample while a match is still forming, so
       // a step whose command is late is sent again (every process answers a repeated step by
-      // repeating its answer) before the neighbours are declared dead.
+      // repeating its answer) before the neighbours are declared dead. With several vehicles
+      // the step waits for each in turn: the world moves on only when all have answered.
       const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(step_timeout_s * 1000));
-      std::optional<Command> c;
-      while (!g_stop.load()) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-        if (left.count() <= 0) break;
-        c = mailbox.take(k, std::min(left, kResendAfter));
-        if (c && k == drop_command_of_step) {
-          drop_command_of_step = UINT64_MAX;
-          c.reset();
-          mailbox.forget(k);
-          std::this_thread::sleep_for(kResendAfter);  // late, as a lost command would be
+      for (auto& xp : world) {
+        SimVehicle& x = *xp;
+        std::optional<Command> c;
+        while (!g_stop.load()) {
+          const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+          if (left.count() <= 0) break;
+          c = x.mailbox.take(k, std::min(left, kResendAfter));
+          if (c && k == drop_command_of_step) {
+            drop_command_of_step = UINT64_MAX;
+            c.reset();
+            x.mailbox.forget(k);
+            std::this_thread::sleep_for(kResendAfter);  // late, as a lost command would be
+          }
+          if (c) break;
+          if (std::chrono::steady_clock::now() >= deadline) break;
+          ++resent_steps;
+          spdlog::warn("lockstep: no command{} for step {} after {} ms; sending the step again",
+                       x.ns.empty() ? "" : " of " + x.ns, k, kResendAfter.count());
+          x.truth_w->write(x.truth);
+          x.imu_w->write(x.imu);
         }
-        if (c) break;
-        if (std::chrono::steady_clock::now() >= deadline) break;
-        ++resent_steps;
-        spdlog::warn("lockstep: no command for step {} after {} ms; sending the step again", k, kResendAfter.count());
-        truth_w->write(truth);
-        imu_w->write(imu);
+        if (!c) {
+          if (g_stop.load()) break;
+          spdlog::error("lockstep: no ActuatorCommand{} for step {} within {} s: flightd or the estimator is not answering",
+                        x.ns.empty() ? "" : " of " + x.ns, k, step_timeout_s);
+          return 6;
+        }
+        x.cmd = *c;
       }
-      if (!c) {
-        if (g_stop.load()) break;
-        spdlog::error("lockstep: no ActuatorCommand for step {} within {} s: flightd or the estimator is not answering",
-                      k, step_timeout_s);
-        return 6;
-      }
-      cmd = *c;
+      if (g_stop.load()) break;
     } else if (escs) {
+      SimVehicle& x = *world[0];
       flight::rt::sleep_until_ns(t_ns + step_ns);
       const int64_t now = flight::rt::monotonic_ns();
       std::array<double, flight::sim::kMaxEscs> measured{};
-      for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) measured[i] = fb.rotor_speed_radps()[i];
+      for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) measured[i] = x.fb.rotor_speed_radps()[i];
       std::lock_guard<std::mutex> l(esc_m);
       escs->tick(now, measured);
       const auto w = escs->commanded(now);
-      cmd = Command{};
-      cmd.armed = escs->armed(now);
-      for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) cmd.rotor[i] = w[i];
+      x.cmd = Command{};
+      x.cmd.armed = escs->armed(now);
+      for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) x.cmd.rotor[i] = w[i];
     } else {
       flight::rt::sleep_until_ns(t_ns + step_ns);
-      std::lock_guard<std::mutex> l(latest_m);
-      cmd = latest;
-      if (flight::rt::monotonic_ns() - latest_ns > static_cast<int64_t>(command_timeout_s * 1e9)) cmd = Command{};
+      for (auto& xp : world) {
+        SimVehicle& x = *xp;
+        std::lock_guard<std::mutex> l(x.latest_m);
+        x.cmd = x.latest;
+        if (flight::rt::monotonic_ns() - x.latest_ns > static_cast<int64_t>(command_timeout_s * 1e9)) x.cmd = Command{};
+      }
     }
-    for (int i = 0; i < substeps; ++i) plant->step(h, cmd.rotor);
+    for (auto& xp : world)
+      for (int i = 0; i < substeps; ++i) xp->plant->step(h, xp->cmd.rotor);
   }
-  mailbox.close();
+  for (auto& xp : world) {
+    xp->mailbox.close();
+    participant->close(xp->cmd_r);
+  }
   stop_escs();
   if (escs) {
     const auto& st = escs->stats();

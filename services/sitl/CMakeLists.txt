@@ -1,4 +1,4 @@
-add_library(flight_sitl_core STATIC flight_metrics.cpp flight_plot.cpp process_group.cpp follow_report.cpp)
+add_library(flight_sitl_core STATIC flight_metrics.cpp flight_plot.cpp process_group.cpp follow_report.cpp formation_report.cpp)
 target_include_directories(flight_sitl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flight_sitl_core PUBLIC nlohmann_json::nlohmann_json PRIVATE flight_warnings)
 

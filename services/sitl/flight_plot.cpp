@@ -134,4 +134,67 @@ std::string write_flight_plot(const std::string& path, const std::vector<Sample>
   return f ? std::string() : "error writing plot '" + path + "'";
 }
 
+std::string write_formation_plot(const std::string& path, const std::vector<VehicleTrack>& vehicles,
+                                 const std::vector<std::pair<double, double>>& separation, double safety_m,
+                                 const std::string& title) {
+  std::ofstream f(path);
+  if (!f) return "cannot write plot '" + path + "'";
+  const double W = 1100, H = 760;
+  static const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n"
+    << "<text x='20' y='24' font-size='15'>" << title << "</text>\n";
+  for (size_t v = 0; v < vehicles.size(); ++v)
+    f << "<text x='" << 20 + 70 * v << "' y='42' font-size='12' fill='" << colors[v % 10] << "'>" << vehicles[v].name
+      << (v == 0 ? " (master)" : "") << "</text>\n";
+  double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9, tmin = 1e18, tmax = -1e18;
+  for (const auto& v : vehicles)
+    for (const auto& [t, p] : v.points) {
+      xmin = std::min(xmin, p[0]);
+      xmax = std::max(xmax, p[0]);
+      ymin = std::min(ymin, p[1]);
+      ymax = std::max(ymax, p[1]);
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+    }
+  if (tmax < tmin) {
+    f << "</svg>\n";
+    return {};
+  }
+  range(xmin, xmax);
+  range(ymin, ymax);
+  const double span = std::max(xmax - xmin, ymax - ymin);
+  Box top{70, 70, 300, 300, xmin, xmin + span, ymin, ymin + span};
+  f << axes(top, "x (m)", "y (m)");
+  for (size_t v = 0; v < vehicles.size(); ++v) {
+    std::vector<std::pair<double, double>> pts;
+    for (const auto& [t, p] : vehicles[v].points) pts.emplace_back(p[0], p[1]);
+    f << polyline(top, pts, colors[v % 10], false);
+  }
+  // y and x against time, every vehicle.
+  for (int k = 0; k < 2; ++k) {
+    const int axis = k == 0 ? 1 : 0;
+    Box b{470, 70 + k * 220.0, 600, 170, tmin, tmax, axis == 1 ? ymin : xmin, axis == 1 ? ymax : xmax};
+    f << axes(b, "", axis == 1 ? "y (m)" : "x (m)");
+    for (size_t v = 0; v < vehicles.size(); ++v) {
+      std::vector<std::pair<double, double>> pts;
+      for (const auto& [t, p] : vehicles[v].points) pts.emplace_back(t, p[axis]);
+      f << polyline(b, pts, colors[v % 10], false);
+    }
+  }
+  // The smallest distance between any two, and the safety distance.
+  double smax = safety_m;
+  for (const auto& [t, d] : separation) smax = std::max(smax, d);
+  Box b{470, 510, 600, 170, tmin, tmax, 0.0, smax * 1.1};
+  f << axes(b, "t (s)", "min separation (m)");
+  f << "<line x1='" << b.x << "' x2='" << b.x + b.w << "' y1='" << b.py(safety_m) << "' y2='" << b.py(safety_m)
+    << "' stroke='#d62728' stroke-dasharray='5,3'/>\n"
+    << "<text x='" << b.x + 4 << "' y='" << b.py(safety_m) - 4 << "' font-size='10' fill='#d62728'>safety distance "
+    << safety_m << " m</text>\n";
+  f << polyline(b, separation, "#000", false);
+  f << "</svg>\n";
+  return f ? std::string() : "error writing plot '" + path + "'";
+}
+
 }  // namespace flight::sitl

@@ -12,7 +12,18 @@
 // holds flightd's events (every failsafe transition, from its log) and the vehicle's distance
 // from the ground station (the link's range.station_m, else the origin).
 //
-// Subscriptions: flight/plant_truth, flight/setpoint, flight/controller_status
+// --vehicles N (N > 1) flies a formation in one run (seed 004, Fig. 1): flight-sim simulates
+// all N plants (vehicle i in namespace "v<i>", starting i * --spacing along y) and one lockstep
+// step waits for every vehicle's command; each vehicle has its own flight-mocap,
+// flight-estimator and flightd (FLIGHT_VEHICLE=v<i>). All fly the mission from where they
+// stand. With --follow the master v0 then follows flight-ground's stream, and each follower
+// follows a flight-ground relay that sends it the master's position and velocity plus its
+// offset over --formation-link. The summary adds each vehicle's figures, the smallest distance
+// between any two vehicles (from PlantTruth), when it happened and how long it stayed under
+// --safety-distance, and the plot shows every vehicle.
+//
+// Subscriptions: flight/plant_truth, flight/setpoint, flight/controller_status (each vehicle's)
+#include <sys/resource.h>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -42,6 +53,7 @@
 #include "flight_metrics.hpp"
 #include "flight_plot.hpp"
 #include "follow_report.hpp"
+#include "formation_report.hpp"
 #include "process_group.hpp"
 
 namespace fm = flight::msg;
@@ -79,6 +91,57 @@ struct RefPoint {
   std::array<double, 3> p;
   int phase;
 };
+
+// What flight-sitl hears from a follower of a formation (vehicle 0 has the full set below).
+struct FollowerWatch {
+  std::string ns;
+  std::vector<TruthPoint> truth;
+  std::vector<RefPoint> refs;
+  std::map<int64_t, std::array<double, 3>> estimates;
+  bool crashed = false, have_status = false, was_armed = false;
+  fm::ControllerStatus status;
+  std::unique_ptr<flight::dds::Reader<fm::PlantTruth>> truth_r;
+  std::unique_ptr<flight::dds::Reader<fm::Setpoint>> sp_r;
+  std::unique_ptr<flight::dds::Reader<fm::StateEstimate>> est_r;
+  std::unique_ptr<flight::dds::Reader<fm::ControllerStatus>> status_r;
+};
+
+// Truth joined with the reference flightd tracked at the same time (same clock in both modes)
+// and the newest estimate not after it; t_s from mission_t0.
+std::vector<Sample> join_samples(const std::vector<TruthPoint>& truth, std::vector<RefPoint>& refs,
+                                 const std::map<int64_t, std::array<double, 3>>& estimates, int64_t& mission_t0) {
+  std::sort(refs.begin(), refs.end(), [](const RefPoint& a, const RefPoint& b) { return a.stamp_ns < b.stamp_ns; });
+  mission_t0 = 0;
+  for (const auto& r : refs)
+    if (r.phase >= 0) {
+      mission_t0 = r.stamp_ns;
+      break;
+    }
+  std::vector<Sample> samples;
+  size_t j = 0;
+  for (const auto& t : truth) {
+    while (j + 1 < refs.size() && refs[j + 1].stamp_ns <= t.stamp_ns) ++j;
+    if (refs.empty() || refs[j].stamp_ns > t.stamp_ns || t.stamp_ns < mission_t0) continue;
+    Sample smp{static_cast<double>(t.stamp_ns - mission_t0) * 1e-9, t.p, refs[j].p, refs[j].phase, t.p, false};
+    auto e = estimates.upper_bound(t.stamp_ns);
+    if (e != estimates.begin()) {
+      smp.estimate = std::prev(e)->second;
+      smp.has_estimate = true;
+    }
+    samples.push_back(smp);
+  }
+  return samples;
+}
+
+// Replaces the value after `flag` in args (an option given once).
+void set_arg(std::vector<std::string>& args, const std::string& flag, const std::string& value) {
+  for (size_t i = 0; i + 1 < args.size(); ++i)
+    if (args[i] == flag) {
+      args[i + 1] = value;
+      return;
+    }
+  args.insert(args.end(), {flag, value});
+}
 
 }  // namespace
 
@@ -140,7 +203,29 @@ int main(int argc, char** argv) {
   std::string record_compression;
   app.add_option("--record-compression", record_compression, "with --record: zstd (flight-recorder's default), lz4 or none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  int vehicles = 1;
+  double spacing_m = 2.0, safety_m = 1.0;
+  std::string formation_link;
+  app.add_option("--vehicles", vehicles, "fly this many vehicles in one run (a formation; v0 is the master)")
+      ->check(CLI::Range(1, 32))
+      ->capture_default_str();
+  app.add_option("--spacing", spacing_m, "with --vehicles: distance between neighbours along y at the start, m")
+      ->capture_default_str();
+  app.add_option("--formation-link", formation_link,
+                 "with --vehicles and --follow: link model of the master-to-follower relay (YAML, see lib/link)");
+  app.add_option("--safety-distance", safety_m, "with --vehicles: the separation under which the summary reports a violation, m")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (vehicles > 1) {
+    if (!record_path.empty() || !can_if.empty()) {
+      std::cerr << "flight-sitl: --vehicles does not go with --record or --can yet\n";
+      return 2;
+    }
+    if (!(spacing_m > 0.0) || !(safety_m >= 0.0)) {
+      std::cerr << "flight-sitl: --spacing must be positive and --safety-distance not negative\n";
+      return 2;
+    }
+  }
 
   flight::mission::Mission mission;
   if (auto err = flight::mission::Mission::load(mission_path, mission); !err.empty()) {
@@ -194,8 +279,11 @@ int main(int argc, char** argv) {
   auto wall_ns = [] {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
   };
-  auto truth_r = participant->reader<fm::PlantTruth, fm::PlantTruthPubSubType>(
-      topic::plant_truth, stream,
+  // Vehicle 0: this process's own namespace when alone (FLIGHT_VEHICLE, usually none), "v0" in
+  // a formation.
+  const std::string ns0 = vehicles > 1 ? flight::dds::formation_vehicle(0) : participant->vehicle();
+  auto truth_r = participant->reader_in<fm::PlantTruth, fm::PlantTruthPubSubType>(
+      ns0, topic::plant_truth, stream,
       [&](const fm::PlantTruth& t) {
         std::lock_guard<std::mutex> l(m);
         // A step sent again (lockstep's answer to a lost sample) is counted once.
@@ -206,8 +294,8 @@ int main(int argc, char** argv) {
         if (!first_truth_wall) first_truth_wall = last_truth_wall;
       },
       err);
-  auto sp_r = participant->reader<fm::Setpoint, fm::SetpointPubSubType>(
-      topic::setpoint, stream,
+  auto sp_r = participant->reader_in<fm::Setpoint, fm::SetpointPubSubType>(
+      ns0, topic::setpoint, stream,
       [&](const fm::Setpoint& s) {
         std::lock_guard<std::mutex> l(m);
         if (!refs.empty() && static_cast<int64_t>(s.stamp_ns()) <= refs.back().stamp_ns) return;
@@ -215,15 +303,15 @@ int main(int argc, char** argv) {
       },
       err);
   std::map<int64_t, std::array<double, 3>> estimates;  // by stamp: what flightd believed
-  auto est_r = participant->reader<fm::StateEstimate, fm::StateEstimatePubSubType>(
-      topic::state_estimate, stream,
+  auto est_r = participant->reader_in<fm::StateEstimate, fm::StateEstimatePubSubType>(
+      ns0, topic::state_estimate, stream,
       [&](const fm::StateEstimate& e) {
         std::lock_guard<std::mutex> l(m);
         estimates[static_cast<int64_t>(e.stamp_ns())] = {e.position_m()[0], e.position_m()[1], e.position_m()[2]};
       },
       err);
-  auto status_r = participant->reader<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
-      topic::controller_status, QosKind::command,
+  auto status_r = participant->reader_in<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
+      ns0, topic::controller_status, QosKind::command,
       [&](const fm::ControllerStatus& s) {
         std::lock_guard<std::mutex> l(m);
         status = s;
@@ -253,6 +341,49 @@ int main(int argc, char** argv) {
   if (!truth_r || !sp_r || !status_r || !est_r || (!can_if.empty() && !fb_r)) {
     std::cerr << "flight-sitl: " << err << "\n";
     return 4;
+  }
+  std::vector<std::unique_ptr<FollowerWatch>> followers;
+  for (int v = 1; v < vehicles; ++v) {
+    auto fw = std::make_unique<FollowerWatch>();
+    FollowerWatch& w = *fw;
+    w.ns = flight::dds::formation_vehicle(v);
+    w.truth_r = participant->reader_in<fm::PlantTruth, fm::PlantTruthPubSubType>(
+        w.ns, topic::plant_truth, stream,
+        [&m, &w](const fm::PlantTruth& t) {
+          std::lock_guard<std::mutex> l(m);
+          if (!w.truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= w.truth.back().stamp_ns) return;
+          w.truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]}});
+          w.crashed = w.crashed || t.crashed();
+        },
+        err);
+    w.sp_r = participant->reader_in<fm::Setpoint, fm::SetpointPubSubType>(
+        w.ns, topic::setpoint, stream,
+        [&m, &w](const fm::Setpoint& sp) {
+          std::lock_guard<std::mutex> l(m);
+          if (!w.refs.empty() && static_cast<int64_t>(sp.stamp_ns()) <= w.refs.back().stamp_ns) return;
+          w.refs.push_back({static_cast<int64_t>(sp.stamp_ns()), {sp.position_m()[0], sp.position_m()[1], sp.position_m()[2]}, sp.phase()});
+        },
+        err);
+    w.est_r = participant->reader_in<fm::StateEstimate, fm::StateEstimatePubSubType>(
+        w.ns, topic::state_estimate, stream,
+        [&m, &w](const fm::StateEstimate& e) {
+          std::lock_guard<std::mutex> l(m);
+          w.estimates[static_cast<int64_t>(e.stamp_ns())] = {e.position_m()[0], e.position_m()[1], e.position_m()[2]};
+        },
+        err);
+    w.status_r = participant->reader_in<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
+        w.ns, topic::controller_status, QosKind::command,
+        [&m, &w](const fm::ControllerStatus& st) {
+          std::lock_guard<std::mutex> l(m);
+          w.status = st;
+          w.have_status = true;
+        },
+        err);
+    if (!w.truth_r || !w.sp_r || !w.est_r || !w.status_r) {
+      std::cerr << "flight-sitl: " << err << "\n";
+      return 4;
+    }
+    followers.push_back(std::move(fw));
   }
 
   const fs::path bin = self_dir();
@@ -326,15 +457,56 @@ int main(int argc, char** argv) {
     if (!lockstep) std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   ProcessGroup group;
-  for (const auto& [name, args] : procs) {
-    if (auto e = group.spawn(name, args, (fs::path(run_dir) / (name + ".log")).string()); !e.empty()) {
+  if (vehicles > 1) {
+    // flight-sim is the world; every other process is one vehicle's and runs once per vehicle,
+    // in its namespace, with seeds of its own.
+    procs[0].second.insert(procs[0].second.end(), {"--vehicles", std::to_string(vehicles), "--spacing", std::to_string(spacing_m)});
+    if (auto e = group.spawn(procs[0].first, procs[0].second, (fs::path(run_dir) / (procs[0].first + ".log")).string()); !e.empty()) {
       std::cerr << "flight-sitl: " << e << "\n";
       return 3;
+    }
+    for (int v = 0; v < vehicles; ++v) {
+      const std::string ns = flight::dds::formation_vehicle(v);
+      setenv("FLIGHT_VEHICLE", ns.c_str(), 1);
+      for (size_t i = 1; i < procs.size(); ++i) {
+        auto args = procs[i].second;
+        const std::string& name = procs[i].first;
+        if (name == "flight-mocap") set_arg(args, "--seed", std::to_string(seed + 1000 + 100 * v));
+        if (name == "flight-ground") {
+          set_arg(args, "--seed", std::to_string(seed + 2000 + 100 * v));
+          if (v > 0) {
+            // A follower's station is the master: its position plus this follower's offset.
+            args.insert(args.end(), {"--relay-from", flight::dds::formation_vehicle(0), "--offset", "0",
+                                     std::to_string(v * spacing_m), "0"});
+            for (size_t a = 0; a + 1 < args.size(); ++a)
+              if (args[a] == "--link" || args[a] == "--mission") {
+                args.erase(args.begin() + static_cast<long>(a), args.begin() + static_cast<long>(a) + 2);
+                a = 0;
+              }
+            if (!formation_link.empty()) args.insert(args.end(), {"--link", formation_link});
+          }
+        }
+        const std::string tag = name + "-" + ns;
+        if (auto e = group.spawn(tag, args, (fs::path(run_dir) / (tag + ".log")).string()); !e.empty()) {
+          std::cerr << "flight-sitl: " << e << "\n";
+          return 3;
+        }
+      }
+    }
+    unsetenv("FLIGHT_VEHICLE");
+  } else {
+    for (const auto& [name, args] : procs) {
+      if (auto e = group.spawn(name, args, (fs::path(run_dir) / (name + ".log")).string()); !e.empty()) {
+        std::cerr << "flight-sitl: " << e << "\n";
+        return 3;
+      }
     }
   }
   std::printf("flight-sitl: mission '%s' (%.0f s) with %s, %s, seed %llu, DDS domain %d, logs in %s\n",
               mission.name().c_str(), mission.duration_s(), controller.c_str(), lockstep ? "lockstep" : "real time",
               static_cast<unsigned long long>(seed), domain, run_dir.c_str());
+  if (vehicles > 1)
+    std::printf("flight-sitl: %d vehicles v0..v%d, %.2f m apart along y; v0 is the master\n", vehicles, vehicles - 1, spacing_m);
   std::fflush(stdout);
 
   std::string failure;
@@ -370,7 +542,20 @@ int main(int argc, char** argv) {
         failure = "the vehicle crashed";
         break;
       }
-      if (have_status && status.mission_complete() && !status.armed()) {
+      std::string follower_failure;
+      bool followers_complete = true;
+      for (auto& w : followers) {
+        if (w->crashed && follower_failure.empty()) follower_failure = w->ns + " crashed";
+        if (w->have_status && w->status.armed()) w->was_armed = true;
+        if (w->have_status && w->was_armed && !w->status.armed() && !w->status.mission_complete() && follower_failure.empty())
+          follower_failure = w->ns + " disarmed before the mission completed: " + std::string(w->status.last_event().data());
+        followers_complete = followers_complete && w->have_status && w->status.mission_complete() && !w->status.armed();
+      }
+      if (!follower_failure.empty()) {
+        failure = follower_failure;
+        break;
+      }
+      if (have_status && status.mission_complete() && !status.armed() && followers_complete) {
         complete = true;
         break;
       }
@@ -399,6 +584,13 @@ int main(int argc, char** argv) {
     }
   }
   auto killed = group.stop();
+  // Every child has been waited for: RUSAGE_CHILDREN is what all of them cost.
+  rusage ru_children{}, ru_self{};
+  getrusage(RUSAGE_CHILDREN, &ru_children);
+  getrusage(RUSAGE_SELF, &ru_self);
+  auto cpu_s = [](const rusage& r) {
+    return static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) + 1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+  };
   if (!record_path.empty()) {
     // Reliable samples still in flight from the processes that just stopped.
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -413,30 +605,16 @@ int main(int argc, char** argv) {
   participant->close(status_r);
   participant->close(est_r);
   if (fb_r) participant->close(fb_r);
+  for (auto& w : followers) {
+    participant->close(w->truth_r);
+    participant->close(w->sp_r);
+    participant->close(w->est_r);
+    participant->close(w->status_r);
+  }
   for (const auto& k : killed) std::fprintf(stderr, "flight-sitl: %s did not stop on SIGTERM and was killed\n", k.c_str());
 
-  // Join truth with the reference flightd tracked at the same time (same clock in both modes).
-  std::sort(refs.begin(), refs.end(), [](const RefPoint& a, const RefPoint& b) { return a.stamp_ns < b.stamp_ns; });
   int64_t mission_t0 = 0;
-  for (const auto& r : refs)
-    if (r.phase >= 0) {
-      mission_t0 = r.stamp_ns;
-      break;
-    }
-  std::vector<Sample> samples;
-  size_t j = 0;
-  for (const auto& t : truth) {
-    while (j + 1 < refs.size() && refs[j + 1].stamp_ns <= t.stamp_ns) ++j;
-    if (refs.empty() || refs[j].stamp_ns > t.stamp_ns || t.stamp_ns < mission_t0) continue;
-    Sample smp{static_cast<double>(t.stamp_ns - mission_t0) * 1e-9, t.p, refs[j].p, refs[j].phase, t.p, false};
-    // The newest estimate not after the truth sample (same stamp in lockstep).
-    auto e = estimates.upper_bound(t.stamp_ns);
-    if (e != estimates.begin()) {
-      smp.estimate = std::prev(e)->second;
-      smp.has_estimate = true;
-    }
-    samples.push_back(smp);
-  }
+  const std::vector<Sample> samples = join_samples(truth, refs, estimates, mission_t0);
   std::vector<PhaseInfo> info;
   static const char* type_names[] = {"takeoff", "hover", "goto", "waypoints", "land", "circle"};
   for (const auto& it : mission.items()) info.push_back({it.name, type_names[static_cast<int>(it.type)]});
@@ -520,6 +698,76 @@ int main(int argc, char** argv) {
                 station[1], station[2], ground["distance_at_setpoint_loss_m"].get<double>(),
                 ground["max_distance_m"].get<double>(), ground["final_distance_m"].get<double>());
   }
+  // A formation: each vehicle's figures, and how close any two came (truth, all instants).
+  nlohmann::json formation = nlohmann::json::object();
+  std::vector<VehicleTrack> tracks;
+  Separation sep;
+  if (vehicles > 1) {
+    auto figures = [&](const std::string& ns, const std::vector<TruthPoint>& tr, std::vector<RefPoint>& rf,
+                       const std::map<int64_t, std::array<double, 3>>& est, bool crash, bool done) {
+      int64_t t0 = 0;
+      const auto smp = join_samples(tr, rf, est, t0);
+      double e2 = 0, emax = 0;
+      for (const auto& x : smp) {
+        double d2 = 0;
+        for (int k = 0; k < 3; ++k) d2 += (x.position[k] - x.reference[k]) * (x.position[k] - x.reference[k]);
+        e2 += d2;
+        emax = std::max(emax, std::sqrt(d2));
+      }
+      nlohmann::json jp = nlohmann::json::object();
+      for (const auto& p : phase_metrics(smp, info)) jp[p.name] = to_json(p);
+      VehicleTrack vt{ns, {}};
+      for (const auto& t : tr) vt.points.push_back({static_cast<double>(t.stamp_ns - mission_t0) * 1e-9, t.p});
+      tracks.push_back(std::move(vt));
+      return nlohmann::json{{"name", ns},
+                            {"start_m", tr.empty() ? std::array<double, 3>{} : tr.front().p},
+                            {"final_position_m", tr.empty() ? std::array<double, 3>{} : tr.back().p},
+                            {"crashed", crash},
+                            {"mission_complete", done},
+                            {"tracking_rms_m", smp.empty() ? 0.0 : std::sqrt(e2 / static_cast<double>(smp.size()))},
+                            {"tracking_max_m", emax},
+                            {"truth_samples", tr.size()},
+                            {"phases", jp}};
+    };
+    nlohmann::json per = nlohmann::json::array();
+    per.push_back(figures(ns0, truth, refs, estimates, crashed, complete || (have_status && status.mission_complete())));
+    for (auto& w : followers)
+      per.push_back(figures(w->ns, w->truth, w->refs, w->estimates, w->crashed, w->have_status && w->status.mission_complete()));
+    std::vector<const std::vector<TruthPoint>*> all{&truth};
+    for (auto& w : followers) all.push_back(&w->truth);
+    sep = min_separation(all, safety_m);
+    const double sep_t = static_cast<double>(sep.stamp_ns - mission_t0) * 1e-9;
+    std::printf("\n%-8s %14s %16s %10s %10s %s\n", "vehicle", "start y (m)", "final (m)", "rms (cm)", "max (cm)", "");
+    for (const auto& v : per) {
+      const auto fp = v["final_position_m"];
+      std::printf("%-8s %14.2f %5.2f %5.2f %5.2f %10.2f %10.2f %s\n", v["name"].get<std::string>().c_str(),
+                  v["start_m"][1].get<double>(), fp[0].get<double>(), fp[1].get<double>(), fp[2].get<double>(),
+                  v["tracking_rms_m"].get<double>() * 100, v["tracking_max_m"].get<double>() * 100,
+                  v["crashed"].get<bool>() ? "CRASHED" : "");
+    }
+    const std::string pair = sep.a >= 0 ? per[sep.a]["name"].get<std::string>() + "-" + per[sep.b]["name"].get<std::string>() : "";
+    std::printf("minimum separation %.3f m (%s) at t = %.2f s; under the safety distance %.2f m for %.2f s%s\n", sep.min_m,
+                pair.c_str(), sep_t, safety_m, sep.below_s, sep.min_m < safety_m ? "  VIOLATION" : "");
+    nlohmann::json series = nlohmann::json::array();
+    std::vector<std::pair<double, double>> sep_plot;
+    for (const auto& [st, d] : sep.series) {
+      const double ts = static_cast<double>(st - mission_t0) * 1e-9;
+      series.push_back({ts, d});
+      sep_plot.emplace_back(ts, d);
+    }
+    formation = {{"vehicles", per},
+                 {"spacing_m", spacing_m},
+                 {"safety_distance_m", safety_m},
+                 {"min_separation_m", sep.min_m},
+                 {"min_separation_t_s", sep_t},
+                 {"min_separation_pair", pair},
+                 {"below_safety_s", sep.below_s},
+                 {"violation", sep.min_m < safety_m},
+                 {"separation_series", series}};
+    const std::string ftitle = "flight-sitl: " + std::to_string(vehicles) + " vehicles, " + mission.name() + " with " + controller;
+    if (auto e = write_formation_plot(plot_path, tracks, sep_plot, safety_m, ftitle); !e.empty())
+      std::fprintf(stderr, "flight-sitl: %s\n", e.c_str());
+  }
   const bool ok = failure.empty() && (complete || (follow && duration_reached));
   std::array<double, 3> final_position{};
   double max_horizontal = 0.0;  // from where the vehicle stood at the start
@@ -550,7 +798,9 @@ int main(int argc, char** argv) {
                             {"final_position_m", final_position},
                             {"max_horizontal_from_start_m", max_horizontal},
                             {"ground", ground},
-                            {"phases", j_phases}};
+                            {"phases", j_phases},
+                            {"cpu", {{"children_s", cpu_s(ru_children)}, {"self_s", cpu_s(ru_self)}, {"vehicles", vehicles}}}};
+  if (vehicles > 1) summary["formation"] = formation;
   if (!can_if.empty()) {
     summary["motors"] = {{"interface", can_if}, {"feedback_samples", fb_count},
                          {"online_mask_throughout", fb_count > 50 ? fb_online_all : 0u}, {"online_mask_last", fb_last_online},
@@ -566,7 +816,8 @@ int main(int argc, char** argv) {
     if (!f) std::fprintf(stderr, "flight-sitl: cannot write %s\n", json_path.c_str());
   }
   const std::string title = "flight-sitl: " + mission.name() + " with " + controller + (lockstep ? " (lockstep)" : " (real time)");
-  if (auto e = write_flight_plot(plot_path, samples, phases, title); !e.empty()) std::fprintf(stderr, "flight-sitl: %s\n", e.c_str());
+  if (vehicles > 1) std::printf("plot: %s\n", plot_path.c_str());  // drawn with the formation's figures above
+  else if (auto e = write_flight_plot(plot_path, samples, phases, title); !e.empty()) std::fprintf(stderr, "flight-sitl: %s\n", e.c_str());
   else std::printf("plot: %s\n", plot_path.c_str());
   return ok ? 0 : 1;
 }

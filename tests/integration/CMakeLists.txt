@@ -22,3 +22,6 @@ target_compile_definitions(heli_sim_test PRIVATE FLIGHT_SIM="$<TARGET_FILE:fligh
 # The systemd units' UDP-only transport: a flightd restarted after a stop-and-kill hears its peers.
 flight_add_test(dds_transport_test LABEL integration SOURCES dds_transport_test.cpp LIBS flight::dds TIMEOUT 180)
 add_dependencies(dds_transport_test flight-sim flight-mocap flight-estimator flightd flightctl flight_plugin_pid_cascade)
+
+# Vehicle namespaces: stacks in two namespaces on one domain do not hear each other.
+flight_add_test(vehicle_namespace_test LABEL integration SOURCES vehicle_namespace_test.cpp LIBS flight::dds flight::idl TIMEOUT 60)

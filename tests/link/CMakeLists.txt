@@ -9,3 +9,7 @@ flight_add_test(failsafe_flight_test LABEL integration SOURCES failsafe_flight_t
 add_dependencies(failsafe_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade)
 flight_add_test(ground_pattern_test LABEL unit SOURCES ground_pattern_test.cpp LIBS flight_ground_pattern)
 flight_add_test(follow_report_test LABEL unit SOURCES follow_report_test.cpp LIBS flight_sitl_core)
+flight_add_test(formation_report_test LABEL unit SOURCES formation_report_test.cpp LIBS flight_sitl_core)
+flight_add_test(formation_flight_test LABEL integration SOURCES formation_flight_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 900)
+add_dependencies(formation_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_lqr)
+target_compile_definitions(formation_flight_test PRIVATE FORMATION_SLOW_MPS=0.5 FORMATION_FAST_MPS=3.0)

@@ -22,6 +22,20 @@ int domain_id(int configured) {
   return configured;
 }
 
+std::string vehicle_namespace() {
+  const char* env = std::getenv("FLIGHT_VEHICLE");
+  return env ? std::string(env) : std::string();
+}
+
+std::string check_vehicle_name(const std::string& name) {
+  if (name.empty() || name.size() > 32) return "a vehicle name has 1 to 32 characters";
+  if (name[0] == '-') return "a vehicle name does not start with '-'";
+  for (char c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-'))
+      return "a vehicle name is made of letters, digits, '_' and '-' ('" + name + "' is not)";
+  return {};
+}
+
 std::unique_ptr<Participant> Participant::create(int domain, const std::string& name, std::string& err) {
   if (domain < 0 || domain > 232) {
     err = "DDS domain id " + std::to_string(domain) + " is outside 0..232";
@@ -29,8 +43,15 @@ std::unique_ptr<Participant> Participant::create(int domain, const std::string& 
   }
   std::unique_ptr<Participant> p(new Participant());
   p->domain_ = domain;
+  p->vehicle_ = vehicle_namespace();
+  if (!p->vehicle_.empty()) {
+    if (auto e = check_vehicle_name(p->vehicle_); !e.empty()) {
+      err = "FLIGHT_VEHICLE: " + e;
+      return nullptr;
+    }
+  }
   DomainParticipantQos pq = PARTICIPANT_QOS_DEFAULT;
-  pq.name(name);
+  pq.name(p->vehicle_.empty() ? name : p->vehicle_ + "/" + name);
   // FLIGHT_DDS_TRANSPORT=udp: UDPv4 only, without Fast DDS's shared-memory transport. The
   // shared-memory ports of a process that was stopped (SIGSTOP, a debugger, a starved VM) and then
   // killed can leave its peers unable to reach the process that replaces it; UDP has no such

@@ -15,12 +15,17 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "flight/dds/qos.hpp"
+#include "flight/dds/topics.hpp"
 
 namespace flight::dds {
 
 // Domain id: FLIGHT_DOMAIN_ID from the environment when set (so tests side by side never talk
 // to each other), else the configured value.
 int domain_id(int configured);
+
+// The vehicle namespace of this process: FLIGHT_VEHICLE from the environment, or "" (none). See
+// topics.hpp for what it does and why it is a topic prefix.
+std::string vehicle_namespace();
 
 class Participant;
 
@@ -71,15 +76,30 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
 
 class Participant {
  public:
-  // name appears in discovery (e.g. "flightd"). Returns nullptr and fills err on failure.
+  // name appears in discovery (e.g. "flightd"). Returns nullptr and fills err on failure, also
+  // when FLIGHT_VEHICLE is set to something that is not a vehicle name.
   static std::unique_ptr<Participant> create(int domain, const std::string& name, std::string& err);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  // PubSub is the fastddsgen-generated TopicDataType of T.
+  // PubSub is the fastddsgen-generated TopicDataType of T. `topic` is a name of topics.hpp; it
+  // is put in this process's vehicle namespace (FLIGHT_VEHICLE), the one place where that happens.
   template <typename T, typename PubSub>
   std::unique_ptr<Writer<T>> writer(const std::string& topic, QosKind kind, std::string& err) {
+    return writer_in<T, PubSub>(vehicle_, topic, kind, err);
+  }
+  template <typename T, typename PubSub>
+  std::unique_ptr<Reader<T>> reader(const std::string& topic, QosKind kind, typename Reader<T>::Callback cb,
+                                    std::string& err) {
+    return reader_in<T, PubSub>(vehicle_, topic, kind, std::move(cb), err);
+  }
+
+  // The same in the namespace of another vehicle ("" : none), for a process that serves several
+  // (flight-sim's world, flight-sitl, flight-ground relaying one vehicle's state to another).
+  template <typename T, typename PubSub>
+  std::unique_ptr<Writer<T>> writer_in(const std::string& vehicle, const std::string& base, QosKind kind, std::string& err) {
+    const std::string topic = topic::scoped(vehicle, base);
     auto* t = topic_for<PubSub>(topic, err);
     if (!t) return nullptr;
     auto* w = publisher_->create_datawriter(t, writer_qos(kind));
@@ -91,8 +111,9 @@ class Participant {
   }
 
   template <typename T, typename PubSub>
-  std::unique_ptr<Reader<T>> reader(const std::string& topic, QosKind kind,
-                                    typename Reader<T>::Callback cb, std::string& err) {
+  std::unique_ptr<Reader<T>> reader_in(const std::string& vehicle, const std::string& base, QosKind kind,
+                                       typename Reader<T>::Callback cb, std::string& err) {
+    const std::string topic = topic::scoped(vehicle, base);
     auto* t = topic_for<PubSub>(topic, err);
     if (!t) return nullptr;
     std::unique_ptr<Reader<T>> rd(new Reader<T>(std::move(cb)));
@@ -117,6 +138,8 @@ class Participant {
   }
 
   [[nodiscard]] int domain() const { return domain_; }
+  // This process's vehicle namespace ("" : none).
+  [[nodiscard]] const std::string& vehicle() const { return vehicle_; }
   // The DDS-Security identity this participant authenticated as; empty when security is off.
   [[nodiscard]] const std::string& secure_identity() const { return secure_identity_; }
 
@@ -140,6 +163,7 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   int domain_ = 0;
+  std::string vehicle_;
   std::string secure_identity_;
   std::string denied_hint(const char* what) const {
     return secure_identity_.empty() ? std::string()
