@@ -146,7 +146,7 @@ std::string write_formation_plot(const std::string& path, const std::vector<Vehi
     << "<rect width='100%' height='100%' fill='white'/>\n"
     << "<text x='20' y='24' font-size='15'>" << title << "</text>\n";
   for (size_t v = 0; v < vehicles.size(); ++v)
-    f << "<text x='" << 20 + 70 * v << "' y='42' font-size='12' fill='" << colors[v % 10] << "'>" << vehicles[v].name
+    f << "<text x='" << 20 + 110 * v << "' y='42' font-size='12' fill='" << colors[v % 10] << "'>" << vehicles[v].name
       << (v == 0 ? " (master)" : "") << "</text>\n";
   double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9, tmin = 1e18, tmax = -1e18;
   for (const auto& v : vehicles)

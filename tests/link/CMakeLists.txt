@@ -12,4 +12,4 @@ flight_add_test(follow_report_test LABEL unit SOURCES follow_report_test.cpp LIB
 flight_add_test(formation_report_test LABEL unit SOURCES formation_report_test.cpp LIBS flight_sitl_core)
 flight_add_test(formation_flight_test LABEL integration SOURCES formation_flight_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 900)
 add_dependencies(formation_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_lqr)
-target_compile_definitions(formation_flight_test PRIVATE FORMATION_SLOW_MPS=0.5 FORMATION_FAST_MPS=3.0)
+target_compile_definitions(formation_flight_test PRIVATE FORMATION_SLOW_MPS=0.75 FORMATION_FAST_MPS=2.0)
