@@ -54,7 +54,9 @@ void expect_three_flew(const Flight& f) {
   const auto& v = f.summary["formation"]["vehicles"];
   ASSERT_EQ(v.size(), 3u);
   for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(v[i]["name"], "v" + std::to_string(i));
+    std::string name = "v";
+    name += std::to_string(i);
+    EXPECT_EQ(v[i]["name"].get<std::string>(), name);
     EXPECT_FALSE(v[i]["crashed"].get<bool>()) << f.out;
     EXPECT_NEAR(v[i]["start_m"][1].get<double>(), 2.0 * i, 1e-6);
     EXPECT_GT(v[i]["truth_samples"].get<int>(), 1000);

@@ -180,6 +180,33 @@ TEST_F(DdsSecurity, AnAuthenticatedProcessCannotPublishWhatItsPermissionsDoNotGr
   p->close(r);
 }
 
+// make-keys.sh --vehicle: the grants are for the vehicle's namespace (FLIGHT_VEHICLE), so
+// that flightd of vehicle alpha may command alpha's motors and neither another vehicle's nor
+// the un-namespaced ones.
+TEST_F(DdsSecurity, AVehiclesKeysGrantItsOwnNamespaceOnly) {
+  const fs::path alpha = dir_ / "alpha-keys";
+  const auto made = flight::test::run({"bash", FLIGHT_SOURCE_DIR "/deploy/security/make-keys.sh", alpha.string(), "--vehicle", "alpha"},
+                                      (dir_ / "make-keys-alpha.txt").string());
+  ASSERT_EQ(made.code, 0) << made.out;
+  ScopedEnv sec("FLIGHT_DDS_SECURITY", alpha.c_str());
+  ScopedEnv id("FLIGHT_DDS_IDENTITY", "flightd");
+  ScopedEnv veh("FLIGHT_VEHICLE", "alpha");
+  std::string err;
+  auto p = Participant::create(domain(), "flightd", err);
+  ASSERT_TRUE(p) << err;
+  auto own = p->writer<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(flight::dds::topic::actuator_command,
+                                                                             QosKind::command, err);
+  EXPECT_TRUE(own) << err;
+  for (const char* other : {"bravo", ""}) {
+    err.clear();
+    auto w = p->writer_in<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(other, flight::dds::topic::actuator_command,
+                                                                                QosKind::command, err);
+    EXPECT_FALSE(w) << "alpha's flightd may publish '" << other << "' actuator_command";
+    EXPECT_NE(err.find("may not publish"), std::string::npos) << err;
+  }
+  if (own) p->close(own);
+}
+
 TEST_F(DdsSecurity, AStrangerHearsNothingOfASecuredVehicle) {
   std::atomic<int> heard{0};
   std::string err;
