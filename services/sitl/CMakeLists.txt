@@ -3,5 +3,5 @@ target_include_directories(flight_sitl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flight_sitl_core PUBLIC nlohmann_json::nlohmann_json PRIVATE flight_warnings)
 
 add_executable(flight-sitl flight_sitl_main.cpp)
-target_link_libraries(flight-sitl PRIVATE flight_sitl_core flight::link flight::mission flight::model flight::dds flight::idl CLI11::CLI11 flight_warnings)
+target_link_libraries(flight-sitl PRIVATE flight_sitl_core flight::link flight::mission flight::model flight::dds flight::idl CLI11::CLI11 yaml-cpp flight_warnings)
 install(TARGETS flight-sitl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -38,6 +38,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "flight/dds/domain_lease.hpp"
 #include "flight/dds/participant.hpp"
@@ -131,6 +132,27 @@ std::vector<Sample> join_samples(const std::vector<TruthPoint>& truth, std::vect
     samples.push_back(smp);
   }
   return samples;
+}
+
+// A mission's goto positions and waypoints are world positions (take-off, hover, circle and
+// land are relative to where the vehicle stands): a follower flies a copy moved by its offset,
+// so that the formation flies the mission in formation. "" or why the copy was not written.
+std::string write_shifted_mission(const std::string& from, const std::string& to, const std::array<double, 3>& offset) {
+  try {
+    YAML::Node root = YAML::LoadFile(from);
+    for (auto item : root["items"]) {
+      if (item["position_m"])
+        for (int k = 0; k < 3; ++k) item["position_m"][k] = item["position_m"][k].as<double>() + offset[k];
+      if (item["points"])
+        for (auto pt : item["points"])
+          for (int k = 0; k < 3; ++k) pt[k] = pt[k].as<double>() + offset[k];
+    }
+    std::ofstream f(to);
+    f << root << "\n";
+    return f ? std::string() : "cannot write " + to;
+  } catch (const std::exception& e) {
+    return from + ": " + e.what();
+  }
 }
 
 // Replaces the value after `flag` in args (an option given once).
@@ -472,6 +494,14 @@ int main(int argc, char** argv) {
         auto args = procs[i].second;
         const std::string& name = procs[i].first;
         if (name == "flight-mocap") set_arg(args, "--seed", std::to_string(seed + 1000 + 100 * v));
+        if (name == "flightd" && v > 0) {
+          const std::string shifted = (fs::path(run_dir) / ("mission-" + ns + ".yaml")).string();
+          if (auto e = write_shifted_mission(mission_path, shifted, {0.0, v * spacing_m, 0.0}); !e.empty()) {
+            std::cerr << "flight-sitl: " << e << "\n";
+            return 2;
+          }
+          set_arg(args, "--mission", shifted);
+        }
         if (name == "flight-ground") {
           set_arg(args, "--seed", std::to_string(seed + 2000 + 100 * v));
           if (v > 0) {
