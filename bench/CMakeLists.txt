@@ -36,3 +36,12 @@ add_custom_target(bench_compare_plugins
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd bench_plugin_step flight_plugin_pid_cascade
     flight_plugin_lqr flight_plugin_state_feedback_observer flight_plugin_lpf_pid
   USES_TERMINAL COMMENT "the four plugins: hover, 1 m step, 0.5 m circle; step() time")
+# Experiments 4 and 5 (several vehicles): seed 004's formation speed limit, and what a vehicle costs.
+add_custom_target(bench_formation_speed
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/formation_speed.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/formation-speed.svg
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_lqr
+  USES_TERMINAL COMMENT "three vehicles 2 m apart: minimum separation against the master's peak speed")
+add_custom_target(bench_formation_scaling
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/formation_scaling.sh ${PROJECT_BINARY_DIR}
+  DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade
+  USES_TERMINAL COMMENT "1, 3, 6 and 10 vehicles in lockstep: CPU per vehicle, simulated against wall time")
