@@ -14,7 +14,18 @@ namespace {
 void copy_name(char (&dst)[32], const LoadedPlugin* p) {
   std::snprintf(dst, sizeof(dst), "%s", p && p->entry().name ? p->entry().name : "none");
 }
-double tracking_error(const flight_plugin_input& in) {
+// The 2-DOF helicopter's attitude error: pitch (nose up) and yaw from the attitude (yaw about
+// world z, then pitch nose-up: a negative rotation about FLU y) against ref_pitch_rad, ref_yaw_rad.
+double attitude_error(const flight_plugin_input& in) {
+  const double w = in.attitude_q[0], x = in.attitude_q[1], y = in.attitude_q[2], z = in.attitude_q[3];
+  const double pitch = -std::asin(std::clamp(-2.0 * (x * z - w * y), -1.0, 1.0));
+  const double yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+  const double dp = pitch - in.ref_pitch_rad;
+  const double dy = std::remainder(yaw - in.ref_yaw_rad, 2.0 * M_PI);
+  return std::sqrt(dp * dp + dy * dy);
+}
+double tracking_error(const flight_plugin_input& in, bool attitude) {
+  if (attitude) return attitude_error(in);
   const double dx = in.position_m[0] - in.ref_position_m[0], dy = in.position_m[1] - in.ref_position_m[1],
                dz = in.position_m[2] - in.ref_position_m[2];
   return std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -77,9 +88,12 @@ bool ControllerSwitch::usable(int32_t rc, const flight_plugin_output& out, uint3
 
 const char* ControllerSwitch::watch(Watch& w, int32_t rc, const flight_plugin_output& out, double ns) {
   w.step_max_ns = std::max(w.step_max_ns, ns);
-  const bool ok = usable(rc, out, 4);
+  const bool ok = usable(rc, out, policy_.output_count());
   w.bad_output = ok ? 0 : w.bad_output + 1;
-  const bool limits = ok && out.values[0] >= 0.0 && out.values[0] <= policy_.max_thrust_n;
+  const bool limits = ok && (policy_.motor_voltage
+                                 ? std::abs(out.values[0]) <= policy_.max_voltage_v[0] &&
+                                       std::abs(out.values[1]) <= policy_.max_voltage_v[1]
+                                 : out.values[0] >= 0.0 && out.values[0] <= policy_.max_thrust_n);
   w.saturated = (rc == FLIGHT_PLUGIN_SATURATED || (ok && !limits)) ? w.saturated + 1 : 0;
   w.over_budget = ns > policy_.step_budget_s * 1e9 ? w.over_budget + 1 : 0;
   if (w.bad_output >= policy_.max_bad_cycles) return "non-finite or unusable output";
@@ -99,8 +113,9 @@ void ControllerSwitch::take_over(const LoadedPlugin* next, const flight_plugin_i
   const int32_t rc = timed_step(next, in, first, ns);
   // An output in force that is itself unusable (the core holds the last good one, but a caller
   // might not) gives nothing to be continuous with.
-  if (usable(rc, first, 4) && usable(FLIGHT_PLUGIN_OK, applied, 4)) {
-    for (int i = 0; i < 4; ++i) blend_offset_[i] = applied.values[i] - first.values[i];
+  const uint32_t n = policy_.output_count();
+  if (usable(rc, first, n) && usable(FLIGHT_PLUGIN_OK, applied, n)) {
+    for (uint32_t i = 0; i < n; ++i) blend_offset_[i] = applied.values[i] - first.values[i];
     blend_left_ = policy_.blend_cycles;
   } else {
     blend_offset_ = {};
@@ -108,7 +123,7 @@ void ControllerSwitch::take_over(const LoadedPlugin* next, const flight_plugin_i
   }
   out = first;
   if (blend_left_ > 0)
-    for (int i = 0; i < 4; ++i) out.values[i] += blend_offset_[i];
+    for (uint32_t i = 0; i < n; ++i) out.values[i] += blend_offset_[i];
   active_ = next;
   switched_now_ = true;
   current_.switch_ns = now_ns;
@@ -117,7 +132,7 @@ void ControllerSwitch::take_over(const LoadedPlugin* next, const flight_plugin_i
 int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugin_output& applied,
                                flight_plugin_output& out, int64_t now_ns) {
   switched_now_ = false;
-  const double err = tracking_error(in);
+  const double err = tracking_error(in, policy_.motor_voltage);
   if (phase_ == Phase::shadow) {
     if (!shadow_started_) {
       // The candidate starts its shadow run from the state it would have at a switch now, so
@@ -157,9 +172,9 @@ int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugi
   if (!active_) return FLIGHT_PLUGIN_ERROR;
   double ns = 0.0;
   int32_t rc = timed_step(active_, in, out, ns);
-  if (blend_left_ > 0 && usable(rc, out, 4)) {
+  if (blend_left_ > 0 && usable(rc, out, policy_.output_count())) {
     const double w = static_cast<double>(--blend_left_) / std::max(1, policy_.blend_cycles);
-    for (int i = 0; i < 4; ++i) out.values[i] += w * blend_offset_[i];
+    for (uint32_t i = 0; i < policy_.output_count(); ++i) out.values[i] += w * blend_offset_[i];
   }
   if (phase_ == Phase::window) {
     err_window_max_ = std::max(err_window_max_, err);

@@ -17,6 +17,7 @@
 // ros2_control switches controllers with no transfer of state (the robot jerks); here the
 // framework guarantees the first output, whatever the plugin's own handover manages.
 #include <array>
+#include <array>
 #include <cstdint>
 
 #include "flight/plugin_api.h"
@@ -40,6 +41,12 @@ struct SwapPolicy {
   int error_sample_cycles = 100;
   double step_budget_s = 0.0005;    // step() wall time allowed (a share of the loop period)
   double max_thrust_n = 1e9;        // outputs above this (or below 0) are out of limits
+  // The 2-DOF helicopter (FLIGHT_OUTPUT_MOTOR_VOLTAGE): two outputs, each out of limits beyond
+  // +-max_voltage_v; the tracking error is then the attitude error (pitch, yaw) in rad, and
+  // max_error_growth_m is read in rad.
+  bool motor_voltage = false;
+  std::array<double, 2> max_voltage_v{1e9, 1e9};
+  [[nodiscard]] uint32_t output_count() const { return motor_voltage ? 2u : 4u; }
 };
 
 enum class SwapResult : uint8_t { switched, refused, rolled_back };

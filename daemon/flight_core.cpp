@@ -52,7 +52,12 @@ const char* mode_name(Mode m) {
 bool is_failsafe(Mode m) { return m == Mode::failsafe || m == Mode::mocap_hold || m == Mode::failsafe_land; }
 
 FlightCore::FlightCore(const model::VehicleModel& vehicle, const CoreConfig& cfg)
-    : vehicle_(vehicle), mixer_(vehicle), cfg_(cfg) {}
+    : vehicle_(vehicle),
+      // The helicopter has no mixer: its plugin outputs motor voltages (a default multirotor
+      // stands in so that the member is valid, and is never used).
+      mixer_(vehicle.kind == model::VehicleKind::heli2dof ? model::VehicleModel{} : vehicle),
+      cfg_(cfg),
+      heli_(vehicle.kind == model::VehicleKind::heli2dof) {}
 
 void FlightCore::set_plugin(const LoadedPlugin* plugin) {
   switch_.set_initial(plugin);
@@ -223,6 +228,7 @@ void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
 }
 
 void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
+  if (heli_ && heli_command(ev, now_ns)) return;
   switch (ev.kind) {
     case CommandEvent::arm:
     case CommandEvent::start_mission:
@@ -335,6 +341,7 @@ flight_plugin_input FlightCore::make_input(int64_t now_ns, const mission::Refere
   }
   for (int i = 0; i < 4; ++i) in.attitude_q[i] = est_.attitude_q[i];
   in.ref_yaw_rad = ref.yaw_rad;
+  in.ref_pitch_rad = ref.pitch_rad;
   return in;
 }
 
@@ -382,8 +389,9 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
               static_cast<unsigned long long>(counters_.estimate_rejected));
     }
   }
-  if (ground) take_ground(now_ns, *ground);
+  if (ground && !heli_) take_ground(now_ns, *ground);
   const bool est_ok = estimate_ok(now_ns);
+  if (heli_) return heli_cycle(now_ns, est_ok, o);
   if (autostart_ && est_ok && mode_ == Mode::disarmed) {
     CommandEvent start;
     start.kind = CommandEvent::start_mission;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "flight/mission/attitude_steps.hpp"
 #include "flight/mission/mission.hpp"
 #include "flight/model/mixer.hpp"
 #include "flight/model/vehicle_model.hpp"
@@ -50,6 +51,8 @@ struct CommandEvent {
   std::array<double, 3> position_m{};
   double yaw_rad = 0.0;
   const mission::Mission* mission = nullptr;  // owned by the service thread, outlives the loop
+  // start_mission on a 2-DOF helicopter: its pitch/yaw step file instead (same ownership).
+  const mission::AttitudeSteps* attitude_steps = nullptr;
 };
 
 // Checks a position setpoint from outside (flightctl): finite, and inside the flying volume
@@ -122,6 +125,9 @@ class FlightCore {
   void apply(const CommandEvent& ev, int64_t now_ns);
   // Arms and starts this mission at the first cycle with a valid estimate (deterministic in lockstep).
   void set_autostart(const mission::Mission* m) { autostart_ = m; }
+  // The same for a 2-DOF helicopter's pitch/yaw step file.
+  void set_autostart(const mission::AttitudeSteps* s) { autostart_steps_ = s; }
+  [[nodiscard]] bool is_heli() const { return heli_; }
   // One cycle at time now_ns. fresh is the newest estimate if one arrived since the last cycle,
   // ground the newest ground-station setpoint likewise.
   CycleOutput cycle(int64_t now_ns, const Estimate* fresh, const GroundSetpoint* ground = nullptr);
@@ -162,6 +168,14 @@ class FlightCore {
   void to_rotors(const flight_plugin_output& out, int32_t kind, CycleOutput& o) const;
   void idle(CycleOutput& o) const;
   mission::Reference reference(int64_t now_ns) const;
+  // The 2-DOF helicopter (heli_core.cpp): no mixer, voltages passed through within the model's
+  // limits, no ground or landing; a lost input ramps the voltages to 0 V, then disarms.
+  CycleOutput heli_cycle(int64_t now_ns, bool est_ok, CycleOutput& o);
+  bool heli_command(const CommandEvent& ev, int64_t now_ns);
+  mission::Reference heli_reference(int64_t now_ns) const;
+  void heli_ramp_down(int64_t now_ns, Mode mode, const char* why);
+  void to_volts(const flight_plugin_output& out, CycleOutput& o) const;
+  [[nodiscard]] double heli_yaw() const;
 
   model::VehicleModel vehicle_;
   model::Mixer mixer_;
@@ -179,6 +193,11 @@ class FlightCore {
   uint32_t mission_swap_id_ = 1u << 31;  // ids of mission swaps, apart from the manager's
   std::array<double, model::kMaxRotors> prev_rotor_radps_{};
   int32_t output_kind_ = FLIGHT_OUTPUT_THRUST_TORQUE;
+  bool heli_ = false;
+  const mission::AttitudeSteps* steps_ = nullptr;          // the helicopter's step file in flight
+  const mission::AttitudeSteps* autostart_steps_ = nullptr;
+  double hold_pitch_ = 0.0;
+  std::array<double, 2> ramp_from_v_{};                     // voltages when the ramp down began
 
   Mode mode_ = Mode::disarmed;
   Estimate est_;

@@ -183,12 +183,19 @@ int main(int argc, char** argv) {
     return kExitConfig;
   }
   flight::model::VehicleModel vehicle;
-  if (auto err = flight::model::load_vehicle_model(cfg.vehicle_model, vehicle); !err.empty()) {
+  if (auto err = flight::model::load_any_vehicle_model(cfg.vehicle_model, vehicle); !err.empty()) {
     spdlog::error("{}", err);
     return kExitConfig;
   }
+  const bool heli = vehicle.kind == flight::model::VehicleKind::heli2dof;
   flight::mission::Mission autostart_mission;
-  if (!cfg.mission.empty()) {
+  flight::mission::AttitudeSteps autostart_steps;  // a 2-DOF helicopter's "mission"
+  if (!cfg.mission.empty() && heli) {
+    if (auto err = flight::mission::AttitudeSteps::load(cfg.mission, autostart_steps); !err.empty()) {
+      spdlog::error("{} (a heli2dof vehicle flies a pitch/yaw step file)", err);
+      return kExitConfig;
+    }
+  } else if (!cfg.mission.empty()) {
     if (auto err = flight::mission::Mission::load(cfg.mission, autostart_mission); !err.empty()) {
       spdlog::error("{}", err);
       return kExitConfig;
@@ -320,8 +327,13 @@ int main(int argc, char** argv) {
   mc.policy.max_error_growth_m = cfg.swap_max_error_growth_m;
   mc.policy.step_budget_s = cfg.swap_step_budget * period;
   mc.policy.max_thrust_n = vehicle.rotor_count * vehicle.k_thrust * vehicle.rotor_speed_max_radps * vehicle.rotor_speed_max_radps;
+  if (heli) {
+    mc.policy.motor_voltage = true;
+    mc.policy.max_voltage_v = vehicle.heli.voltage_max_v;
+  }
   manager = std::make_unique<PluginManager>(mc, vehicle, loop);
   std::deque<flight::mission::Mission> missions;  // kept alive for the loop: it holds raw pointers
+  std::deque<flight::mission::AttitudeSteps> step_files;  // likewise, for a helicopter
 
   auto estimate_reader = participant->reader<fm::StateEstimate, fm::StateEstimatePubSubType>(
       topic::state_estimate, stream,
@@ -367,7 +379,13 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  if (cfg.autostart) {
+  if (cfg.autostart && heli) {
+    if (cfg.mission.empty()) {
+      spdlog::error("--autostart needs a step file (--mission) for a heli2dof vehicle");
+      return kExitConfig;
+    }
+    loop.set_autostart(&autostart_steps);
+  } else if (cfg.autostart) {
     // The mission's swaps are loaded and vetted before it starts, so that in lockstep each one
     // happens at its item's simulated time whatever the vetting took in wall time.
     if (auto why = manager->prepare_mission(autostart_mission); !why.empty()) {
@@ -459,6 +477,10 @@ int main(int argc, char** argv) {
         break;
       }
       case fm::REQUEST_SETPOINT: {
+        if (heli) {
+          reply(r, false, "setpoint refused: a 2-DOF helicopter takes pitch/yaw references (a step file), not positions");
+          break;
+        }
         const std::array<double, 3> p{r.position_m()[0], r.position_m()[1], r.position_m()[2]};
         if (auto why = check_setpoint(p, r.yaw_rad()); !why.empty()) {
           reply(r, false, why);
@@ -475,6 +497,23 @@ int main(int argc, char** argv) {
         break;
       }
       case fm::REQUEST_MISSION: {
+        if (heli) {
+          flight::mission::AttitudeSteps st;
+          if (auto e = flight::mission::AttitudeSteps::load(r.argument(), st); !e.empty()) {
+            reply(r, false, "mission refused (a heli2dof vehicle flies a pitch/yaw step file): " + e);
+            break;
+          }
+          step_files.push_back(std::move(st));
+          ev.kind = CommandEvent::start_mission;
+          ev.attitude_steps = &step_files.back();
+          if (!loop.push_command(ev)) {
+            reply(r, false, "control loop busy, try again");
+            break;
+          }
+          const auto what = await_event(before.command_reply.seq);
+          reply(r, what.find("started") != std::string::npos, what);
+          break;
+        }
         flight::mission::Mission m;
         if (auto e = flight::mission::Mission::load(r.argument(), m); !e.empty()) {
           reply(r, false, "mission refused: " + e);

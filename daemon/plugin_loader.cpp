@@ -56,7 +56,35 @@ flight_vehicle to_abi(const model::VehicleModel& m) {
   v.rotor_speed_min_radps = m.rotor_speed_min_radps;
   v.rotor_speed_max_radps = m.rotor_speed_max_radps;
   v.layout = m.layout == model::RotorLayout::plus ? 0 : 1;
+  v.vehicle_kind = m.kind == model::VehicleKind::heli2dof ? FLIGHT_VEHICLE_HELI2DOF : FLIGHT_VEHICLE_MULTIROTOR;
+  if (m.kind == model::VehicleKind::heli2dof) {
+    const model::Heli2DofModel& h = m.heli;
+    v.heli_kp1_nm_per_v = h.kp1_nm_per_v;
+    v.heli_kp2_nm_per_v = h.kp2_nm_per_v;
+    v.heli_ky1_nm_per_v = h.ky1_nm_per_v;
+    v.heli_ky2_nm_per_v = h.ky2_nm_per_v;
+    v.heli_bp_nms = h.bp_nms;
+    v.heli_by_nms = h.by_nms;
+    v.heli_jp_kgm2 = h.jp_kgm2;
+    v.heli_jy_kgm2 = h.jy_kgm2;
+    v.heli_arm_m = h.arm_m;
+    for (int i = 0; i < 2; ++i) {
+      v.heli_voltage_max_v[i] = h.voltage_max_v[i];
+      v.heli_pitch_limits_rad[i] = h.pitch_limits_rad[i];
+    }
+  }
   return v;
+}
+
+std::string output_kind_mismatch(int32_t output_kind, const flight_vehicle& v) {
+  const bool heli = FLIGHT_VEHICLE_HAS(&v, vehicle_kind) && v.vehicle_kind == FLIGHT_VEHICLE_HELI2DOF;
+  if (heli && output_kind != FLIGHT_OUTPUT_MOTOR_VOLTAGE)
+    return "outputs rotor commands (a multirotor controller), but the vehicle model is a 2-DOF helicopter "
+           "(kind heli2dof), which takes motor voltages: use a motor-voltage plugin such as heli2dof_lpf_pid";
+  if (!heli && output_kind == FLIGHT_OUTPUT_MOTOR_VOLTAGE)
+    return "outputs motor voltages (a 2-DOF helicopter controller), but the vehicle model is a multirotor, "
+           "which takes rotor commands";
+  return {};
 }
 
 std::string resolve_plugin_path(const std::string& name_or_path, const std::string& plugin_dir) {
@@ -102,6 +130,11 @@ std::unique_ptr<LoadedPlugin> load_plugin(const std::string& path, const PluginP
   }
   if (e.output_kind < FLIGHT_OUTPUT_ROTOR_SPEED || e.output_kind > FLIGHT_OUTPUT_MOTOR_VOLTAGE) {
     err = "plugin '" + path + "' declares an unknown output kind " + std::to_string(e.output_kind);
+    p->entry_ = nullptr;
+    return nullptr;
+  }
+  if (auto why = output_kind_mismatch(e.output_kind, vehicle); !why.empty()) {
+    err = "plugin '" + path + "' (" + (e.name ? e.name : "?") + ") " + why;
     p->entry_ = nullptr;
     return nullptr;
   }

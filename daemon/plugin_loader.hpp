@@ -52,5 +52,9 @@ std::unique_ptr<LoadedPlugin> load_plugin(const std::string& path, const PluginP
                                           double period_s, std::string& err);
 
 flight_vehicle to_abi(const model::VehicleModel& m);
+// Empty when a plugin of this output kind can fly the vehicle, else why not: a 2-DOF helicopter
+// takes motor voltages only, a multirotor anything but. load_plugin refuses a mismatch before
+// create().
+std::string output_kind_mismatch(int32_t output_kind, const flight_vehicle& v);
 
 }  // namespace flight::daemon

@@ -87,8 +87,12 @@ std::unique_ptr<LoadedPlugin> PluginManager::vet_and_load(const std::string& nam
   }
   spdlog::info("vetted {}: {} step() calls, {:.1f} us p99, {:.1f} us max", path, v.steps, v.step_p99_us, v.step_max_us);
   auto p = load_plugin(path, policy, to_abi(vehicle_), params_yaml, cfg_.period_s, why);
-  if (p && p->entry().output_kind != FLIGHT_OUTPUT_THRUST_TORQUE) {
-    why = "plugin '" + path + "' does not output thrust and torques, which flightd swaps between";
+  // Multirotors swap between thrust-torque controllers, the 2-DOF helicopter between motor-voltage
+  // ones (load_plugin has already refused a controller for the other kind of vehicle).
+  const int32_t swappable = vehicle_.kind == model::VehicleKind::heli2dof ? FLIGHT_OUTPUT_MOTOR_VOLTAGE : FLIGHT_OUTPUT_THRUST_TORQUE;
+  if (p && p->entry().output_kind != swappable) {
+    why = "plugin '" + path + "' does not output " + (swappable == FLIGHT_OUTPUT_MOTOR_VOLTAGE ? "motor voltages" : "thrust and torques") +
+          ", which flightd swaps between on this vehicle";
     return nullptr;
   }
   return p;

@@ -37,8 +37,11 @@ int refuse(const std::string& why) {
   return 1;
 }
 
-// Inputs for a plugin vetted before anything has flown: hovering at 1 m, at rest.
+// Inputs for a plugin vetted before anything has flown: hovering at 1 m, at rest (the 2-DOF
+// helicopter: at pitch 0 on its trim voltages).
 std::vector<VetSample> hover_samples(const flight::model::VehicleModel& v, double period_s, int n) {
+  const bool heli = v.kind == flight::model::VehicleKind::heli2dof;
+  const flight::model::Heli2DofInput trim = heli ? flight::model::heli2dof_trim(v.heli, 0.0) : flight::model::Heli2DofInput::Zero();
   std::vector<VetSample> s(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
     auto& in = s[static_cast<size_t>(i)].in;
@@ -50,8 +53,9 @@ std::vector<VetSample> hover_samples(const flight::model::VehicleModel& v, doubl
     in.attitude_q[0] = 1.0;
     auto& out = s[static_cast<size_t>(i)].applied;
     out.struct_size = sizeof(out);
-    out.count = 4;
-    out.values[0] = v.mass_kg * v.gravity_mps2;
+    out.count = heli ? 2 : 4;
+    out.values[0] = heli ? trim[0] : v.mass_kg * v.gravity_mps2;
+    out.values[1] = heli ? trim[1] : 0.0;
   }
   return s;
 }
@@ -80,7 +84,9 @@ int main(int argc, char** argv) {
   setrlimit(RLIMIT_AS, &lim);
 
   flight::model::VehicleModel vehicle;
-  if (auto err = flight::model::load_vehicle_model(model, vehicle); !err.empty()) return refuse(err);
+  if (auto err = flight::model::load_any_vehicle_model(model, vehicle); !err.empty()) return refuse(err);
+  const bool heli = vehicle.kind == flight::model::VehicleKind::heli2dof;
+  const uint32_t outputs = heli ? 2u : 4u;
   std::string params;
   if (!params_file.empty()) {
     std::ifstream f(params_file);
@@ -98,8 +104,9 @@ int main(int argc, char** argv) {
   // The parent has checked the file against its policy; here only the ABI and create() matter.
   auto p = load_plugin(plugin, PluginPolicy{}, to_abi(vehicle), params, period, err);
   if (!p) return refuse(err);
-  if (p->entry().output_kind != FLIGHT_OUTPUT_THRUST_TORQUE)
-    return refuse("output kind " + std::to_string(p->entry().output_kind) + " is not thrust-torque, which flightd swaps between");
+  if (p->entry().output_kind != (heli ? FLIGHT_OUTPUT_MOTOR_VOLTAGE : FLIGHT_OUTPUT_THRUST_TORQUE))
+    return refuse("output kind " + std::to_string(p->entry().output_kind) + " is not " + (heli ? "motor-voltage" : "thrust-torque") +
+                  ", which flightd swaps between on this vehicle");
 
   stage("handover");
   if (p->entry().handover(p->instance(), &samples.front().in, &samples.front().applied) == FLIGHT_PLUGIN_ERROR)
@@ -116,7 +123,8 @@ int main(int argc, char** argv) {
     const int32_t rc = p->step(s.in, out);
     times.push_back(static_cast<double>(flight::rt::monotonic_ns() - t0) * 1e-3);
     if (rc == FLIGHT_PLUGIN_ERROR) return refuse("step() " + std::to_string(i + 1) + " returned an error");
-    if (out.count != 4) return refuse("step() " + std::to_string(i + 1) + " gave " + std::to_string(out.count) + " values, not 4");
+    if (out.count != outputs)
+      return refuse("step() " + std::to_string(i + 1) + " gave " + std::to_string(out.count) + " values, not " + std::to_string(outputs));
     for (uint32_t k = 0; k < out.count; ++k)
       if (!std::isfinite(out.values[k])) return refuse("step() " + std::to_string(i + 1) + " gave a non-finite output");
     // Saturation is not judged here: the inputs are replayed open loop (the vehicle does not

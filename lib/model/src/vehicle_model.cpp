@@ -249,6 +249,33 @@ std::string load_vehicle_model(const std::string& path, VehicleModel& out) {
   return err.empty() ? err : path + ": " + err;
 }
 
+std::string model_file_kind(const std::string& path) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    if (!root.IsMap()) return "";
+    if (!root["kind"]) return "multirotor";
+    return root["kind"].as<std::string>();
+  } catch (const YAML::Exception&) {
+    return "";
+  }
+}
+
+std::string load_any_vehicle_model(const std::string& path, VehicleModel& out) {
+  if (model_file_kind(path) != "heli2dof") return load_vehicle_model(path, out);
+  Heli2DofModel h;
+  if (auto err = load_heli2dof_model(path, h); !err.empty()) return err;
+  VehicleModel m;
+  m.kind = VehicleKind::heli2dof;
+  m.heli = h;
+  m.name = h.name;
+  m.description = h.description;
+  m.mass_kg = h.mass_kg;
+  m.gravity_mps2 = h.gravity_mps2;
+  m.rotor_count = 2;  // two motors, driven by voltage
+  out = m;
+  return {};
+}
+
 std::string validate(const VehicleModel& m) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(m.mass_kg)) return "mass_kg must be positive";

@@ -60,7 +60,7 @@ template <typename C>
 flight_plugin_instance* create(const flight_vehicle* v, const char* params, double period, char* error,
                                size_t error_size) {
   try {
-    if (!v || v->struct_size < sizeof(flight_vehicle)) throw std::invalid_argument("vehicle description too old");
+    if (!v || v->struct_size < FLIGHT_VEHICLE_SIZE_1_0) throw std::invalid_argument("vehicle description too old");
     if (!(period > 0.0)) throw std::invalid_argument("loop period must be positive");
     YAML::Node node = (params && *params) ? YAML::Load(params) : YAML::Node();
     if (node && !node.IsNull() && !node.IsMap()) throw std::invalid_argument("params must be a YAML mapping");

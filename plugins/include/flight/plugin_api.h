@@ -1,4 +1,4 @@
-/* flightd controller plugin ABI, version 1.0.
+/* flightd controller plugin ABI, version 1.1.
  *
  * A plugin is a shared library that exports one const object, `flight_plugin_entry`, whose first
  * three fields are abi_major, abi_minor and struct_size. The host reads those first and refuses
@@ -12,7 +12,15 @@
  *             time. Report failure through the return code, never by blocking or exiting.
  *
  * All numbers are SI. Frames: world ENU (z up), body FLU. Quaternions are (w, x, y, z), body to
- * world. The ABI is C so that a plugin built by another compiler (or in C) loads the same way. */
+ * world. The ABI is C so that a plugin built by another compiler (or in C) loads the same way.
+ *
+ * History.
+ *   1.0  the multirotor ABI.
+ *   1.1  the 2-DOF helicopter of seed 002: flight_vehicle gains vehicle_kind and the helicopter's
+ *        model (appended after `layout`), flight_plugin_input gains ref_pitch_rad (appended after
+ *        ref_yaw_rad). A 1.0 plugin loads unchanged: it reads no field past its own struct sizes.
+ *        A plugin that reads an appended field checks the struct_size it is handed first
+ *        (FLIGHT_VEHICLE_HAS / FLIGHT_INPUT_HAS below). */
 #ifndef FLIGHT_PLUGIN_API_H
 #define FLIGHT_PLUGIN_API_H
 
@@ -24,7 +32,7 @@ extern "C" {
 #endif
 
 #define FLIGHT_PLUGIN_ABI_MAJOR 1
-#define FLIGHT_PLUGIN_ABI_MINOR 0
+#define FLIGHT_PLUGIN_ABI_MINOR 1
 #define FLIGHT_PLUGIN_ENTRY_SYMBOL "flight_plugin_entry"
 #define FLIGHT_PLUGIN_MAX_OUTPUTS 8
 
@@ -38,7 +46,7 @@ typedef enum flight_output_kind {
   FLIGHT_OUTPUT_ROTOR_SPEED = 0,         /* rotor speeds, rad/s, one per rotor */
   FLIGHT_OUTPUT_ROTOR_SPEED_SQUARED = 1, /* rotor speeds squared, rad^2/s^2 */
   FLIGHT_OUTPUT_THRUST_TORQUE = 2,       /* [collective thrust N, torque x, y, z N m], mixed by the host */
-  FLIGHT_OUTPUT_MOTOR_VOLTAGE = 3        /* motor voltages, V (2-DOF helicopter) */
+  FLIGHT_OUTPUT_MOTOR_VOLTAGE = 3        /* motor voltages [Vp, Vy], V (2-DOF helicopter), clamped by the host */
 } flight_output_kind;
 
 /* The vehicle model the plugin designs its gains from (a file in deploy/models). */
@@ -55,7 +63,37 @@ typedef struct flight_vehicle {
   double rotor_speed_min_radps;
   double rotor_speed_max_radps;
   int32_t layout;               /* 0: plus, 1: x */
+  /* ABI 1.1 (check struct_size before reading these: FLIGHT_VEHICLE_HAS(v, heli_pitch_limits_rad)) */
+  int32_t vehicle_kind;         /* flight_vehicle_kind; a 1.0 host sends only multirotors */
+  /* The 2-DOF helicopter (vehicle_kind FLIGHT_VEHICLE_HELI2DOF; zero otherwise), seed 002 eq. 1-4
+   * and Table I: (Jp + m l^2) pitch'' = Kp1 Vp + Kp2 Vy - Bp pitch' - m g l cos(pitch) - ...,
+   * (Jy + m l^2 cos^2 pitch) yaw'' = Ky1 Vp + Ky2 Vy - By yaw' + ...; mass_kg and gravity_mps2
+   * above are m and g. Pitch is nose-up about the pivot, yaw about world z. */
+  double heli_kp1_nm_per_v;     /* pitch torque per pitch-motor volt */
+  double heli_kp2_nm_per_v;     /* pitch torque per yaw-motor volt */
+  double heli_ky1_nm_per_v;     /* yaw torque per pitch-motor volt */
+  double heli_ky2_nm_per_v;     /* yaw torque per yaw-motor volt */
+  double heli_bp_nms;           /* pitch viscous damping */
+  double heli_by_nms;           /* yaw viscous damping */
+  double heli_jp_kgm2;
+  double heli_jy_kgm2;
+  double heli_arm_m;            /* l: pivot to centre of mass */
+  double heli_voltage_max_v[2]; /* amplifier limits of Vp, Vy: outputs are clamped to +-these */
+  double heli_pitch_limits_rad[2];
 } flight_vehicle;
+
+typedef enum flight_vehicle_kind {
+  FLIGHT_VEHICLE_MULTIROTOR = 0,
+  FLIGHT_VEHICLE_HELI2DOF = 1   /* flies FLIGHT_OUTPUT_MOTOR_VOLTAGE controllers only */
+} flight_vehicle_kind;
+
+/* Whether a struct handed over by the host carries `field` (appended in a later minor version). */
+#define FLIGHT_VEHICLE_HAS(v, field) \
+  ((v)->struct_size >= offsetof(flight_vehicle, field) + sizeof(((const flight_vehicle*)0)->field))
+#define FLIGHT_INPUT_HAS(in, field) \
+  ((in)->struct_size >= offsetof(flight_plugin_input, field) + sizeof(((const flight_plugin_input*)0)->field))
+/* The sizes of ABI 1.0's structs: what a 1.0 host hands a plugin. */
+#define FLIGHT_VEHICLE_SIZE_1_0 (offsetof(flight_vehicle, layout) + sizeof(int32_t))
 
 /* Estimated state and reference for one cycle. */
 typedef struct flight_plugin_input {
@@ -71,7 +109,12 @@ typedef struct flight_plugin_input {
   double ref_velocity_mps[3];
   double ref_acceleration_mps2[3];
   double ref_yaw_rad;
+  /* ABI 1.1: the pitch reference of a 2-DOF helicopter (nose up, rad; 0 for multirotors). Read it
+   * only when FLIGHT_INPUT_HAS(in, ref_pitch_rad). The helicopter's yaw reference is ref_yaw_rad. */
+  double ref_pitch_rad;
 } flight_plugin_input;
+
+#define FLIGHT_INPUT_SIZE_1_0 (offsetof(flight_plugin_input, ref_yaw_rad) + sizeof(double))
 
 #define FLIGHT_INPUT_ARMED 1u
 #define FLIGHT_INPUT_ON_GROUND 2u   /* integrators should not wind up */

@@ -45,6 +45,7 @@ class AttitudeSteps {
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] double duration_s() const { return duration_s_; }
   [[nodiscard]] const std::vector<AttitudeStep>& steps() const { return steps_; }
+  [[nodiscard]] const std::vector<TorquePulse>& pulses() const { return pulses_; }
 
  private:
   std::string name_;

@@ -50,6 +50,7 @@ struct Reference {
   std::array<double, 3> velocity_mps{};
   std::array<double, 3> acceleration_mps2{};
   double yaw_rad = 0.0;
+  double pitch_rad = 0.0;  // the 2-DOF helicopter's pitch reference (nose up); 0 for multirotors
   int phase = -1;       // index of the item, -1 before/after
   bool landing = false; // the land item is active: the daemon disarms on touch-down
   bool finished = false;

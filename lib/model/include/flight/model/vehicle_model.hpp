@@ -12,12 +12,18 @@
 #include <string>
 #include <Eigen/Core>
 #include "flight/model/effects.hpp"
+#include "flight/model/heli2dof.hpp"
 
 namespace flight::model {
 
 inline constexpr int kMaxRotors = 8;
 
 enum class RotorLayout { plus, x };
+
+// What flies: a multirotor (the fields below), or seed 002's 2-DOF helicopter on its stand
+// (`kind: heli2dof` in the model file; VehicleModel::heli then holds it, and the multirotor
+// fields keep their defaults except name, mass, gravity and rotor_count = 2 motors).
+enum class VehicleKind { multirotor, heli2dof };
 
 struct VehicleModel {
   std::string name = "quadrotor";
@@ -36,6 +42,8 @@ struct VehicleModel {
   // Physics beyond the nominal model, all off by default (effects.hpp). The simulator applies them;
   // the controllers' design reads the nominal part only.
   ModelEffects effects;
+  VehicleKind kind = VehicleKind::multirotor;
+  Heli2DofModel heli;  // kind == heli2dof only
 
   // Rotor speed that holds the vehicle still: w = sqrt(m g / (n k_th)) (seed 001 eq. 9).
   [[nodiscard]] double hover_rotor_speed() const;
@@ -49,6 +57,12 @@ struct VehicleModel {
 [[nodiscard]] std::string parse_vehicle_model(const std::string& yaml_text, VehicleModel& out);
 // The model as a model file (every key, effects included) that parse_vehicle_model reads back.
 [[nodiscard]] std::string format_vehicle_model(const VehicleModel& m);
+// Reads either kind of model file (`kind: heli2dof` or none): for the processes that fly both,
+// flightd and flight-plugin-vet. load_vehicle_model stays multirotor-only, so that a tool that
+// cannot fly a helicopter refuses its file.
+[[nodiscard]] std::string load_any_vehicle_model(const std::string& path, VehicleModel& out);
+// The model-file kind of a file: "heli2dof", "multirotor" (no `kind:` key), or "" if unreadable.
+[[nodiscard]] std::string model_file_kind(const std::string& path);
 // Checks physical plausibility (positive mass, inertia, coefficients, speed limits that can hover).
 [[nodiscard]] std::string validate(const VehicleModel& m);
 
