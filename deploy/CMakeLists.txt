@@ -6,7 +6,7 @@ install(FILES
   etc/flight-recorder.env etc/flight-motors.env
   DESTINATION ${FLIGHT_ETC_DIR})
 install(FILES models/quadrotor.yaml models/heli2dof.yaml DESTINATION ${FLIGHT_ETC_DIR}/models)
-install(FILES missions/default.yaml missions/hover_long.yaml DESTINATION ${FLIGHT_ETC_DIR}/missions)
+install(FILES missions/default.yaml missions/hover_long.yaml missions/heli2dof_steps.yaml DESTINATION ${FLIGHT_ETC_DIR}/missions)
 install(FILES network/80-flight-can0.network DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
 # DDS-Security keys for this vehicle (README, "DDS-Security"): flight-make-keys /etc/flight/security.
 install(PROGRAMS security/make-keys.sh DESTINATION sbin RENAME flight-make-keys)
@@ -14,7 +14,7 @@ install(PROGRAMS security/make-keys.sh DESTINATION sbin RENAME flight-make-keys)
 # dpkg keeps an operator's edits to these across upgrades only if it knows them as conffiles.
 set(conffiles
   flightd.yaml flight.env flight-sim.env flight-mocap.env flight-estimator.env flight-recorder.env
-  flight-motors.env models/quadrotor.yaml models/heli2dof.yaml missions/default.yaml missions/hover_long.yaml)
+  flight-motors.env models/quadrotor.yaml models/heli2dof.yaml missions/default.yaml missions/hover_long.yaml missions/heli2dof_steps.yaml)
 list(TRANSFORM conffiles PREPEND "${FLIGHT_ETC_DIR}/")
 list(JOIN conffiles "\n" conffiles_text)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/debian/conffiles "${conffiles_text}\n")

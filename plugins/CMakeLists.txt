@@ -20,4 +20,4 @@ function(flight_add_plugin name)
 endfunction()
 
 add_subdirectory(pid_cascade)
-flight_add_subdirectories_if_present(lqr state_feedback_observer lpf_pid)
+flight_add_subdirectories_if_present(lqr state_feedback_observer lpf_pid heli2dof_lpf_pid)

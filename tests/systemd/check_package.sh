@@ -19,7 +19,7 @@ need() {
   if [ -n "${2:-}" ] && [ "$(awk '{print $2}' <<< "$line")" != "$2" ]; then echo "/$1 is owned by $(awk '{print $2}' <<< "$line"), not $2"; status=1; fi
 }
 for b in flightd flightctl flight-estimator flight-mocap flight-sim flight-recorder flight-motors; do need "usr/bin/$b" root/root; done
-for p in pid_cascade lqr state_feedback_observer lpf_pid; do need "usr/lib/flight/plugins/$p.so" root/root; done
+for p in pid_cascade lqr state_feedback_observer lpf_pid heli2dof_lpf_pid; do need "usr/lib/flight/plugins/$p.so" root/root; done
 need usr/lib/flight/plugins root/root
 need usr/sbin/flight-make-keys root/root
 for u in flightd flight-estimator flight-mocap flight-sim flight-recorder flight-motors; do need "usr/lib/systemd/system/$u.service"; done
