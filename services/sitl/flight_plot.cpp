@@ -1,4 +1,5 @@
 #include "flight_plot.hpp"
+#include "heli_metrics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -129,6 +130,50 @@ std::string write_flight_plot(const std::string& path, const std::vector<Sample>
     line << p.name << " : " << p.rms_m * 100 << " / " << p.max_m * 100;
     if (p.is_step) line << "   " << p.overshoot_pct << " %   " << p.settling_s << " s";
     f << "<text x='20' y='" << y << "' font-size='12'>" << line.str() << "</text>\n";
+  }
+  f << "</svg>\n";
+  return f ? std::string() : "error writing plot '" + path + "'";
+}
+
+std::string write_attitude_plot(const std::string& path, const std::vector<AttitudeSample>& samples,
+                                const std::vector<AxisStepMetrics>& steps, const std::string& title) {
+  std::ofstream f(path);
+  if (!f) return "cannot write plot '" + path + "'";
+  const double W = 900, H = 560;
+  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n"
+    << "<text x='20' y='24' font-size='15'>" << title << "</text>\n"
+    << "<text x='20' y='42' font-size='11' fill='#555'>solid: flown (truth)   dashed: the step file's reference</text>\n";
+  if (samples.empty()) return {};
+  const double tmin = samples.front().t_s, tmax = samples.back().t_s;
+  const char* names[2] = {"pitch (rad)", "yaw (rad)"};
+  const char* colors[2] = {"#1f77b4", "#d62728"};
+  for (int k = 0; k < 2; ++k) {
+    double lo = 1e9, hi = -1e9;
+    std::vector<std::pair<double, double>> a, r;
+    for (const auto& s : samples) {
+      const double y = k == 0 ? s.pitch : s.yaw, ref = k == 0 ? s.ref_pitch : s.ref_yaw;
+      lo = std::min({lo, y, ref});
+      hi = std::max({hi, y, ref});
+      a.emplace_back(s.t_s, y);
+      r.emplace_back(s.t_s, ref);
+    }
+    range(lo, hi);
+    Box b{80, 70 + k * 230.0, 780, 180, tmin, tmax, lo, hi};
+    f << axes(b, k == 1 ? "t (s)" : "", names[k]);
+    for (const auto& m : steps) {
+      f << "<line x1='" << b.px(m.t_s) << "' x2='" << b.px(m.t_s) << "' y1='" << b.y << "' y2='" << b.y + b.h
+        << "' stroke='#bbb' stroke-dasharray='2,2'/>\n";
+      if ((m.axis == "pitch") == (k == 0)) {
+        std::ostringstream label;
+        label.setf(std::ios::fixed);
+        label.precision(1);
+        label << m.name << ": " << m.overshoot_pct << " %, settling " << m.settling_s << " s";
+        f << "<text x='" << b.px(m.t_s) + 3 << "' y='" << b.y + 11 << "' font-size='10' fill='#666'>" << label.str()
+          << "</text>\n";
+      }
+    }
+    f << polyline(b, r, "#999", true) << polyline(b, a, colors[k], false);
   }
   f << "</svg>\n";
   return f ? std::string() : "error writing plot '" + path + "'";

@@ -42,6 +42,7 @@
 #include "flight_metrics.hpp"
 #include "flight_plot.hpp"
 #include "follow_report.hpp"
+#include "heli_flight.hpp"
 #include "process_group.hpp"
 
 namespace fm = flight::msg;
@@ -141,6 +142,42 @@ int main(int argc, char** argv) {
   app.add_option("--record-compression", record_compression, "with --record: zstd (flight-recorder's default), lz4 or none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}));
   CLI11_PARSE(app, argc, argv);
+
+  if (flight::model::model_file_kind(model) == "heli2dof") {
+    // Seed 002's 2-DOF helicopter: a pitch/yaw step file through every process (heli_flight.hpp).
+    HeliFlightOptions h;
+    h.bin_dir = self_dir().string();
+    h.model = model;
+    h.steps_path = app.count("--mission") ? mission_path : (data / "missions/heli2dof_steps.yaml").string();
+    h.controller = app.count("--controller") ? controller : "heli2dof_lpf_pid";
+    h.config = config;
+    h.params = params;
+    h.plugin_dir = plugin_dir;
+    h.json_path = json_path;
+    h.lockstep = lockstep;
+    h.quiet = quiet;
+    h.seed = seed;
+    h.rate = rate;
+    h.mocap_noise = mocap_noise;
+    h.mocap_latency = mocap_latency;
+    h.timeout_s = timeout_s;
+    for (const char* unsupported : {"--follow", "--can", "--record", "--mocap-link", "--duration"})
+      if (app.count(unsupported)) {
+        std::cerr << "flight-sitl: " << unsupported << " is not available for a heli2dof model\n";
+        return 2;
+      }
+    h.run_dir = run_dir.empty() ? "/tmp/flight-sitl-" + std::to_string(getpid()) : run_dir;
+    fs::create_directories(h.run_dir);
+    h.plot_path = plot_path.empty() ? (fs::path(h.run_dir) / "flight.svg").string() : plot_path;
+    flight::dds::DomainLease lease(10, 39);
+    h.domain = domain >= 0 ? domain : flight::dds::domain_id(lease.domain());
+    if (h.domain < 0) {
+      std::cerr << "flight-sitl: every DDS domain id of 10..39 is in use on this host; pass --domain\n";
+      return 4;
+    }
+    setenv("FLIGHT_DOMAIN_ID", std::to_string(h.domain).c_str(), 1);
+    return fly_heli(h);
+  }
 
   flight::mission::Mission mission;
   if (auto err = flight::mission::Mission::load(mission_path, mission); !err.empty()) {

@@ -1,0 +1,25 @@
+#pragma once
+// flight-sitl for the 2-DOF helicopter of seed 002 (a model file of kind heli2dof): flight-sim
+// --plant heli2dof (with the step file's torque pulses), flight-mocap, flight-estimator and
+// flightd with a motor-voltage plugin fly a pitch/yaw step file, in lockstep or real time; then
+// the per-step figures (heli_metrics.hpp) are printed, written to --json and drawn (--plot).
+#include <cstdint>
+#include <string>
+
+namespace flight::sitl {
+
+struct HeliFlightOptions {
+  std::string bin_dir;      // where flight-sim, flightd ... are
+  std::string model, steps_path, config, controller, params, plugin_dir;
+  std::string json_path, plot_path, run_dir;
+  bool lockstep = false, quiet = false;
+  uint64_t seed = 1;
+  int domain = 0;
+  double rate = 500, mocap_noise = 0.001, mocap_latency = 0.005, timeout_s = 600;
+};
+
+// Returns flight-sitl's exit code: 0 when the step file was flown to its end, 1 when the flight
+// failed, 2 for bad input, 3 when a process could not start, 4 for DDS.
+int fly_heli(const HeliFlightOptions& o);
+
+}  // namespace flight::sitl
