@@ -46,3 +46,13 @@ target_compile_definitions(fault_controller_switch_test PRIVATE
   FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
   FLIGHT_LQR_SO="${FLIGHT_PLUGIN_BUILD_DIR}/lqr.so")
 add_dependencies(fault_controller_switch_test flight_fault_plugins flight_plugin_pid_cascade flight_plugin_lqr)
+
+# The 2-DOF helicopter as a flightd vehicle (daemon/heli_core.cpp) and the plugin ABI 1.1.
+flight_add_test(heli_core_test LABEL faults
+  SOURCES heli_core_test.cpp
+  LIBS flight_daemon_core flight::model flight::mission)
+target_compile_definitions(heli_core_test PRIVATE
+  FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"
+  FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
+  FLIGHT_HELI_LPF_PID_SO="${FLIGHT_PLUGIN_BUILD_DIR}/heli2dof_lpf_pid.so")
+add_dependencies(heli_core_test flight_fault_plugins flight_plugin_pid_cascade flight_plugin_heli2dof_lpf_pid)

@@ -26,3 +26,11 @@ target_compile_definitions(swap_faults_test PRIVATE FLIGHT_BIN_DIR="${CMAKE_RUNT
   FLIGHT_PLUGIN_DIR="${FLIGHT_PLUGIN_BUILD_DIR}" FLIGHT_FAULT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/faults/plugins")
 add_dependencies(swap_faults_test flightctl flight-sim flight-mocap flight-estimator flightd flight-plugin-vet
   flight_plugin_pid_cascade flight_plugin_lqr flight_fault_plugins)
+
+# Seed 002's 2-DOF helicopter through every process (deploy/missions/heli2dof_steps.yaml).
+flight_add_test(heli_flight_test LABEL integration SOURCES heli_flight_test.cpp
+  LIBS nlohmann_json::nlohmann_json TIMEOUT 600 RUN_SERIAL)
+target_compile_definitions(heli_flight_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>"
+  FLIGHT_PLUGIN_BUILD_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
+add_dependencies(heli_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-plugin-vet
+  flight_plugin_pid_cascade flight_plugin_heli2dof_lpf_pid)

@@ -33,3 +33,8 @@ foreach(mode segv_create segv_step hang nan_later drift alloc_bomb)
     FAULT_INNER_PLUGIN="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so")
   add_dependencies(flight_fault_plugin_${mode} flight_plugin_pid_cascade)
 endforeach()
+
+# The 2-DOF helicopter's fixtures: fixed motor voltages (NaN on request), and a plugin built
+# against ABI 1.0's structs, which a 1.1 host must still load.
+flight_add_fault_plugin(heli_volts SOURCES heli_volts.c)
+flight_add_fault_plugin(abi_1_0 SOURCES abi_1_0.c)
