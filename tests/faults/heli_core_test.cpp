@@ -11,6 +11,8 @@
 #include <ostream>
 #include <string>
 
+#include <Eigen/Geometry>
+
 #include "../faults/plugins/abi_1_0.h"
 #include "fault_util.hpp"
 #include "flight/mission/attitude_steps.hpp"
@@ -123,7 +125,7 @@ TEST_F(HeliCore, ClampsVoltagesToTheModelsLimits) {
 }
 
 TEST_F(HeliCore, NonFiniteOutputNeverReachesTheMotorsThenRampsDownAndDisarms) {
-  start(kHeliVolts, "10 4 20");  // NaN from the 20th step() on
+  start(kHeliVolts, "10 4 19");  // NaN from the 19th step() on
   CycleOutput o;
   for (int i = 0; i < 18; ++i) o = step();
   ASSERT_DOUBLE_EQ(o.rotor_speed_radps[0], 10.0);
@@ -296,7 +298,9 @@ TEST(Heli2DofLpfPidPlugin, HoldsTrimAtRestAndHandsOverExactly) {
   for (int i = 0; i < 4; ++i) in.attitude_q[i] = m.attitude_q[static_cast<size_t>(i)];
   in.angular_velocity_radps[1] = -0.2;  // pitch rising at 0.2 rad/s
   in.angular_velocity_radps[2] = 0.1;
-  in.ref_pitch_rad = 0.2;
+  // Close to its references, so that the integrals needed stay inside their limits (10 V).
+  in.ref_pitch_rad = 0.12;
+  in.ref_yaw_rad = 0.48;
   flight_plugin_output applied{};
   applied.struct_size = sizeof(applied);
   applied.count = 2;
