@@ -11,6 +11,9 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
+#include "flight/mission/attitude_steps.hpp"
 #include "flight/mission/mission.hpp"
 #include "flight_core.hpp"
 #include "plugin_loader.hpp"
@@ -57,7 +60,11 @@ std::vector<std::string> plugins_in_build() {
 }
 
 long allocations_over_mission(const std::string& path, double period_s, std::string& failure) {
+  // The 2-DOF helicopter's plugins (heli*.so) fly its model and step file instead.
+  const bool heli = std::filesystem::path(path).filename().string().rfind("heli", 0) == 0;
   flight::model::VehicleModel vehicle;
+  if (heli) failure = flight::model::load_any_vehicle_model(FLIGHT_SOURCE_DIR "/deploy/models/heli2dof.yaml", vehicle);
+  if (!failure.empty()) return -1;
   std::string err;
   auto plugin = load_plugin(path, PluginPolicy{}, to_abi(vehicle), "", period_s, err);
   if (!plugin) {
@@ -65,7 +72,9 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
     return -1;
   }
   flight::mission::Mission mission;
-  failure = flight::mission::Mission::load(FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml", mission);
+  flight::mission::AttitudeSteps steps;
+  failure = heli ? flight::mission::AttitudeSteps::load(FLIGHT_SOURCE_DIR "/deploy/missions/heli2dof_steps.yaml", steps)
+                 : flight::mission::Mission::load(FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml", mission);
   if (!failure.empty()) return -1;
   // A second instance swapped in mid-flight: its shadow run, handover (called on the RT thread
   // at the switch) and the watched window must not allocate either.
@@ -76,7 +85,8 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
   }
   FlightCore core(vehicle, CoreConfig{});
   core.set_plugin(plugin.get());
-  core.set_autostart(&mission);
+  if (heli) core.set_autostart(&steps);
+  else core.set_autostart(&mission);
   Estimate e;
   e.flags = kEstimateValid;
   const auto period = static_cast<int64_t>(period_s * 1e9);
@@ -91,6 +101,8 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
       policy.shadow_cycles = static_cast<int>(0.5 / period_s);
       policy.blend_cycles = static_cast<int>(0.2 / period_s);
       policy.window_cycles = static_cast<int>(3.0 / period_s);
+      policy.motor_voltage = heli;
+      policy.max_voltage_v = vehicle.heli.voltage_max_v;
       core.controller_switch().offer(candidate.get(), policy, 1);
     }
     g_allocations = 0;
@@ -100,6 +112,11 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
     total += g_allocations;
     // A vehicle that follows the reference exactly, so every phase of the mission runs.
     e.position_m = o.reference.position_m;
+    if (heli) {
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(o.reference.yaw_rad, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(-o.reference.pitch_rad, Eigen::Vector3d::UnitY()));
+      e.attitude_q = {q.w(), q.x(), q.y(), q.z()};
+    }
   }
   if (!core.mission_complete()) failure = std::string("mission not complete: ") + core.last_event().text;
   if (core.plugin() != candidate.get()) failure = "the swap to a second instance did not happen";
@@ -121,8 +138,8 @@ TEST(PluginCycleNoAlloc, CounterSeesAnAllocation) {
 
 TEST(PluginCycleNoAlloc, EveryPluginInTheBuild) {
   const auto plugins = plugins_in_build();
-  // The four of this tree at least: a plugin missing from the directory would pass silently.
-  ASSERT_GE(plugins.size(), 4u);
+  // The five of this tree at least: a plugin missing from the directory would pass silently.
+  ASSERT_GE(plugins.size(), 5u);
   for (const auto& path : plugins) {
     for (double period : {0.002, 0.035}) {
       std::string failure;

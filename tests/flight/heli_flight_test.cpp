@@ -113,7 +113,7 @@ TEST_F(HeliFlight, TorquePulseIsRejected) {
 }
 
 TEST(HeliFlightRefusal, QuadrotorPluginOnTheHeliModelFailsWithAClearMessage) {
-  const FlightRun r = fly("mismatch", {"--controller", FLIGHT_PLUGIN_BUILD_DIR "/pid_cascade.so", "--timeout", "60"});
+  const FlightRun r = fly("mismatch", {"--controller", FLIGHT_PLUGIN_BUILD_DIR "/pid_cascade.so"});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("flightd exited"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("outputs rotor commands (a multirotor controller), but the vehicle model is a 2-DOF helicopter"),
