@@ -35,8 +35,10 @@ flight_add_test(fault_plugin_vetting_test LABEL faults
 target_compile_definitions(fault_plugin_vetting_test PRIVATE
   FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"
   FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
-  FLIGHT_PLUGIN_VET_BIN="$<TARGET_FILE:flight-plugin-vet>")
-add_dependencies(fault_plugin_vetting_test flight_fault_plugins flight_plugin_pid_cascade flight-plugin-vet)
+  FLIGHT_PLUGIN_VET_BIN="$<TARGET_FILE:flight-plugin-vet>"
+  FLIGHT_HELI_LPF_PID_SO="${FLIGHT_PLUGIN_BUILD_DIR}/heli2dof_lpf_pid.so")
+add_dependencies(fault_plugin_vetting_test flight_fault_plugins flight_plugin_pid_cascade flight-plugin-vet
+  flight_plugin_heli2dof_lpf_pid)
 
 flight_add_test(fault_controller_switch_test LABEL faults
   SOURCES controller_switch_test.cpp

@@ -95,3 +95,21 @@ TEST(PluginVetting, LateFaultsPassVetting) {
   EXPECT_TRUE(vet(FLIGHT_FAULT_PLUGIN_DIR "/nan_later.so").ok);
   EXPECT_TRUE(vet(FLIGHT_FAULT_PLUGIN_DIR "/drift.so").ok);
 }
+
+// The 2-DOF helicopter: its motor-voltage plugin is vetted on its model (hovering at pitch 0 on
+// the trim voltages when nothing has flown yet), a multirotor plugin refused for it.
+TEST(PluginVetting, TheHelicoptersPluginPassesOnItsModelAndAMultirotorOneIsRefused) {
+  VetRequest r;
+  r.program = FLIGHT_PLUGIN_VET_BIN;
+  r.plugin_path = FLIGHT_HELI_LPF_PID_SO;
+  r.model_path = FLIGHT_SOURCE_DIR "/deploy/models/heli2dof.yaml";
+  r.timeout_s = 5.0;
+  r.step_budget_s = 0.01;
+  const VetResult ok = vet_in_child(r);
+  EXPECT_TRUE(ok.ok) << ok.reason;
+  EXPECT_EQ(ok.steps, 300);
+  r.plugin_path = FLIGHT_PID_CASCADE_SO;
+  const VetResult refused = vet_in_child(r);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_TRUE(contains(refused.reason, "2-DOF helicopter"));
+}
