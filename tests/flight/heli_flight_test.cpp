@@ -34,7 +34,7 @@ FlightRun fly(const std::string& tag, const std::vector<std::string>& extra) {
   fs::create_directories(r.dir);
   std::vector<std::string> argv = {FLIGHT_SITL, "--lockstep", "--quiet", "--seed", "7", "--run-dir", r.dir.string(),
                                    "--json", (r.dir / "summary.json").string(), "--plot", (r.dir / "heli.svg").string(),
-                                   "--timeout", "300", "--model", FLIGHT_SOURCE_DIR "/deploy/models/heli2dof.yaml"};
+                                   "--timeout", "240", "--model", FLIGHT_SOURCE_DIR "/deploy/models/heli2dof.yaml"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   const pid_t pid = flight::test::spawn(argv, (r.dir / "out.txt").string());
   if (pid < 0) return r;
@@ -47,12 +47,25 @@ FlightRun fly(const std::string& tag, const std::vector<std::string>& extra) {
   return r;
 }
 
+// Lockstep makes the figures independent of the machine's load, but not the start: on a heavily
+// loaded host Fast DDS discovery has been seen to take longer than flight-sim's 30 s wait. A
+// flight that never started (not one step simulated) is flown once more; one that started is
+// judged as it flew.
+FlightRun fly_steps() {
+  const std::vector<std::string> args = {"--mission", FLIGHT_SOURCE_DIR "/deploy/missions/heli2dof_steps.yaml", "--controller",
+                                         FLIGHT_PLUGIN_BUILD_DIR "/heli2dof_lpf_pid.so"};
+  FlightRun r = fly("steps", args);
+  const bool never_started = r.summary.is_object() && r.summary.value("sim_s", 0.0) == 0.0;
+  if (r.exit_code != 0 && never_started) {
+    std::printf("the flight never started (%s); flying again\n", r.summary.value("failure", std::string()).c_str());
+    r = fly("steps-again", args);
+  }
+  return r;
+}
+
 class HeliFlight : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    run_ = new FlightRun(fly("steps", {"--mission", FLIGHT_SOURCE_DIR "/deploy/missions/heli2dof_steps.yaml", "--controller",
-                                       FLIGHT_PLUGIN_BUILD_DIR "/heli2dof_lpf_pid.so"}));
-  }
+  static void SetUpTestSuite() { run_ = new FlightRun(fly_steps()); }
   static void TearDownTestSuite() { delete run_; }
   static FlightRun* run_;
 };
@@ -60,7 +73,8 @@ FlightRun* HeliFlight::run_ = nullptr;
 
 }  // namespace
 
-TEST_F(HeliFlight, StepFileFlownThroughEveryProcessInLockstep) {
+// One flight for every figure (each TEST is a process of its own under ctest, so one TEST).
+TEST_F(HeliFlight, StepFileThroughEveryProcessCloseToTheInProcessLoop) {
   ASSERT_EQ(run_->exit_code, 0) << run_->output;
   const auto& s = run_->summary;
   ASSERT_TRUE(s.is_object()) << run_->output;
@@ -73,9 +87,8 @@ TEST_F(HeliFlight, StepFileFlownThroughEveryProcessInLockstep) {
   EXPECT_TRUE(fs::exists(run_->dir / "heli.svg"));
   EXPECT_GT(fs::file_size(run_->dir / "heli.svg"), 1000u);
   std::printf("%s\n", run_->output.c_str());
-}
 
-TEST_F(HeliFlight, PitchStepCloseToTheInProcessLoop) {
+  SCOPED_TRACE("pitch step");
   const auto& p = run_->summary["pitch"];
   ASSERT_TRUE(p.is_object()) << run_->output;
   EXPECT_NEAR(p["size_rad"].get<double>(), 0.2, 1e-9);
@@ -88,9 +101,8 @@ TEST_F(HeliFlight, PitchStepCloseToTheInProcessLoop) {
   EXPECT_GT(p["iae"].get<double>(), 0.0);
   // The pitch step barely moves yaw (the decoupler of eq. 15-16).
   EXPECT_LT(p["coupling_rad"].get<double>(), 0.02);
-}
 
-TEST_F(HeliFlight, YawStepCloseToTheInProcessLoop) {
+  SCOPED_TRACE("yaw step");
   const auto& y = run_->summary["yaw"];
   ASSERT_TRUE(y.is_object()) << run_->output;
   EXPECT_NEAR(y["size_rad"].get<double>(), 0.5, 1e-9);
@@ -101,9 +113,8 @@ TEST_F(HeliFlight, YawStepCloseToTheInProcessLoop) {
   // The yaw step moves pitch by a few mrad at most (in process: 1.5 mrad).
   EXPECT_LT(y["coupling_rad"].get<double>(), 0.01);
   EXPECT_LT(run_->summary["coupling"]["yaw_step_into_pitch_rad"].get<double>(), 0.01);
-}
 
-TEST_F(HeliFlight, TorquePulseIsRejected) {
+  SCOPED_TRACE("torque pulse");
   const auto& pulses = run_->summary["pulses"];
   ASSERT_EQ(pulses.size(), 1u) << run_->output;
   EXPECT_EQ(pulses[0]["axis"], "pitch");
