@@ -35,8 +35,10 @@ flight_add_test(fault_plugin_vetting_test LABEL faults
 target_compile_definitions(fault_plugin_vetting_test PRIVATE
   FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"
   FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
-  FLIGHT_PLUGIN_VET_BIN="$<TARGET_FILE:flight-plugin-vet>")
-add_dependencies(fault_plugin_vetting_test flight_fault_plugins flight_plugin_pid_cascade flight-plugin-vet)
+  FLIGHT_PLUGIN_VET_BIN="$<TARGET_FILE:flight-plugin-vet>"
+  FLIGHT_HELI_LPF_PID_SO="${FLIGHT_PLUGIN_BUILD_DIR}/heli2dof_lpf_pid.so")
+add_dependencies(fault_plugin_vetting_test flight_fault_plugins flight_plugin_pid_cascade flight-plugin-vet
+  flight_plugin_heli2dof_lpf_pid)
 
 flight_add_test(fault_controller_switch_test LABEL faults
   SOURCES controller_switch_test.cpp
@@ -46,3 +48,13 @@ target_compile_definitions(fault_controller_switch_test PRIVATE
   FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
   FLIGHT_LQR_SO="${FLIGHT_PLUGIN_BUILD_DIR}/lqr.so")
 add_dependencies(fault_controller_switch_test flight_fault_plugins flight_plugin_pid_cascade flight_plugin_lqr)
+
+# The 2-DOF helicopter as a flightd vehicle (daemon/heli_core.cpp) and the plugin ABI 1.1.
+flight_add_test(heli_core_test LABEL faults
+  SOURCES heli_core_test.cpp
+  LIBS flight_daemon_core flight::model flight::mission)
+target_compile_definitions(heli_core_test PRIVATE
+  FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"
+  FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
+  FLIGHT_HELI_LPF_PID_SO="${FLIGHT_PLUGIN_BUILD_DIR}/heli2dof_lpf_pid.so")
+add_dependencies(heli_core_test flight_fault_plugins flight_plugin_pid_cascade flight_plugin_heli2dof_lpf_pid)
