@@ -504,28 +504,21 @@ int main(int argc, char** argv) {
             break;
           }
           step_files.push_back(std::move(st));
-          ev.kind = CommandEvent::start_mission;
           ev.attitude_steps = &step_files.back();
-          if (!loop.push_command(ev)) {
-            reply(r, false, "control loop busy, try again");
+        } else {
+          flight::mission::Mission m;
+          if (auto e = flight::mission::Mission::load(r.argument(), m); !e.empty()) {
+            reply(r, false, "mission refused: " + e);
             break;
           }
-          const auto what = await_event(before.command_reply.seq);
-          reply(r, what.find("started") != std::string::npos, what);
-          break;
+          if (auto e = manager->prepare_mission(m); !e.empty()) {
+            reply(r, false, "mission refused: " + e);
+            break;
+          }
+          missions.push_back(std::move(m));
+          ev.mission = &missions.back();
         }
-        flight::mission::Mission m;
-        if (auto e = flight::mission::Mission::load(r.argument(), m); !e.empty()) {
-          reply(r, false, "mission refused: " + e);
-          break;
-        }
-        if (auto e = manager->prepare_mission(m); !e.empty()) {
-          reply(r, false, "mission refused: " + e);
-          break;
-        }
-        missions.push_back(std::move(m));
         ev.kind = CommandEvent::start_mission;
-        ev.mission = &missions.back();
         if (!loop.push_command(ev)) {
           reply(r, false, "control loop busy, try again");
           break;

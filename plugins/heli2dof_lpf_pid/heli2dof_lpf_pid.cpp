@@ -31,6 +31,7 @@
 #include "flight/control/heli2dof_lpf_pid.hpp"
 #include "flight/control/lpf_pid.hpp"
 #include "flight/model/heli2dof.hpp"
+#include "flight/lpf_pid_params.hpp"
 #include "flight/plugin.hpp"
 
 namespace flight::plugins::heli2dof_lpf_pid {
@@ -39,21 +40,6 @@ using control::LpfPidGains;
 using plugin::param;
 
 namespace {
-
-LpfPidGains gains_from(const YAML::Node& n, const char* section, LpfPidGains g) {
-  g.kp = param(n, "kp", g.kp);
-  g.ki = param(n, "ki", g.ki);
-  g.kd = param(n, "kd", g.kd);
-  g.n_s = param(n, "n_s", g.n_s);
-  g.tf_s = param(n, "tf_s", g.tf_s);
-  g.derivative_weight = param(n, "derivative_weight", g.derivative_weight);
-  g.integral_limit = param(n, "integral_limit", g.integral_limit);
-  g.output_limit = param(n, "output_limit", g.output_limit);
-  if (const char* why = control::lpf_pid_gains_problem(g); *why) throw std::invalid_argument(std::string(section) + ": " + why);
-  if (g.kp < 0.0 || g.ki < 0.0 || g.kd < 0.0)
-    throw std::invalid_argument(std::string(section) + ": kp, ki and kd must be >= 0 for a stable loop");
-  return g;
-}
 
 YAML::Node child(const YAML::Node& p, const char* key) { return p ? p[key] : YAML::Node(); }
 
@@ -94,8 +80,8 @@ class Heli2DofLpfPidController final : public plugin::Controller {
   explicit Heli2DofLpfPidController(const plugin::Design& d) : m_(model_from(d.vehicle)) {
     const YAML::Node& p = d.params;
     // Defaults: the in-process test's gains (tests/unit/heli2dof_closed_loop_test.cpp).
-    const LpfPidGains pitch = gains_from(child(p, "pitch"), "pitch", {49.0, 45.0, 3.19, 0.01, 0.005, 0.0, 10.0, 24.0});
-    const LpfPidGains yaw = gains_from(child(p, "yaw"), "yaw", {36.7, 18.0, 6.25, 0.01, 0.005, 0.0, 10.0, 24.0});
+    const LpfPidGains pitch = plugin::lpf_pid_gains(child(p, "pitch"), "pitch", {49.0, 45.0, 3.19, 0.01, 0.005, 0.0, 10.0, 24.0});
+    const LpfPidGains yaw = plugin::lpf_pid_gains(child(p, "yaw"), "yaw", {36.7, 18.0, 6.25, 0.01, 0.005, 0.0, 10.0, 24.0});
     const bool trim_ff = param(p, "trim_feedforward", true);
     const model::Heli2DofLinear l = model::linearise_heli2dof(m_);  // eq. 9-10
     const Eigen::Matrix2d b_rates = l.B.bottomRows<2>();

@@ -28,6 +28,7 @@
 #include "flight/control/attitude.hpp"
 #include "flight/control/lpf_pid.hpp"
 #include "flight/control/position_cascade.hpp"
+#include "flight/lpf_pid_params.hpp"
 #include "flight/plugin.hpp"
 
 namespace flight::plugins::lpf_pid {
@@ -37,22 +38,6 @@ using control::LpfPidGains;
 using plugin::param;
 
 namespace {
-
-LpfPidGains lpf_pid_from(const YAML::Node& n, const char* section, LpfPidGains g) {
-  g.kp = param(n, "kp", g.kp);
-  g.ki = param(n, "ki", g.ki);
-  g.kd = param(n, "kd", g.kd);
-  g.n_s = param(n, "n_s", g.n_s);
-  g.tf_s = param(n, "tf_s", g.tf_s);
-  g.derivative_weight = param(n, "derivative_weight", g.derivative_weight);
-  g.integral_limit = param(n, "integral_limit", g.integral_limit);
-  g.output_limit = param(n, "output_limit", g.output_limit);
-  if (const char* why = control::lpf_pid_gains_problem(g); *why)
-    throw std::invalid_argument(std::string(section) + ": " + why);
-  if (g.kp < 0.0 || g.ki < 0.0 || g.kd < 0.0)
-    throw std::invalid_argument(std::string(section) + ": kp, ki and kd must be >= 0 for a stable loop");
-  return g;
-}
 
 control::PidGains pid_from(const YAML::Node& n, const char* section, control::PidGains g) {
   g.kp = param(n, "kp", g.kp);
@@ -104,12 +89,12 @@ class LpfPidController final : public plugin::Controller {
 
     const double period = d.period_s;
     LpfPidGains att{100.0, 50.0, 17.0, 0.006, 0.003, 0.0, 30.0, 150.0};
-    att = lpf_pid_from(child(p, "attitude"), "attitude", att);
+    att = plugin::lpf_pid_gains(child(p, "attitude"), "attitude", att);
     loops_.roll = loops_.pitch = LpfPid(att, period);
     LpfPidGains yaw{16.0, 4.0, 7.0, 0.01, 0.003, 0.0, 10.0, 30.0};
-    loops_.yaw = LpfPid(lpf_pid_from(child(p, "yaw"), "yaw", yaw), period);
+    loops_.yaw = LpfPid(plugin::lpf_pid_gains(child(p, "yaw"), "yaw", yaw), period);
     LpfPidGains alt{9.0, 3.0, 5.4, 0.02, 0.01, 1.0, 3.0, 0.8 * v_.gravity_mps2};
-    loops_.alt = LpfPid(lpf_pid_from(child(p, "altitude"), "altitude", alt), period);
+    loops_.alt = LpfPid(plugin::lpf_pid_gains(child(p, "altitude"), "altitude", alt), period);
 
     max_tilt_comp_ = 1.0 / std::cos(std::min(1.2, 1.5 * cg.max_tilt_rad));
     max_thrust_ = 0.95 * v_.rotor_count * v_.k_thrust * v_.rotor_speed_max_radps * v_.rotor_speed_max_radps;
