@@ -428,9 +428,18 @@ int main(int argc, char** argv) {
   };
 
   fm::ControlRequest r;
+  // Lockstep: a loop that has not stepped once after 5 s says whether anyone writes estimates,
+  // so that a stalled start names the link that did not form.
+  const int64_t started_ns = flight::rt::monotonic_ns();
+  bool reported_no_step = cfg.time_mode != TimeMode::lockstep;
   while (!g_stop.load()) {
     const auto hb = loop.snapshot();
     notifier.tick({hb.core.cycles, hb.overruns}, flight::rt::monotonic_ns());
+    if (!reported_no_step && hb.core.cycles == 0 && flight::rt::monotonic_ns() - started_ns > 5'000'000'000) {
+      reported_no_step = true;
+      spdlog::warn("lockstep: no step in 5 s (state-estimate writers matched {}, command readers matched {})",
+                   estimate_reader->matched(), cmd_writer->matched());
+    }
     if (!requests.pop(r, std::chrono::milliseconds(100))) continue;
     const auto before = loop.snapshot();
     CommandEvent ev;

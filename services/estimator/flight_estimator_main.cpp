@@ -197,9 +197,29 @@ int main(int argc, char** argv) {
   // flightd refuses: say when poses stop (or never start) and when they come back.
   const int64_t started_ns = flight::rt::monotonic_ns();
   bool mocap_missing = false;
+  // Lockstep: a step that waits long for one of its two messages says which one, and whether
+  // its writer is matched at all, so that a stalled start names the link that did not form.
+  uint64_t watched_step = 0;
+  int64_t watched_since_ns = flight::rt::monotonic_ns();
+  uint64_t reported_step = UINT64_MAX;
   while (!g_stop.load()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (lockstep) continue;
+    if (lockstep) {
+      std::lock_guard<std::mutex> l(filter_m);
+      const int64_t now = flight::rt::monotonic_ns();
+      if (next_step != watched_step) {
+        watched_step = next_step;
+        watched_since_ns = now;
+      }
+      const auto it = pending.find(next_step);
+      if (it != pending.end() && reported_step != next_step && now - watched_since_ns > 2'000'000'000) {
+        reported_step = next_step;
+        spdlog::warn("lockstep: step {} has waited {:.1f} s for its {} (IMU writers matched {}, mocap writers matched {})",
+                     next_step, static_cast<double>(now - watched_since_ns) * 1e-9,
+                     it->second.have_imu ? "motion-capture pose" : "IMU sample", imu_r->matched(), mocap_r->matched());
+      }
+      continue;
+    }
     std::lock_guard<std::mutex> l(filter_m);
     const int64_t last = filter.stats().last_mocap_sample_ns;
     const double age_s = static_cast<double>(flight::rt::monotonic_ns() - (last > 0 ? last : started_ns)) * 1e-9;

@@ -28,6 +28,8 @@
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <mutex>
 #include <random>
@@ -319,7 +321,14 @@ int main(int argc, char** argv) {
         spdlog::error("lockstep: {} did not appear in time (imu readers {}, truth readers {}, command writers {})",
                       x->ns.empty() ? "the other processes" : "vehicle " + x->ns + "'s processes", x->imu_w->matched(),
                       x->truth_w->matched(), x->cmd_r->matched());
-      return 5;
+      return flight::dds::kExitStartStalled;
+    }
+    // Fault injection: the first start (the one that finds no MARKER file, and leaves it) is
+    // reported as stalled, as one with a neighbour that never matched would be.
+    if (const char* marker = std::getenv("FLIGHT_SIM_STALL_FIRST_START"); marker && !std::filesystem::exists(marker)) {
+      std::ofstream(marker) << "stalled\n";
+      spdlog::error("fault injection: this start is reported as stalled");
+      return flight::dds::kExitStartStalled;
     }
   }
   spdlog::info("{} at {} Hz (physics {} Hz), {} vehicle(s), {}", lockstep ? "lockstep" : "real time", step_hz, physics_hz,
@@ -397,7 +406,7 @@ int main(int argc, char** argv) {
           if (g_stop.load()) break;
           spdlog::error("lockstep: no ActuatorCommand{} for step {} within {} s: flightd or the estimator is not answering",
                         x.ns.empty() ? "" : " of " + x.ns, k, step_timeout_s);
-          return 6;
+          return k == 0 ? flight::dds::kExitStartStalled : 6;
         }
         x.cmd = *c;
       }

@@ -44,6 +44,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "flight/dds/domain_lease.hpp"
+#include "flight/dds/lockstep.hpp"
+#include "flight/dds/wait.hpp"
 #include "flight/dds/participant.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/link/link_model.hpp"
@@ -509,76 +511,81 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  // The recorder has a group of its own: it starts first and stops last, so that it holds
-  // everything the others published.
-  ProcessGroup recorder;
-  if (!record_path.empty()) {
-    std::vector<std::string> rargs = {(bin / "flight-recorder").string(), "record", "--out", record_path, "--domain", dom_s,
-                                      "--model", model, "--controller", controller};
-    if (!params.empty()) rargs.insert(rargs.end(), {"--params", params});
-    if (!record_compression.empty()) rargs.insert(rargs.end(), {"--compression", record_compression});
-    if (lockstep) rargs.push_back("--lockstep");
-    if (auto e = recorder.spawn("flight-recorder", rargs, (fs::path(run_dir) / "flight-recorder.log").string()); !e.empty()) {
-      std::cerr << "flight-sitl: " << e << "\n";
-      return 3;
-    }
-    // In real time nothing waits for it; give discovery a moment so that take-off is recorded.
-    if (!lockstep) std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  }
-  ProcessGroup group;
-  if (vehicles > 1) {
-    // flight-sim is the world; every other process is one vehicle's and runs once per vehicle,
-    // in its namespace, with seeds of its own.
+  if (vehicles > 1)
     procs[0].second.insert(procs[0].second.end(), {"--vehicles", std::to_string(vehicles), "--spacing", std::to_string(spacing_m)});
-    if (auto e = group.spawn(procs[0].first, procs[0].second, (fs::path(run_dir) / (procs[0].first + ".log")).string()); !e.empty()) {
-      std::cerr << "flight-sitl: " << e << "\n";
-      return 3;
+  ProcessGroup recorder, group;
+  // Starts every process of the flight; 0, or flight-sitl's exit code.
+  auto start_processes = [&]() -> int {
+    // The recorder has a group of its own: it starts first and stops last, so that it holds
+    // everything the others published.
+    if (!record_path.empty()) {
+      std::vector<std::string> rargs = {(bin / "flight-recorder").string(), "record", "--out", record_path, "--domain", dom_s,
+                                        "--model", model, "--controller", controller};
+      if (!params.empty()) rargs.insert(rargs.end(), {"--params", params});
+      if (!record_compression.empty()) rargs.insert(rargs.end(), {"--compression", record_compression});
+      if (lockstep) rargs.push_back("--lockstep");
+      if (auto e = recorder.spawn("flight-recorder", rargs, (fs::path(run_dir) / "flight-recorder.log").string()); !e.empty()) {
+        std::cerr << "flight-sitl: " << e << "\n";
+        return 3;
+      }
+      // In real time nothing waits for it; give discovery a moment so that take-off is recorded.
+      if (!lockstep) std::this_thread::sleep_for(std::chrono::milliseconds(500));
     }
-    for (int v = 0; v < vehicles; ++v) {
-      const std::string ns = flight::dds::formation_vehicle(v);
-      setenv("FLIGHT_VEHICLE", ns.c_str(), 1);
-      for (size_t i = 1; i < procs.size(); ++i) {
-        auto args = procs[i].second;
-        const std::string& name = procs[i].first;
-        if (name == "flight-mocap") set_arg(args, "--seed", std::to_string(seed + 1000 + 100 * v));
-        if (name == "flightd" && v > 0) {
-          const std::string shifted = (fs::path(run_dir) / ("mission-" + ns + ".yaml")).string();
-          if (auto e = write_shifted_mission(mission_path, shifted, {0.0, v * spacing_m, 0.0}); !e.empty()) {
+    if (vehicles > 1) {
+      // flight-sim is the world; every other process is one vehicle's and runs once per vehicle,
+      // in its namespace, with seeds of its own.
+      if (auto e = group.spawn(procs[0].first, procs[0].second, (fs::path(run_dir) / (procs[0].first + ".log")).string()); !e.empty()) {
+        std::cerr << "flight-sitl: " << e << "\n";
+        return 3;
+      }
+      for (int v = 0; v < vehicles; ++v) {
+        const std::string ns = flight::dds::formation_vehicle(v);
+        setenv("FLIGHT_VEHICLE", ns.c_str(), 1);
+        for (size_t i = 1; i < procs.size(); ++i) {
+          auto args = procs[i].second;
+          const std::string& name = procs[i].first;
+          if (name == "flight-mocap") set_arg(args, "--seed", std::to_string(seed + 1000 + 100 * v));
+          if (name == "flightd" && v > 0) {
+            const std::string shifted = (fs::path(run_dir) / ("mission-" + ns + ".yaml")).string();
+            if (auto e = write_shifted_mission(mission_path, shifted, {0.0, v * spacing_m, 0.0}); !e.empty()) {
+              std::cerr << "flight-sitl: " << e << "\n";
+              return 2;
+            }
+            set_arg(args, "--mission", shifted);
+          }
+          if (name == "flight-ground") {
+            set_arg(args, "--seed", std::to_string(seed + 2000 + 100 * v));
+            if (v > 0) {
+              // A follower's station is the master: its position plus this follower's offset.
+              args.insert(args.end(), {"--relay-from", flight::dds::formation_vehicle(0), "--offset", "0",
+                                       std::to_string(v * spacing_m), "0"});
+              for (size_t a = 0; a + 1 < args.size(); ++a)
+                if (args[a] == "--link" || args[a] == "--mission") {
+                  args.erase(args.begin() + static_cast<long>(a), args.begin() + static_cast<long>(a) + 2);
+                  a = 0;
+                }
+              if (!formation_link.empty()) args.insert(args.end(), {"--link", formation_link});
+            }
+          }
+          const std::string tag = name + "-" + ns;
+          if (auto e = group.spawn(tag, args, (fs::path(run_dir) / (tag + ".log")).string()); !e.empty()) {
             std::cerr << "flight-sitl: " << e << "\n";
-            return 2;
-          }
-          set_arg(args, "--mission", shifted);
-        }
-        if (name == "flight-ground") {
-          set_arg(args, "--seed", std::to_string(seed + 2000 + 100 * v));
-          if (v > 0) {
-            // A follower's station is the master: its position plus this follower's offset.
-            args.insert(args.end(), {"--relay-from", flight::dds::formation_vehicle(0), "--offset", "0",
-                                     std::to_string(v * spacing_m), "0"});
-            for (size_t a = 0; a + 1 < args.size(); ++a)
-              if (args[a] == "--link" || args[a] == "--mission") {
-                args.erase(args.begin() + static_cast<long>(a), args.begin() + static_cast<long>(a) + 2);
-                a = 0;
-              }
-            if (!formation_link.empty()) args.insert(args.end(), {"--link", formation_link});
+            return 3;
           }
         }
-        const std::string tag = name + "-" + ns;
-        if (auto e = group.spawn(tag, args, (fs::path(run_dir) / (tag + ".log")).string()); !e.empty()) {
+      }
+      unsetenv("FLIGHT_VEHICLE");
+    } else {
+      for (const auto& [name, args] : procs) {
+        if (auto e = group.spawn(name, args, (fs::path(run_dir) / (name + ".log")).string()); !e.empty()) {
           std::cerr << "flight-sitl: " << e << "\n";
           return 3;
         }
       }
     }
-    unsetenv("FLIGHT_VEHICLE");
-  } else {
-    for (const auto& [name, args] : procs) {
-      if (auto e = group.spawn(name, args, (fs::path(run_dir) / (name + ".log")).string()); !e.empty()) {
-        std::cerr << "flight-sitl: " << e << "\n";
-        return 3;
-      }
-    }
-  }
+    return 0;
+  };
+  if (const int rc = start_processes(); rc != 0) return rc;
   std::printf("flight-sitl: mission '%s' (%.0f s) with %s, %s, seed %llu, DDS domain %d, logs in %s\n",
               mission.name().c_str(), mission.duration_s(), controller.c_str(), lockstep ? "lockstep" : "real time",
               static_cast<unsigned long long>(seed), domain, run_dir.c_str());
@@ -587,6 +594,8 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
 
   std::string failure;
+  constexpr int kMaxStarts = 3;
+  int starts = 1;
   const auto wall_start = std::chrono::steady_clock::now();
   const double sim_limit_s = duration_s > 0 ? duration_s : mission.duration_s() + 30.0;
   bool was_armed = false, duration_reached = false;
@@ -599,7 +608,52 @@ int main(int argc, char** argv) {
       break;
     }
     if (const Child* c = group.poll()) {
-      failure = c->name + " " + describe_exit(c->status) + "; its log ends:\n" + tail_of(c->log_path, 8);
+      // Fast DDS 2.9 with DDS-Security now and then leaves one pair of participants unmatched for
+      // good on a loaded machine (a handshake that never completes; about one secured start in
+      // ten under full CPU load). In lockstep nothing has been simulated before step 0 is
+      // answered, so such a start is made again from nothing: new processes, new participants.
+      if (lockstep && c->name == "flight-sim" && WIFEXITED(c->status) &&
+          WEXITSTATUS(c->status) == flight::dds::kExitStartStalled && starts < kMaxStarts) {
+        std::printf("flight-sitl: the flight did not get going (start %d of %d); starting every process again:\n%s",
+                    starts, kMaxStarts, failure_report(group, *c, 3).c_str());
+        std::fflush(stdout);
+        group.stop();
+        recorder.stop();
+        keep_logs_of_stalled_start(group, starts);
+        keep_logs_of_stalled_start(recorder, starts);
+        group.forget();
+        recorder.forget();
+        // The new processes take the old ones' participant ids, hence their ports. Started at
+        // once, a stream to this process stopped mid-flight in 3 of 8 tries (a repair request
+        // sent to the old port, we think); after every old writer has left and 2 s more (the
+        // shared-memory transport checks its ports once a second) it did not in 20.
+        flight::dds::wait_until(
+            [&] {
+              int n = truth_r->matched() + sp_r->matched() + status_r->matched() + est_r->matched();
+              for (const auto& w : followers) n += w->truth_r->matched() + w->sp_r->matched() + w->est_r->matched() + w->status_r->matched();
+              return n == 0;
+            },
+            std::chrono::seconds(5), &g_stop);
+        std::this_thread::sleep_for(std::chrono::seconds(2));
+        {
+          std::lock_guard<std::mutex> l(m);
+          truth.clear();
+          refs.clear();
+          estimates.clear();
+          have_status = false;
+          first_truth_wall = last_truth_wall = 0;
+          for (auto& w : followers) {
+            w->truth.clear();
+            w->refs.clear();
+            w->estimates.clear();
+            w->have_status = false;
+          }
+        }
+        ++starts;
+        if (const int rc = start_processes(); rc != 0) return rc;
+        continue;
+      }
+      failure = failure_report(group, *c);
       break;
     }
     if (const Child* c = recorder.poll()) {

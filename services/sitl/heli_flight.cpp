@@ -149,7 +149,7 @@ int fly_heli(const HeliFlightOptions& o) {
       break;
     }
     if (const Child* c = group.poll()) {
-      failure = c->name + " " + describe_exit(c->status) + "; its log ends:\n" + tail_of(c->log_path, 8);
+      failure = failure_report(group, *c);
       break;
     }
     double sim_t = 0.0, pitch = 0.0, yaw = 0.0;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <fstream>
@@ -86,6 +87,19 @@ std::string tail_of(const std::string& path, int lines) {
   }
   std::string out;
   for (const auto& x : last) out += "    " + x + "\n";
+  return out;
+}
+
+void keep_logs_of_stalled_start(const ProcessGroup& group, int n) {
+  for (const Child& c : group.children()) std::rename(c.log_path.c_str(), (c.log_path + ".stalled-" + std::to_string(n)).c_str());
+}
+
+std::string failure_report(const ProcessGroup& group, const Child& failed, int lines) {
+  std::string out = failed.name + " " + describe_exit(failed.status) + "; its log ends:\n" + tail_of(failed.log_path, lines);
+  for (const Child& c : group.children()) {
+    if (&c == &failed) continue;
+    out += "  " + c.name + "'s log ends:\n" + tail_of(c.log_path, 3);
+  }
   return out;
 }
 

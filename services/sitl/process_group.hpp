@@ -25,6 +25,8 @@ class ProcessGroup {
   // SIGTERM all, wait up to grace_s, then SIGKILL the rest. Returns the names of those killed.
   std::vector<std::string> stop(double grace_s = 3.0);
   [[nodiscard]] const std::vector<Child>& children() const { return children_; }
+  // After stop(): the group is empty again, ready for a new start.
+  void forget() { children_.clear(); }
 
  private:
   std::vector<Child> children_;
@@ -32,5 +34,10 @@ class ProcessGroup {
 
 std::string describe_exit(int status);
 std::string tail_of(const std::string& path, int lines);
+// Why `failed` stopped, and how every other process's log ends: a stalled neighbour is as often
+// the cause as the process that gave up waiting for it.
+// Renames each child's log to LOG.stalled-N, so that a new start does not overwrite it.
+void keep_logs_of_stalled_start(const ProcessGroup& group, int n);
+std::string failure_report(const ProcessGroup& group, const Child& failed, int lines = 8);
 
 }  // namespace flight::sitl

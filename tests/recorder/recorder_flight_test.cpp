@@ -219,6 +219,35 @@ TEST(RecorderFlight, AStepSentAgainIsRecordedOnce) {
   EXPECT_EQ(std::stoull(column(*for_300[1], "seq")), std::stoull(column(*for_300[0], "seq")) + 1);
 }
 
+TEST(RecorderFlight, AStartThatStalledIsMadeAgainAndRecordedOnce) {
+  // flight-sim reports its first start as stalled (as when two participants never match): every
+  // process, the recorder too, is started again, and the file holds the second start alone.
+  const auto dir = work_dir("stalled");
+  const auto file = dir + "/flight.mcap";
+  const auto marker = dir + "/stalled-once";
+  setenv("FLIGHT_SIM_STALL_FIRST_START", marker.c_str(), 1);
+  const pid_t sitl = flight::test::spawn({kBin + "flight-sitl", "--lockstep", "-q", "--mission", kMission, "--record", file,
+                                          "--json", dir + "/summary.json", "--run-dir", dir + "/run"},
+                                         dir + "/sitl.log");
+  unsetenv("FLIGHT_SIM_STALL_FIRST_START");
+  ASSERT_GT(sitl, 0);
+  ASSERT_EQ(wait_exit(sitl, 240), 0) << flight::test::slurp(dir + "/sitl.log");
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  EXPECT_NE(out.find("did not get going (start 1 of 3)"), std::string::npos) << out;
+  // The stalled start's logs are kept beside the new ones.
+  EXPECT_NE(flight::test::slurp(dir + "/run/flight-sim.log.stalled-1").find("reported as stalled"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir + "/run/flightd.log.stalled-1"));
+  EXPECT_EQ(flight::test::slurp(dir + "/run/flight-sim.log").find("reported as stalled"), std::string::npos);
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["ok"].get<bool>());
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  const auto topics = decode_all(r);
+  expect_every_step_once(topics);
+  ASSERT_TRUE(topics.count("flight/plant_truth"));
+  EXPECT_EQ(topics.at("flight/plant_truth").size(), summary["truth_samples"].get<size_t>());
+}
+
 TEST(RecorderFlight, DiskFullMidFlightIsAClearErrorTheFlightGoesOnAndTheFileRecovers) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
   const auto dir = work_dir("diskfull");

@@ -11,6 +11,11 @@
 
 namespace flight::dds {
 
+// flight-sim's exit code when a lockstep flight never got going: its neighbours did not all
+// match, or step 0 was never answered. Nothing has been simulated yet, so flight-sitl may start
+// the flight again from nothing (with new processes, hence new DDS participants).
+inline constexpr int kExitStartStalled = 7;
+
 template <typename T>
 class StepMailbox {
  public:
