@@ -198,6 +198,25 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
     if (newest_event - q < FlightCore::kRecentEvents) (void)events_.try_push(TimedEvent{now_ns, core_.recent_event(q)});
   queued_event_seq_ = newest_event;
   if (core_.stepped()) (void)samples_.try_push(VetSample{core_.last_input(), core_.last_output()});
+  item.stamp_ns = now_ns;
+  const Estimate& used = core_.estimate();
+  item.sample_stamp_ns = used.stamp_ns;
+  item.step = fresh ? fresh->step : used.step;
+  if (cfg_.time_mode == TimeMode::lockstep) {
+    // Every step must be answered, or the simulator waits forever: wait for room.
+    while (!outbox_.try_push(item) && !stop_.load()) std::this_thread::yield();
+  } else if (!outbox_.try_push(item)) {
+    dropped_outputs_.fetch_add(1, std::memory_order_relaxed);
+  }
+  sem_post(&outbox_ready_);
+
+  if (fresh) stats_.input_age.record(now_ns - fresh->stamp_ns);
+  // Cycle time is wake-up to output handed over: what the actuators wait for.
+  const int64_t t1 = rt::monotonic_ns();
+  stats_.cycle_time.record(t1 - t0);
+  // A candidate's shadow step runs now, in the slack before the next deadline; were it to
+  // overrun, the deadline count would show it.
+  sw.shadow_step();
   const LoadedPlugin* gone = nullptr;
   while (sw.pop_released(gone)) {
     // The manager drains this every few ms; should it ever be full, keep the instance alive
@@ -214,21 +233,6 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   stats_.active = sw.active();
   stats_.previous = sw.previous();
   stats_.candidate = sw.candidate();
-  item.stamp_ns = now_ns;
-  const Estimate& used = core_.estimate();
-  item.sample_stamp_ns = used.stamp_ns;
-  item.step = fresh ? fresh->step : used.step;
-  if (cfg_.time_mode == TimeMode::lockstep) {
-    // Every step must be answered, or the simulator waits forever: wait for room.
-    while (!outbox_.try_push(item) && !stop_.load()) std::this_thread::yield();
-  } else if (!outbox_.try_push(item)) {
-    dropped_outputs_.fetch_add(1, std::memory_order_relaxed);
-  }
-  sem_post(&outbox_ready_);
-
-  if (fresh) stats_.input_age.record(now_ns - fresh->stamp_ns);
-  const int64_t t1 = rt::monotonic_ns();
-  stats_.cycle_time.record(t1 - t0);
   if (fresh && cfg_.time_mode == TimeMode::realtime && fresh->mocap_sample_stamp_ns > last_mocap_stamp_ns_) {
     // The first command computed from a new mocap sample: the sensor-to-actuator latency.
     last_mocap_stamp_ns_ = fresh->mocap_sample_stamp_ns;

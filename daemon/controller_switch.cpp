@@ -134,25 +134,8 @@ int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugi
   switched_now_ = false;
   const double err = tracking_error(in, policy_.motor_voltage);
   if (phase_ == Phase::shadow) {
-    if (!shadow_started_) {
-      // The candidate starts its shadow run from the state it would have at a switch now, so
-      // that what is checked is what would be flown.
-      candidate_->entry().handover(candidate_->instance(), &in, &applied);
-      shadow_started_ = true;
-    }
-    flight_plugin_output trial;
-    double ns = 0.0;
-    const int32_t rc = timed_step(candidate_, in, trial, ns);
     err_before_max_ = std::max(err_before_max_, err);
-    current_.shadow_step_max_us = std::max(current_.shadow_step_max_us, ns * 1e-3);
-    if (const char* why = watch(watch_, rc, trial, ns)) {
-      char reason[96];
-      std::snprintf(reason, sizeof(reason), "shadow run: %s", why);
-      report(SwapResult::refused, true, reason);
-      release(candidate_);
-      candidate_ = nullptr;
-      phase_ = Phase::idle;
-    } else if (++cycles_in_phase_ >= policy_.shadow_cycles) {
+    if (cycles_in_phase_ >= policy_.shadow_cycles) {
       const LoadedPlugin* old = active_;
       take_over(candidate_, in, applied, out, now_ns);
       if (previous_) release(previous_);
@@ -160,6 +143,7 @@ int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugi
       candidate_ = nullptr;
       phase_ = Phase::window;
       cycles_in_phase_ = 0;
+      shadow_due_ = false;
       watch_ = Watch{};
       err_at_switch_ = err;
       err_window_max_ = err;
@@ -167,6 +151,9 @@ int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugi
       report(SwapResult::switched, false, "");
       return FLIGHT_PLUGIN_OK;
     }
+    shadow_in_ = in;
+    shadow_applied_ = applied;
+    shadow_due_ = true;
   }
 
   if (!active_) return FLIGHT_PLUGIN_ERROR;
@@ -211,8 +198,34 @@ int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugi
   return rc;
 }
 
+void ControllerSwitch::shadow_step() {
+  if (!shadow_due_ || phase_ != Phase::shadow) return;
+  shadow_due_ = false;
+  if (!shadow_started_) {
+    // The candidate starts its shadow run from the state it would have at a switch now, so
+    // that what is checked is what would be flown.
+    candidate_->entry().handover(candidate_->instance(), &shadow_in_, &shadow_applied_);
+    shadow_started_ = true;
+  }
+  flight_plugin_output trial;
+  double ns = 0.0;
+  const int32_t rc = timed_step(candidate_, shadow_in_, trial, ns);
+  current_.shadow_step_max_us = std::max(current_.shadow_step_max_us, ns * 1e-3);
+  if (const char* why = watch(watch_, rc, trial, ns)) {
+    char reason[96];
+    std::snprintf(reason, sizeof(reason), "shadow run: %s", why);
+    report(SwapResult::refused, true, reason);
+    release(candidate_);
+    candidate_ = nullptr;
+    phase_ = Phase::idle;
+  } else {
+    ++cycles_in_phase_;
+  }
+}
+
 void ControllerSwitch::idle(int64_t now_ns) {
   switched_now_ = false;
+  shadow_due_ = false;
   blend_left_ = 0;
   if (phase_ == Phase::shadow) {
     // Nothing is flying on the active controller: take the candidate now.

@@ -2,7 +2,8 @@
 // The RT side of a controller hot-swap: which plugin instance drives the vehicle, and how a new
 // one takes over without a bump and hands back if it misbehaves.
 //
-//   offer(candidate)  ->  shadow   : candidate steps beside the active one on the same inputs;
+//   offer(candidate)  ->  shadow   : candidate steps beside the active one on the same inputs,
+//                                    after the cycle's output has gone out;
 //                                    its outputs are checked, never applied
 //                     ->  switch   : at a cycle boundary, handover(input, output in force), then
 //                                    the difference left between the new law's output and the
@@ -16,7 +17,6 @@
 // (pop_released) so that the manager can destroy them and unload their libraries.
 // ros2_control switches controllers with no transfer of state (the robot jerks); here the
 // framework guarantees the first output, whatever the plugin's own handover manages.
-#include <array>
 #include <array>
 #include <cstdint>
 
@@ -82,10 +82,15 @@ class ControllerSwitch {
   // [rt] Starts a swap to c. False (and c released) when one is already in progress.
   bool offer(const LoadedPlugin* c, const SwapPolicy& policy, uint32_t id);
 
-  // [rt] One cycle in flight: steps the active controller (and the candidate in shadow) on `in`;
-  // `out` is what is to be applied. `applied` is the output in force (the last cycle's).
+  // [rt] One cycle in flight: steps the active controller on `in`; `out` is what is to be
+  // applied. `applied` is the output in force (the last cycle's). In a shadow run it keeps `in`
+  // and `applied` for shadow_step(), and switches once the candidate has passed enough of them.
   int32_t step(const flight_plugin_input& in, const flight_plugin_output& applied, flight_plugin_output& out,
                int64_t now_ns);
+  // [rt] After the cycle's output has gone to the publisher: the candidate in a shadow run
+  // steps on the cycle's input, off the path to the actuators, so that checking it costs the
+  // cycle's slack, never its output's latency. Does nothing outside a shadow run.
+  void shadow_step();
   // [rt] A cycle in which no controller is stepped (disarmed, on the ground, failsafe): a pending
   // candidate takes over at once, there being no output to keep continuous.
   void idle(int64_t now_ns);
@@ -123,6 +128,9 @@ class ControllerSwitch {
   uint32_t swap_id_ = 0;
   int cycles_in_phase_ = 0;
   bool shadow_started_ = false;
+  bool shadow_due_ = false;  // step() kept an input that shadow_step() has not run yet
+  flight_plugin_input shadow_in_{};
+  flight_plugin_output shadow_applied_{};
   bool switched_now_ = false;
   Watch watch_;
   std::array<double, 4> blend_offset_{};

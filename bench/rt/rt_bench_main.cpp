@@ -148,7 +148,8 @@ long rss_kb(pid_t pid) {
 }
 
 StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& data, const fs::path& plugins, int domain,
-                   int priority, int interval_us, int cpu, double seconds, double rss_every_s, double swap_every_s = 0) {
+                   int priority, int interval_us, int cpu, double seconds, double rss_every_s, double swap_every_s = 0,
+                   bool status_only = false) {
   StackRun r;
   fs::create_directories(dir);
   const fs::path cfg = dir / "flightd.yaml";
@@ -202,8 +203,13 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
       }
     }
     if (swap_every_s > 0 && !swapping && t >= next_swap) {
-      swapper.spawn("flightctl", {(bin / "flightctl").string(), "--domain", dom, "swap", r.swaps_tried % 2 ? "pid_cascade" : "lqr"},
-                    (dir / "swap.log").string());
+      // The control condition starts the same flightctl, which asks for the status instead: what
+      // an operator's tool costs the loop without any swap.
+      if (status_only)
+        swapper.spawn("flightctl", {(bin / "flightctl").string(), "--domain", dom, "status"}, (dir / "swap.log").string());
+      else
+        swapper.spawn("flightctl", {(bin / "flightctl").string(), "--domain", dom, "swap", r.swaps_tried % 2 ? "pid_cascade" : "lqr"},
+                      (dir / "swap.log").string());
       swapping = true;
       ++r.swaps_tried;
       next_swap += swap_every_s;
@@ -311,7 +317,7 @@ int main(int argc, char** argv) {
   app.add_option("--pong", pong_domain, "internal: run the DDS pong on this domain");
   double swap_every_s = 0;
   app.add_option("--swap-every", swap_every_s,
-                 "instead: alternate runs without swaps and with a controller swap every this many s, and compare");
+                 "instead: take turns of runs without swaps, with a flightctl status and with a controller swap every this many s, and compare");
   CLI11_PARSE(app, argc, argv);
   if (pong_domain >= 0) return flight::bench::run_pong(pong_domain);
   std::signal(SIGINT, on_signal);
@@ -358,25 +364,28 @@ int main(int argc, char** argv) {
   }
 
   if (swap_every_s > 0) {
-    // Does a hot-swap show in the loop's tail? Runs without swaps and with a swap every
-    // swap_every_s alternate, so that slow drifts of a shared machine hit both alike; the no-swap
-    // runs' own spread is the yardstick.
-    std::vector<StackRun> base, swap;
+    // Does a hot-swap show in the loop's tail? Three conditions take turns, so that slow drifts
+    // of a shared machine hit all alike: no swaps; a flightctl status every swap_every_s (the
+    // control: an operator's tool starting, discovering and asking, without a swap); a swap every
+    // swap_every_s. The no-swap runs' own spread is the yardstick.
+    std::vector<StackRun> base, control, swap;
+    static const char* kCondition[] = {"no swap", "flightctl", "swaps"};
     for (int p = 0; p < pairs && !g_stop.load(); ++p) {
-      for (int with = 0; with < 2; ++with) {
-        const fs::path dir = fs::path(run_dir) / ((with ? "swap-" : "base-") + std::to_string(p));
-        const StackRun r = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0, with ? swap_every_s : 0);
+      for (int with = 0; with < 3; ++with) {
+        const fs::path dir = fs::path(run_dir) / (std::string(with == 0 ? "base-" : with == 1 ? "control-" : "swap-") + std::to_string(p));
+        const StackRun r = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0,
+                                     with ? swap_every_s : 0, with == 1);
         if (!r.failure.empty()) {
           std::cerr << "run failed: " << r.failure << "\n";
           return 1;
         }
-        std::printf("pair %d %-8s wake p99 %6.0f us p99.9 %6.0f us max %6.0f us | cycle p99.9 %5.0f us max %5.0f us | overruns %llu",
-                    p + 1, with ? "swaps" : "no swap", r.wake.quantile(0.99), r.wake.quantile(0.999), r.wake.max_us,
+        std::printf("round %d %-9s wake p99 %6.0f us p99.9 %6.0f us max %6.0f us | cycle p99 %4.0f p99.9 %5.0f us max %5.0f us | overruns %llu",
+                    p + 1, kCondition[with], r.wake.quantile(0.99), r.wake.quantile(0.999), r.wake.max_us, r.cycle.quantile(0.99),
                     r.cycle.quantile(0.999), r.cycle.max_us, static_cast<unsigned long long>(r.overruns));
-        if (with) std::printf(" | swaps %d/%d switched", r.swaps_switched, r.swaps_tried);
+        if (with == 2) std::printf(" | swaps %d/%d switched", r.swaps_switched, r.swaps_tried);
         std::printf("\n");
         std::fflush(stdout);
-        (with ? swap : base).push_back(r);
+        (with == 0 ? base : with == 1 ? control : swap).push_back(r);
       }
     }
     auto figure = [](const StackRun& r, const std::string& what) {
@@ -385,19 +394,23 @@ int main(int argc, char** argv) {
       const std::string q = what.substr(what.find('_') + 1);
       return q == "max" ? d.max_us : d.quantile(q == "p50" ? 0.5 : q == "p99" ? 0.99 : 0.999);
     };
-    json out = {{"pairs", pairs}, {"seconds", seconds}, {"interval_us", interval_us}, {"swap_every_s", swap_every_s}};
-    std::printf("\n%-12s %14s %22s %14s  %s\n", "(us)", "no swap (med)", "no swap (min..max)", "swaps (med)", "within the no-swap spread");
+    json out = {{"rounds", pairs}, {"seconds", seconds}, {"interval_us", interval_us}, {"swap_every_s", swap_every_s}};
+    std::printf("\n%-12s %14s %22s %15s %12s  %s\n", "(us)", "no swap (med)", "no swap (min..max)", "flightctl (med)",
+                "swaps (med)", "swaps within the no-swap spread");
     bool all_within = true;
-    for (const std::string what : {"wake_p50", "wake_p99", "wake_p999", "wake_max", "cycle_p99", "cycle_p999", "cycle_max", "overruns"}) {
-      std::vector<double> b, w;
+    for (const std::string what : {"wake_p50", "wake_p99", "wake_p999", "wake_max", "cycle_p50", "cycle_p99", "cycle_p999", "cycle_max", "overruns"}) {
+      std::vector<double> b, c, w;
       for (const auto& r : base) b.push_back(figure(r, what));
+      for (const auto& r : control) c.push_back(figure(r, what));
       for (const auto& r : swap) w.push_back(figure(r, what));
       const double lo = *std::min_element(b.begin(), b.end()), hi = *std::max_element(b.begin(), b.end());
       const bool within = median(w) <= hi;
       // The tail is what the issue judges; the median is shown for context.
       if (what.find("p999") != std::string::npos || what.find("max") != std::string::npos) all_within = all_within && within;
-      std::printf("%-12s %14.1f %10.1f .. %9.1f %14.1f  %s\n", what.c_str(), median(b), lo, hi, median(w), within ? "yes" : "NO");
+      std::printf("%-12s %14.1f %10.1f .. %9.1f %15.1f %12.1f  %s\n", what.c_str(), median(b), lo, hi, median(c), median(w),
+                  within ? "yes" : "NO");
       out["no_swap"][what] = {{"median", median(b)}, {"min", lo}, {"max", hi}};
+      out["flightctl_only"][what] = {{"median", median(c)}, {"runs", c}};
       out["swaps"][what] = {{"median", median(w)}, {"runs", w}};
     }
     int switched = 0, tried = 0;

@@ -108,6 +108,7 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
     g_allocations = 0;
     g_counting = k >= 10;
     const CycleOutput o = core.cycle(e.stamp_ns, &e);
+    core.controller_switch().shadow_step();
     g_counting = false;
     total += g_allocations;
     // A vehicle that follows the reference exactly, so every phase of the mission runs.
@@ -182,6 +183,7 @@ TEST(PluginCycleNoAlloc, InputFailsafeTransitions) {
       g_allocations = 0;
       g_counting = count;
       const CycleOutput o = core.cycle(t, &e, ground_on ? &g : nullptr);
+      core.controller_switch().shadow_step();  // a candidate's shadow run counts too
       g_counting = false;
       allocations += g_allocations;
       e.position_m = o.reference.position_m;

@@ -56,6 +56,7 @@ struct Flying {
     flight_plugin_input in = hover_input(cycle);
     in.ref_position_m[0] = ref_x;
     sw.step(in, applied, out, cycle * 2'000'000);
+    sw.shadow_step();  // as the loop does, once the output has gone out
     ++cycle;
     // As the core does: the output in force is the last usable one.
     bool finite = out.count == 4;
@@ -128,6 +129,41 @@ TEST(ControllerSwitch, ACandidateThatFailsItsShadowRunNeverFlies) {
   ASSERT_TRUE(r.sw.pop_released(gone));
   EXPECT_EQ(gone, bad.get());
   EXPECT_FALSE(r.sw.pop_released(gone));
+}
+
+TEST(ControllerSwitch, TheCandidateStepsOnlyAfterTheOutputAndOnlyItsShadowStepsCount) {
+  // step() is the path to the actuators: it never runs the candidate. Without shadow_step() a
+  // shadow run makes no progress (no switch, no verdict); with it, the candidate that turns
+  // non-finite is refused as before, and its step() time is in the report.
+  auto pid = load(FLIGHT_PID_CASCADE_SO), bad = load(FLIGHT_FAULT_PLUGIN_DIR "/nan_later.so");
+  SwapPolicy p = quick();
+  p.shadow_cycles = 2000;
+  ControllerSwitch sw(p);
+  sw.set_initial(pid.get());
+  ASSERT_TRUE(sw.offer(bad.get(), p, 5));
+  flight_plugin_output applied{}, out{};
+  for (int64_t c = 0; c < 3000; ++c) {
+    const auto in = hover_input(c);
+    sw.step(in, applied, out, c * 2'000'000);
+    applied = out;
+  }
+  EXPECT_TRUE(sw.busy()) << "the shadow run moved on without shadow steps";
+  EXPECT_EQ(sw.active(), pid.get());
+  SwapReport rep;
+  EXPECT_FALSE(sw.pop_report(rep));
+  for (int64_t c = 3000; c < 6000 && sw.busy(); ++c) {
+    const auto in = hover_input(c);
+    sw.step(in, applied, out, c * 2'000'000);
+    applied = out;
+    sw.shadow_step();
+    sw.shadow_step();  // a second call in the same cycle steps nothing
+  }
+  EXPECT_FALSE(sw.busy());
+  EXPECT_EQ(sw.active(), pid.get());
+  ASSERT_TRUE(sw.pop_report(rep));
+  EXPECT_EQ(rep.result, SwapResult::refused);
+  EXPECT_TRUE(contains(rep.reason, "shadow run: non-finite")) << rep.reason;
+  EXPECT_GT(rep.shadow_step_max_us, 0.0);
 }
 
 TEST(ControllerSwitch, ANewControllerThatGoesBadIsRolledBackBumplessly) {

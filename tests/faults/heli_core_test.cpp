@@ -97,6 +97,7 @@ class HeliCore : public ::testing::Test {
   CycleOutput step(bool with_estimate = true) {
     const Estimate e = at(t_);
     CycleOutput o = core_->cycle(t_, with_estimate ? &e : nullptr);
+    core_->controller_switch().shadow_step();  // as the loop does, once the output has gone out
     t_ += kPeriodNs;
     return o;
   }
