@@ -6,6 +6,7 @@
 # from the summary), per vehicle and per simulated second, and how fast simulated time went
 # against the wall clock.
 # Usage: formation_scaling.sh BUILD_DIR [SIM_SECONDS] [COUNTS...]
+# SITL_ARGS adds flight-sitl options to every run (e.g. SITL_ARGS=--discovery-server).
 set -euo pipefail
 build=$(cd "$1" && pwd)
 sim_s=${2:-6}
@@ -20,7 +21,7 @@ for n in "${counts[@]}"; do
   "$build/bin/flight-sitl" --lockstep --quiet --seed 3 --vehicles "$n" --spacing 2 \
     --mission "$src/deploy/missions/follow_start.yaml" --follow --ground-pattern hold \
     --formation-link "$src/deploy/links/formation.yaml" --duration "$sim_s" --timeout 170 \
-    --run-dir "$work/$n" --json "$work/$n/summary.json" > "$work/$n/out.txt" 2>&1 || true
+    --run-dir "$work/$n" --json "$work/$n/summary.json" ${SITL_ARGS:-} > "$work/$n/out.txt" 2>&1 || true
   [ -s "$work/$n/summary.json" ] || { echo "$n vehicles: no summary; see:"; tail -20 "$work/$n/out.txt"; exit 1; }
 done
 python3 - "$work" "$(nproc)" "${counts[@]}" <<'PY'

@@ -216,7 +216,7 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-link", mocap_link, "link model between flight-mocap and the estimator (YAML, see lib/link)");
   app.add_option("--mocap-rate", mocap_rate, "motion-capture rate, Hz (default: flight-mocap's own)");
   app.add_option("--mocap-timeout", mocap_timeout_s, "the estimator's motion-capture timeout, s (default: its own)");
-  bool follow = false;
+  bool follow = false, discovery_server = false;
   std::string ground_link, ground_mission, ground_pattern = "sine", setpoint_loss;
   double ground_speed = 1.0, ground_amplitude = 0.5, ground_period = 4.0, duration_s = 0, valid_without_mocap = 0;
   app.add_flag("--follow", follow, "start flight-ground and follow its stream after the mission");
@@ -243,6 +243,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--formation-link", formation_link,
                  "with --vehicles and --follow: link model of the master-to-follower relay (YAML, see lib/link)");
+  app.add_flag("--discovery-server", discovery_server,
+               "discover through a Fast DDS discovery server (started here, on 127.0.0.1) instead of multicast");
   app.add_option("--safety-distance", safety_m, "with --vehicles: the separation under which the summary reports a violation, m")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -324,6 +326,29 @@ int main(int argc, char** argv) {
     return 4;
   }
   setenv("FLIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+
+  // A discovery server instead of multicast (networks that drop multicast, or many vehicles):
+  // every participant of the flight, this one included, is its client through the environment
+  // Fast DDS reads at participant creation. One server per leased domain, on a port of its own.
+  ProcessGroup discovery;
+  if (discovery_server) {
+    const std::string where = "127.0.0.1:" + std::to_string(11811 + domain);
+    const std::string log = (fs::path(run_dir) / "discovery-server.log").string();
+    if (auto e = discovery.spawn("fast-discovery-server",
+                                 {"/usr/bin/fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(11811 + domain)}, log);
+        !e.empty()) {
+      std::cerr << "flight-sitl: --discovery-server: " << e << " (Debian package fastdds-tools)\n";
+      return 3;
+    }
+    const bool up = flight::dds::wait_until([&] { return tail_of(log, 20).find("Server is running") != std::string::npos; },
+                                            std::chrono::seconds(10), &g_stop);
+    if (!up || discovery.poll()) {
+      std::cerr << "flight-sitl: the discovery server did not start; its log ends:\n" << tail_of(log, 8);
+      return 3;
+    }
+    setenv("ROS_DISCOVERY_SERVER", where.c_str(), 1);
+    std::printf("flight-sitl: discovery through the server at %s\n", where.c_str());
+  }
 
   std::string err;
   auto participant = flight::dds::Participant::create(domain, "flight-sitl", err);
@@ -715,6 +740,8 @@ int main(int argc, char** argv) {
     }
   }
   auto killed = group.stop();
+  // The discovery server is part of what the flight cost; the matches it made outlive it.
+  discovery.stop();
   // Every child has been waited for: RUSAGE_CHILDREN is what all of them cost.
   rusage ru_children{}, ru_self{};
   getrusage(RUSAGE_CHILDREN, &ru_children);

@@ -25,3 +25,9 @@ add_dependencies(dds_transport_test flight-sim flight-mocap flight-estimator fli
 
 # Vehicle namespaces: stacks in two namespaces on one domain do not hear each other.
 flight_add_test(vehicle_namespace_test LABEL integration SOURCES vehicle_namespace_test.cpp LIBS flight::dds flight::idl TIMEOUT 60)
+
+# Discovery through a Fast DDS discovery server: clients match through it only; a flight through it
+# flies as one over multicast.
+flight_add_test(discovery_server_test LABEL integration SOURCES discovery_server_test.cpp
+  LIBS flight::dds flight::idl nlohmann_json::nlohmann_json TIMEOUT 240)
+add_dependencies(discovery_server_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade)
