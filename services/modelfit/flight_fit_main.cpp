@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   app.add_option("--write-model", write_model, "write the model file with the fitted effects enabled");
   app.add_option("--report", report_dir, "write an HTML report and its numbers into this directory");
   app.add_flag("--estimate", src.use_estimate, "take the state from flight/state_estimate, not the plant truth");
+  app.add_option("--vehicle", src.vehicle, "the vehicle namespace to read from a recording of several (a formation: v0, v1, ...)");
   app.add_flag("--no-speeds", no_speeds, "ignore recorded rotor speeds (drive the model from the commands)");
   app.add_option("--folds", opts.folds, "time blocks of the cross-validation")->check(CLI::Range(2, 20));
   app.add_option("--window", opts.window_s, "averaging window of the systematic residual, s");

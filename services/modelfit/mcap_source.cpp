@@ -5,6 +5,7 @@
 #include <cstring>
 #include <map>
 #include <optional>
+#include <set>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
@@ -60,8 +61,25 @@ struct Sample {
 std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out) {
   rec::McapReader reader;
   if (auto e = reader.open(path, {.allow_truncated = true}); !e.empty()) return path + ": " + e;
+  // Channels by their topic without the vehicle namespace, for the one vehicle read.
+  std::set<std::string> vehicles;
+  for (const auto& [id, c] : reader.channels()) {
+    const auto name = topic::split_scoped(c.topic);
+    if (name.topic.rfind("flight/", 0) == 0) vehicles.insert(name.vehicle);
+  }
+  auto listed = [&] {
+    std::string l;
+    for (const auto& v : vehicles) l += (l.empty() ? "" : ", ") + (v.empty() ? std::string("(none)") : v);
+    return l;
+  };
+  std::string vehicle = opts.vehicle;
+  if (vehicle.empty() && vehicles.size() > 1)
+    return path + ": holds the flights of several vehicles (" + listed() + "); choose one with --vehicle";
+  if (vehicle.empty() && vehicles.size() == 1) vehicle = *vehicles.begin();
+  if (!vehicles.empty() && !vehicles.count(vehicle)) return path + ": no vehicle '" + vehicle + "' in it (it holds " + listed() + ")";
   std::map<uint16_t, std::string> topics;
-  for (const auto& [id, c] : reader.channels()) topics[id] = c.topic;
+  for (const auto& [id, c] : reader.channels())
+    if (const auto name = topic::split_scoped(c.topic); name.vehicle == vehicle) topics[id] = name.topic;
   bool has_truth = false;
   for (const auto& [id, t] : topics) has_truth |= t == topic::plant_truth;
   const bool estimate = opts.use_estimate || !has_truth;
@@ -71,7 +89,9 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
   std::map<uint64_t, uint64_t> step_of_stamp;
   int rotors = 0;
   for (const auto& m : reader.messages()) {
-    const std::string& tp = topics[m.channel_id];
+    const auto tit = topics.find(m.channel_id);
+    if (tit == topics.end()) continue;  // another vehicle's
+    const std::string& tp = tit->second;
     if (tp == topic::plant_truth && !estimate) {
       fm::PlantTruth s;
       if (!decode<fm::PlantTruth, fm::PlantTruthPubSubType>(m, s)) return path + ": a PlantTruth message does not decode";

@@ -12,6 +12,9 @@ namespace flight::modelfit {
 struct McapSourceOptions {
   bool use_estimate = false;  // state from the estimator instead of the plant truth
   bool use_speeds = true;     // measured rotor speeds when recorded
+  // The vehicle namespace to read ("v1" reads v1/flight/...). Empty: the recording's only one
+  // (none, or a single vehicle's); a recording of several vehicles must be told which.
+  std::string vehicle;
 };
 
 std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out);

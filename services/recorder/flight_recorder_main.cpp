@@ -1,7 +1,8 @@
 // flight-recorder: records flight topics into MCAP (CDR payloads, OMG IDL schemas), and reads
 // recordings back: info, export --csv, recover.
 //
-// Subscriptions: every topic of topic_table.cpp matching --topics (default flight/*)
+// Subscriptions: every topic of topic_table.cpp matching --topics (default flight/*), in this
+// process's vehicle namespace (FLIGHT_VEHICLE) or in each of --vehicles (one file for a formation).
 // Threads: DDS listener threads serialize each sample and push it to a bounded queue; one writer
 // thread owns the file. Exit codes: 0 ok, 1 bad or unreadable recording, 2 config, 4 DDS, 5 disk.
 #include <fnmatch.h>
@@ -41,7 +42,7 @@ bool read_text(const std::string& path, std::string& out) {
 
 struct RecordArgs {
   std::string out, compression = "zstd", model, controller, params;
-  std::vector<std::string> topics{"flight/*"}, metadata;
+  std::vector<std::string> topics{"flight/*"}, metadata, vehicles;
   int domain = 0;
   bool lockstep = false;
   double chunk_seconds = 1.0;
@@ -78,6 +79,22 @@ int record(const RecordArgs& a) {
     spdlog::error("--topics matches no known topic");
     return 2;
   }
+  std::vector<std::string> vehicles = a.vehicles;
+  if (vehicles.empty()) vehicles.push_back(flight::dds::vehicle_namespace());
+  for (const auto& v : a.vehicles)
+    if (auto why = flight::dds::check_vehicle_name(v); !why.empty()) {
+      spdlog::error("--vehicles: {}", why);
+      return 2;
+    }
+  // What is recorded: each selected topic in each vehicle's namespace, one channel each.
+  struct Stream {
+    const TopicType* type;
+    std::string vehicle, channel_topic;
+    uint16_t channel = 0;
+  };
+  std::vector<Stream> streams;
+  for (const auto& v : vehicles)
+    for (const auto* t : selected) streams.push_back({t, v, flight::dds::topic::scoped(v, t->topic)});
   flight::rec::StringMap vehicle, controller;
   if (!a.model.empty()) {
     std::string text;
@@ -106,16 +123,14 @@ int record(const RecordArgs& a) {
     return 5;
   }
   std::map<std::string, uint16_t> schema_ids;
-  std::vector<uint16_t> channel_of(selected.size());
-  for (size_t i = 0; i < selected.size(); ++i) {
-    const auto* t = selected[i];
+  for (auto& st : streams) {
+    const auto* t = st.type;
     if (!schema_ids.count(t->type)) {
       const auto it = idl_texts().find(t->type);
       schema_ids[t->type] = w.add_schema(t->schema_name, "omgidl", it == idl_texts().end() ? "" : it->second);
     }
     // The channel is named as the topic is on the wire: in the vehicle's namespace, if any.
-    channel_of[i] = w.add_channel(schema_ids[t->type], flight::dds::topic::scoped(flight::dds::vehicle_namespace(), t->topic), "cdr",
-                                  {{"qos", a.lockstep ? "lockstep" : "realtime"}});
+    st.channel = w.add_channel(schema_ids[t->type], st.channel_topic, "cdr", {{"qos", a.lockstep ? "lockstep" : "realtime"}});
   }
   const int domain = flight::dds::domain_id(a.domain);
   char host[256] = {};
@@ -144,13 +159,13 @@ int record(const RecordArgs& a) {
   }
   SampleQueue queue(a.queue, a.lockstep ? LogClock::simulated : LogClock::monotonic);
   std::vector<std::unique_ptr<Subscription>> subs;
-  for (size_t i = 0; i < selected.size(); ++i) {
-    const uint16_t ch = channel_of[i];
+  for (const auto& st : streams) {
+    const uint16_t ch = st.channel;
     // The lockstep streams are stamped with simulated time; status, requests and motor feedback
     // are not stepped, so they take the simulated time at their receipt instead.
-    const bool sim_stamped = a.lockstep && selected[i]->lockstep_qos == flight::dds::QosKind::lockstep;
-    auto s = selected[i]->subscribe(
-        *participant, a.lockstep ? selected[i]->lockstep_qos : selected[i]->realtime_qos,
+    const bool sim_stamped = a.lockstep && st.type->lockstep_qos == flight::dds::QosKind::lockstep;
+    auto s = st.type->subscribe(
+        *participant, st.vehicle, a.lockstep ? st.type->lockstep_qos : st.type->realtime_qos,
         [&queue, ch, sim_stamped](uint64_t stamp, const uint8_t* d, size_t n) { queue.push(ch, stamp, d, n, sim_stamped); },
         err);
     if (!s) {
@@ -177,7 +192,7 @@ int record(const RecordArgs& a) {
       }
     } at_exit{writer_cpu_s};
     std::vector<Sample> batch;
-    RepeatFilter filter(selected.size());
+    RepeatFilter filter(streams.size());
     while (true) {
       const bool last = writer_done.load();
       batch.clear();
@@ -200,7 +215,9 @@ int record(const RecordArgs& a) {
       if (last && batch.empty()) return;
     }
   });
-  spdlog::info("recording {} topics to {} ({}, {} s chunks)", selected.size(), a.out, a.compression, a.chunk_seconds);
+  spdlog::info("recording {} topics{} to {} ({}, {} s chunks)", streams.size(),
+               a.vehicles.empty() ? "" : " of " + std::to_string(vehicles.size()) + " vehicles", a.out, a.compression,
+               a.chunk_seconds);
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<int> was_matched(subs.size(), 0);
   while (!g_stop.load()) {
@@ -208,8 +225,8 @@ int record(const RecordArgs& a) {
     // A publisher that goes away is said once, not silently recorded as a gap.
     for (size_t i = 0; i < subs.size(); ++i) {
       const int n = subs[i]->matched();
-      if (n == 0 && was_matched[i] > 0) spdlog::warn("{}: no publisher any more (recording continues)", selected[i]->topic);
-      else if (n > 0 && was_matched[i] == 0) spdlog::info("{}: {} publisher(s) matched", selected[i]->topic, n);
+      if (n == 0 && was_matched[i] > 0) spdlog::warn("{}: no publisher any more (recording continues)", streams[i].channel_topic);
+      else if (n > 0 && was_matched[i] == 0) spdlog::info("{}: {} publisher(s) matched", streams[i].channel_topic, n);
       was_matched[i] = n;
     }
   }
@@ -272,6 +289,9 @@ int main(int argc, char** argv) {
   rec->add_option("--domain", ra.domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
   rec->add_flag("--lockstep", ra.lockstep, "subscribe with the lockstep QoS (reliable, transient-local)");
   rec->add_option("--topics", ra.topics, "topic names or glob patterns")->capture_default_str();
+  rec->add_option("--vehicles", ra.vehicles,
+                  "record these vehicle namespaces (a formation: v0 v1 ...), each topic as NAME/flight/...; default: "
+                  "FLIGHT_VEHICLE's, or none");
   rec->add_option("--chunk-seconds", ra.chunk_seconds, "longest span of one chunk: at most this much is lost on a crash")
       ->capture_default_str();
   rec->add_option("--compression", ra.compression, "chunk compression: zstd, lz4 (LZ4 frames: cheaper, larger) or none")->capture_default_str();

@@ -61,7 +61,7 @@ std::string info(const std::string& path, std::string& report) {
            ", " + fmt("%.3f s", dur) + (r.has_summary() ? ", summary ok" : ", NO SUMMARY") + "\n";
   if (!r.warning().empty()) report += "warning: " + r.warning() + "\n";
   char line[256];
-  std::snprintf(line, sizeof line, "%-26s %-18s %9s %10s %12s %s\n", "topic", "type", "count", "rate (Hz)", "max gap (ms)",
+  std::snprintf(line, sizeof line, "%-30s %-18s %9s %10s %12s %s\n", "topic", "type", "count", "rate (Hz)", "max gap (ms)",
                 "gap at (s)");
   report += line;
   for (const auto& [id, c] : r.channels()) {
@@ -71,7 +71,7 @@ std::string info(const std::string& path, std::string& report) {
     const std::string type = sc == r.schemas().end() ? "?" : sc->second.name.substr(sc->second.name.rfind(':') + 1);
     const double span = static_cast<double>(s.last - s.first) * 1e-9;
     const double rate = s.count > 1 && span > 0 ? static_cast<double>(s.count - 1) / span : 0.0;
-    std::snprintf(line, sizeof line, "%-26s %-18s %9llu %10.1f %12.1f %.3f\n", c.topic.c_str(), type.c_str(),
+    std::snprintf(line, sizeof line, "%-30s %-18s %9llu %10.1f %12.1f %.3f\n", c.topic.c_str(), type.c_str(),
                   static_cast<unsigned long long>(s.count), rate, static_cast<double>(s.max_gap) * 1e-6,
                   s.max_gap ? static_cast<double>(s.gap_at - t0) * 1e-9 : 0.0);
     report += line;

@@ -141,14 +141,14 @@ TopicType make(const char* topic, const char* type, QosKind realtime, QosKind lo
   t.schema_name = std::string("flight::msg::") + type;
   t.realtime_qos = realtime;
   t.lockstep_qos = lockstep;
-  t.subscribe = [topic_name = t.topic](dds::Participant& p, QosKind kind, RawSink sink,
+  t.subscribe = [topic_name = t.topic](dds::Participant& p, const std::string& vehicle, QosKind kind, RawSink sink,
                                        std::string& err) -> std::unique_ptr<Subscription> {
     // Each reader's callback runs on one listener thread at a time; the type object and the
     // payload buffer are that callback's own.
     auto ps = std::make_shared<PubSub>();
     auto payload = std::make_shared<SerializedPayload_t>(ps->m_typeSize);
-    auto r = p.reader<T, PubSub>(
-        topic_name, kind,
+    auto r = p.reader_in<T, PubSub>(
+        vehicle, topic_name, kind,
         [ps, payload, sink = std::move(sink)](const T& s) {
           const uint64_t t0 = steady_ns();
           auto* data = const_cast<T*>(&s);
@@ -212,8 +212,9 @@ const std::vector<TopicType>& topic_table() {
 uint64_t listener_busy_ns() { return g_listener_busy_ns.load(std::memory_order_relaxed); }
 
 const TopicType* find_topic(const std::string& topic) {
+  const std::string base = dds::topic::split_scoped(topic).topic;
   for (const auto& t : topic_table())
-    if (t.topic == topic) return &t;
+    if (t.topic == base) return &t;
   return nullptr;
 }
 

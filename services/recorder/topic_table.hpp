@@ -32,7 +32,10 @@ struct TopicType {
   std::string type;         // ImuSample (the IDL file's name)
   std::string schema_name;  // flight::msg::ImuSample
   dds::QosKind realtime_qos, lockstep_qos;
-  std::function<std::unique_ptr<Subscription>(dds::Participant&, dds::QosKind, RawSink, std::string& err)> subscribe;
+  // Subscribes to the topic in vehicle namespace `vehicle` ("" : none).
+  std::function<std::unique_ptr<Subscription>(dds::Participant&, const std::string& vehicle, dds::QosKind, RawSink,
+                                              std::string& err)>
+      subscribe;
   // Deserializes with the generated type; false when the payload does not decode.
   std::function<bool(const uint8_t* data, size_t size, Columns& out)> decode;
 };
@@ -42,6 +45,8 @@ const std::vector<TopicType>& topic_table();
 // it), summed over every subscription: the recorder's own share of its listener threads' CPU,
 // the rest being Fast DDS's receive path.
 uint64_t listener_busy_ns();
+// The topic of `topic`'s type, in any vehicle namespace ("v1/flight/x" finds flight/x); null if
+// this build has no such topic.
 const TopicType* find_topic(const std::string& topic);
 
 }  // namespace flight::recorder

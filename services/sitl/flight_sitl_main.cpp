@@ -115,6 +115,14 @@ struct FollowerWatch {
 
 // Truth joined with the reference flightd tracked at the same time (same clock in both modes)
 // and the newest estimate not after it; t_s from mission_t0.
+// Control effort of one step: the RMS over the rotors of their speed less the hover speed.
+double effort_radps(const fm::PlantTruth& t, double hover_radps) {
+  double dev_sq = 0.0;
+  const uint32_t n = std::min<uint32_t>(t.rotor_count(), 8);
+  for (uint32_t i = 0; i < n; ++i) dev_sq += std::pow(t.rotor_speed_radps()[i] - hover_radps, 2);
+  return n ? std::sqrt(dev_sq / n) : 0.0;
+}
+
 std::vector<Sample> join_samples(const std::vector<TruthPoint>& truth, std::vector<RefPoint>& refs,
                                  const std::map<int64_t, std::array<double, 3>>& estimates, int64_t& mission_t0) {
   std::sort(refs.begin(), refs.end(), [](const RefPoint& a, const RefPoint& b) { return a.stamp_ns < b.stamp_ns; });
@@ -249,8 +257,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (vehicles > 1) {
-    if (!record_path.empty() || !can_if.empty()) {
-      std::cerr << "flight-sitl: --vehicles does not go with --record or --can yet\n";
+    if (!can_if.empty()) {
+      std::cerr << "flight-sitl: --vehicles does not go with --can yet\n";
       return 2;
     }
     if (!(spacing_m > 0.0) || !(safety_m >= 0.0)) {
@@ -380,11 +388,8 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> l(m);
         // A step sent again (lockstep's answer to a lost sample) is counted once.
         if (!truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= truth.back().stamp_ns) return;
-        double dev_sq = 0.0;
-        const uint32_t n = std::min<uint32_t>(t.rotor_count(), 8);
-        for (uint32_t i = 0; i < n; ++i) dev_sq += std::pow(t.rotor_speed_radps()[i] - hover_radps, 2);
         truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]},
-                         n ? std::sqrt(dev_sq / n) : 0.0});
+                         effort_radps(t, hover_radps)});
         crashed = crashed || t.crashed();
         last_truth_wall = wall_ns();
         if (!first_truth_wall) first_truth_wall = last_truth_wall;
@@ -445,10 +450,11 @@ int main(int argc, char** argv) {
     w.ns = flight::dds::formation_vehicle(v);
     w.truth_r = participant->reader_in<fm::PlantTruth, fm::PlantTruthPubSubType>(
         w.ns, topic::plant_truth, stream,
-        [&m, &w](const fm::PlantTruth& t) {
+        [&m, &w, hover_radps](const fm::PlantTruth& t) {
           std::lock_guard<std::mutex> l(m);
           if (!w.truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= w.truth.back().stamp_ns) return;
-          w.truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]}});
+          w.truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]},
+                             effort_radps(t, hover_radps)});
           w.crashed = w.crashed || t.crashed();
         },
         err);
@@ -549,6 +555,11 @@ int main(int argc, char** argv) {
       if (!params.empty()) rargs.insert(rargs.end(), {"--params", params});
       if (!record_compression.empty()) rargs.insert(rargs.end(), {"--compression", record_compression});
       if (lockstep) rargs.push_back("--lockstep");
+      // A formation goes into one file, each vehicle's topics under its namespace.
+      if (vehicles > 1) {
+        rargs.push_back("--vehicles");
+        for (int v = 0; v < vehicles; ++v) rargs.push_back(flight::dds::formation_vehicle(v));
+      }
       if (auto e = recorder.spawn("flight-recorder", rargs, (fs::path(run_dir) / "flight-recorder.log").string()); !e.empty()) {
         std::cerr << "flight-sitl: " << e << "\n";
         return 3;
@@ -716,7 +727,9 @@ int main(int argc, char** argv) {
         break;
       }
       if (have_status && status.armed()) was_armed = true;
-      if (have_status && was_armed && !status.armed()) {
+      // In a formation the master may land and disarm, its mission complete, before a follower
+      // has; that is waited out, not a failure.
+      if (have_status && was_armed && !status.armed() && !status.mission_complete()) {
         // A failsafe that ended in a landing: nothing more will happen.
         failure = "disarmed before the mission completed: " + std::string(status.last_event().data());
         break;

@@ -68,6 +68,21 @@ TEST(VehicleNamespace, NamesWithoutANamespaceAreUnchanged) {
   EXPECT_NE(flight::dds::check_vehicle_name(std::string(33, 'a')), "");
 }
 
+TEST(VehicleNamespace, AScopedNameSplitsBackIntoVehicleAndTopic) {
+  namespace topic = flight::dds::topic;
+  const auto a = topic::split_scoped("v1/flight/plant_truth");
+  EXPECT_EQ(a.vehicle, "v1");
+  EXPECT_EQ(a.topic, "flight/plant_truth");
+  const auto b = topic::split_scoped("flight/plant_truth");
+  EXPECT_EQ(b.vehicle, "");
+  EXPECT_EQ(b.topic, "flight/plant_truth");
+  // Not ours: unchanged, no vehicle.
+  for (const char* other : {"a/b/flight/x", "/flight/x", "rt/chatter", "v1/flightx"}) {
+    EXPECT_EQ(topic::split_scoped(other).vehicle, "") << other;
+    EXPECT_EQ(topic::split_scoped(other).topic, other);
+  }
+}
+
 TEST(VehicleNamespace, ABadVehicleNameIsRefused) {
   setenv("FLIGHT_VEHICLE", "no such/name", 1);
   std::string err;

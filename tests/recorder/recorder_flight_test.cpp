@@ -355,3 +355,61 @@ TEST(RecorderFlight, MalformedFileGivesAMessageNotACrash) {
     EXPECT_NE(flight::test::slurp(dir + "/out.log").find("wrong magic"), std::string::npos) << cmd;
   }
 }
+
+TEST(RecorderFlight, AFormationIsRecordedInOneFileEachVehicleUnderItsNamespace) {
+  // Three vehicles in one lockstep run: one recorder holds them all, each vehicle's topics under
+  // its namespace (v1/flight/plant_truth), every step of every vehicle once; export and flight-fit
+  // tell the vehicles apart.
+  const auto dir = work_dir("formation");
+  const auto file = dir + "/formation.mcap";
+  const pid_t sitl = flight::test::spawn({kBin + "flight-sitl", "--lockstep", "-q", "--vehicles", "3", "--spacing", "2",
+                                          "--mission", kMission, "--record", file, "--json", dir + "/summary.json",
+                                          "--run-dir", dir + "/run"},
+                                         dir + "/sitl.log");
+  ASSERT_GT(sitl, 0);
+  ASSERT_EQ(wait_exit(sitl, 300), 0) << flight::test::slurp(dir + "/sitl.log") << flight::test::slurp(dir + "/run/flight-recorder.log");
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  ASSERT_TRUE(summary["ok"].get<bool>());
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  EXPECT_TRUE(r.has_summary());
+  const auto all = decode_all(r);
+  for (const auto& [topic, rows] : all) EXPECT_EQ(topic.rfind("flight/", 0), std::string::npos) << "not in a namespace: " << topic;
+  const auto& per_vehicle = summary["formation"]["vehicles"];
+  ASSERT_EQ(per_vehicle.size(), 3u);
+  for (int v = 0; v < 3; ++v) {
+    const std::string ns = "v" + std::to_string(v);
+    std::map<std::string, std::vector<flight::recorder::Columns>> mine;
+    for (const auto& [topic, rows] : all)
+      if (topic.rfind(ns + "/", 0) == 0) mine[topic.substr(ns.size() + 1)] = rows;
+    expect_every_step_once(mine);
+    ASSERT_TRUE(mine.count("flight/plant_truth")) << ns;
+    // flight-sitl counted what it received of each vehicle; the file holds the same.
+    EXPECT_EQ(mine.at("flight/plant_truth").size(), per_vehicle[static_cast<size_t>(v)]["truth_samples"].get<size_t>()) << ns;
+    // The vehicle is where the formation put it: y = v * spacing.
+    EXPECT_NEAR(std::stod(column(mine.at("flight/plant_truth").back(), "position_m_1")), 2.0 * v, 0.05) << ns;
+  }
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "queue_dropped"), "0");
+
+  std::string report;
+  ASSERT_EQ(flight::recorder::export_csv(file, dir + "/csv", report), "");
+  for (const char* f : {"v0_flight_plant_truth.csv", "v1_flight_plant_truth.csv", "v2_flight_actuator_command.csv"})
+    EXPECT_TRUE(fs::exists(dir + "/csv/" + f)) << f << "\n" << report;
+
+  // flight-fit reads one vehicle: it must be told which, and a name not in the file is refused.
+  const std::string model = std::string(FLIGHT_SOURCE_DIR) + "/deploy/models/quadrotor.yaml";
+  auto fit = [&](std::vector<std::string> extra, const std::string& log) {
+    std::vector<std::string> args = {kBin + "flight-fit", file, "--model", model, "--json", dir + "/" + log + ".json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return wait_exit(flight::test::spawn(args, dir + "/" + log + ".log"), 120);
+  };
+  EXPECT_NE(fit({}, "fit-none"), 0);
+  EXPECT_NE(flight::test::slurp(dir + "/fit-none.log").find("choose one with --vehicle"), std::string::npos)
+      << flight::test::slurp(dir + "/fit-none.log");
+  EXPECT_NE(fit({"--vehicle", "v7"}, "fit-v7"), 0);
+  EXPECT_NE(flight::test::slurp(dir + "/fit-v7.log").find("it holds v0, v1, v2"), std::string::npos);
+  ASSERT_EQ(fit({"--vehicle", "v2"}, "fit-v2"), 0) << flight::test::slurp(dir + "/fit-v2.log");
+  const auto fitted = nlohmann::json::parse(flight::test::slurp(dir + "/fit-v2.json"));
+  // The simulated vehicle is the nominal model: nothing is missing.
+  EXPECT_EQ(fitted["verdict"], "no_missing_physics") << fitted.dump(1);
+}

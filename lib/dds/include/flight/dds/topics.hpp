@@ -33,6 +33,19 @@ inline constexpr const char* ground_setpoint = "flight/ground_setpoint";
 inline std::string scoped(const std::string& vehicle, const std::string& topic) {
   return vehicle.empty() ? topic : vehicle + "/" + topic;
 }
+
+// The inverse, for names read back (a recording's channels): "v1/flight/x" -> {"v1", "flight/x"},
+// "flight/x" -> {"", "flight/x"}. A name whose part before "flight/" is not one path element is
+// not one of ours and comes back unchanged with no vehicle.
+struct ScopedName {
+  std::string vehicle, topic;
+};
+inline ScopedName split_scoped(const std::string& name) {
+  if (name.rfind("flight/", 0) == 0) return {"", name};
+  const auto slash = name.find('/');
+  if (slash == std::string::npos || slash == 0 || name.compare(slash + 1, 7, "flight/") != 0) return {"", name};
+  return {name.substr(0, slash), name.substr(slash + 1)};
+}
 }  // namespace flight::dds::topic
 
 namespace flight::dds {
