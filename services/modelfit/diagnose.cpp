@@ -15,12 +15,29 @@ namespace {
 // Nominal value of a parameter: what the effect has when the nominal model is right.
 double nominal_value(const EffectSpec& e, size_t i, const fm::VehicleModel&) { return e.params[i].nominal; }
 
-std::vector<uint8_t> block_mask(size_t n, int folds, int fold, bool inside) {
-  std::vector<uint8_t> m(n);
-  for (size_t k = 0; k < n; ++k) {
-    const int b = std::min(folds - 1, static_cast<int>(k * static_cast<size_t>(folds) / n));
-    m[k] = (b == fold) == inside;
+// The cross-validation's blocks: each flight of several (fit on the others, score on it), else
+// `folds` contiguous time blocks of the one.
+struct Folds {
+  int count = 0;
+  std::vector<int> of;  // block of each interval
+};
+
+Folds make_folds(const Replay& r, int folds) {
+  Folds f;
+  f.of.resize(r.n);
+  if (r.log->flights() >= 2) {
+    f.count = static_cast<int>(r.log->flights());
+    for (size_t k = 0; k < r.n; ++k) f.of[k] = static_cast<int>(r.log->flight_of(k));
+  } else {
+    f.count = folds;
+    for (size_t k = 0; k < r.n; ++k) f.of[k] = std::min(folds - 1, static_cast<int>(k * static_cast<size_t>(folds) / r.n));
   }
+  return f;
+}
+
+std::vector<uint8_t> block_mask(const Folds& folds, int fold, bool inside) {
+  std::vector<uint8_t> m(folds.of.size());
+  for (size_t k = 0; k < m.size(); ++k) m[k] = (folds.of[k] == fold) == inside;
   return m;
 }
 
@@ -31,12 +48,12 @@ struct CrossValidation {
 };
 
 CrossValidation cross_validate(const Replay& r, const std::vector<const EffectSpec*>& set, const Weights& w,
-                               const std::vector<double>& start, int folds) {
+                               const std::vector<double>& start, const Folds& folds) {
   CrossValidation cv;
   cv.residual.assign(static_cast<size_t>(r.channels) * r.n, 0.0);
   std::vector<double> res;
-  for (int f = 0; f < folds; ++f) {
-    const auto train = block_mask(r.n, folds, f, false), test = block_mask(r.n, folds, f, true);
+  for (int f = 0; f < folds.count; ++f) {
+    const auto train = block_mask(folds, f, false), test = block_mask(folds, f, true);
     fm::ModelEffects e;
     if (!set.empty()) {
       FitOptions fo;
@@ -115,7 +132,10 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
   std::vector<const EffectSpec*> current;
   std::vector<double> cur_params;
   FitResult cur_fit;
-  CrossValidation cv_cur = cross_validate(r, {}, w, {}, opts.folds);
+  const Folds folds = make_folds(r, opts.folds);
+  out.folds = folds.count;
+  out.folds_are_flights = r.log->flights() >= 2;
+  CrossValidation cv_cur = cross_validate(r, {}, w, {}, folds);
   for (const auto& e : cat)
     if (auto why = e.identifiable(r); !why.empty()) {
       Candidate c;
@@ -235,7 +255,7 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
       progress("round " + std::to_string(round) + ": cross-validating " + c.name, static_cast<double>(round) / opts.max_effects);
       auto set = current;
       set.push_back(t.spec);
-      const auto cv = cross_validate(r, set, w, t.fit.params, opts.folds);
+      const auto cv = cross_validate(r, set, w, t.fit.params, folds);
       for (size_t b = 0; b < cv.chi2_block.size(); ++b) {
         const double g = cv_cur.chi2_block[b] - cv.chi2_block[b];
         c.cv_gain += g;
@@ -269,7 +289,7 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
   }
 
   // Held-out RMSE per channel, before (nominal) and after (out-of-fold fits of the chosen set).
-  const auto cv0 = cross_validate(r, {}, w, {}, opts.folds);
+  const auto cv0 = cross_validate(r, {}, w, {}, folds);
   std::vector<double> rb, ra;
   const double ms_before = windowed_ms(r, cv0.residual, w, win, &rb, &out.before);
   const double ms_after = windowed_ms(r, cv_cur.residual, w, win, &ra, &out.after);
@@ -295,6 +315,20 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
     }
   }
   out.improvement = seg_before > 0 ? 1.0 - std::sqrt(seg_after / seg_before) : out.improvement_whole;
+  if (out.folds_are_flights) {
+    // Each flight as predicted by the fit on the others: the test of a finding on data it never saw.
+    std::vector<double> fb(log.flights(), 0.0), fa(log.flights(), 0.0);
+    for (int c = 0; c < r.channels; ++c) {
+      const auto cc = static_cast<size_t>(c);
+      for (size_t k = 0; k < r.n; ++k) {
+        if (!r.valid[k]) continue;
+        const double b = out.before[cc * r.n + k] / w.sigma[cc], a = out.after[cc * r.n + k] / w.sigma[cc];
+        fb[log.flight_of(k)] += b * b;
+        fa[log.flight_of(k)] += a * a;
+      }
+    }
+    for (size_t f = 0; f < fb.size(); ++f) out.improvement_by_flight.push_back(fb[f] > 0 ? 1.0 - std::sqrt(fa[f] / fb[f]) : 0.0);
+  }
   out.t = r.t_mid;
   out.valid = r.valid;
   out.measured = r.measured_all;

@@ -2,8 +2,9 @@
 // The diagnosis: replay the nominal model, locate the mismatch, then name the smallest set of
 // catalogue effects that explains it. Forward selection: each round fits every remaining
 // candidate added to the set found so far, on the whole recording; the one with the lowest BIC
-// (chi-square + k ln n) is then cross-validated over contiguous time blocks (fit on the other
-// blocks, score on the held-out one). It joins the set only if
+// (chi-square + k ln n) is then cross-validated over contiguous time blocks, or over the flights
+// when the log holds several (fit on the other blocks, score on the held-out one). It joins the
+// set only if
 //   - BIC falls by more than the penalty of its parameters,
 //   - the held-out chi-square falls by more than that penalty in total, and rises by more than the
 //     penalty in at most one block (an effect active only at take-off leaves the middle blocks as
@@ -58,6 +59,10 @@ struct Candidate {
 };
 
 struct Diagnosis {
+  // Blocks of the cross-validation: the flights, when the log holds several (fit on the others,
+  // score on each), else time blocks of the one.
+  int folds = 0;
+  bool folds_are_flights = false;
   std::vector<ChannelMismatch> mismatch;
   std::vector<NamedEffect> effects;
   std::vector<Candidate> candidates;
@@ -66,6 +71,8 @@ struct Diagnosis {
   // 1 - RMSE after / RMSE before of the held-out windowed residual in noise-floor units: over the
   // mismatch segments (improvement), and over every channel and the whole flight (improvement_whole).
   double improvement = 0.0, improvement_whole = 0.0;
+  // With several flights: improvement_whole of each flight, predicted by the fit on the others.
+  std::vector<double> improvement_by_flight;
   bool missing_physics = false;
   model::ModelEffects fitted;  // the effects to write into the model file
   // Held-out residual (windowed) before and after, per channel, for the report.

@@ -84,11 +84,14 @@ void progress_bar(const std::string& what, double fraction) {
 int main(int argc, char** argv) {
   mf::keep_freed_memory();
   CLI::App app{"flight-fit: locate the model mismatch in a recording, name the missing physics, fit it"};
-  std::string recording, model_path, json_path, write_model, report_dir, columns;
+  std::vector<std::string> recordings;
+  std::string model_path, json_path, write_model, report_dir, columns;
   mf::McapSourceOptions src;
   mf::DiagnoseOptions opts;
   bool no_speeds = false;
-  app.add_option("recording", recording, "MCAP recording (flight-recorder), or a CSV with --columns");
+  app.add_option("recordings", recordings,
+                 "MCAP recording(s) (flight-recorder), or CSVs with --columns; with several, the effects are fitted on "
+                 "all and each flight is predicted by a fit on the others");
   app.add_option("--columns", columns, "column map (YAML) of a CSV recording, e.g. deploy/models/columns/nanobench.yaml");
   app.add_option("--model", model_path, "nominal vehicle model file");
   app.add_option("--json", json_path, "write the JSON summary here");
@@ -97,7 +100,8 @@ int main(int argc, char** argv) {
   app.add_flag("--estimate", src.use_estimate, "take the state from flight/state_estimate, not the plant truth");
   app.add_option("--vehicle", src.vehicle, "the vehicle namespace to read from a recording of several (a formation: v0, v1, ...)");
   app.add_flag("--no-speeds", no_speeds, "ignore recorded rotor speeds (drive the model from the commands)");
-  app.add_option("--folds", opts.folds, "time blocks of the cross-validation")->check(CLI::Range(2, 20));
+  app.add_option("--folds", opts.folds, "time blocks of the cross-validation of one recording (several: one block per flight)")
+      ->check(CLI::Range(2, 20));
   app.add_option("--window", opts.window_s, "averaging window of the systematic residual, s");
   app.add_option("--max-effects", opts.max_effects, "largest set of effects to name");
 
@@ -119,7 +123,7 @@ int main(int argc, char** argv) {
     if (!fit.ok) return 4;
     return write_json(j, tf_json);
   }
-  if (recording.empty() || model_path.empty()) {
+  if (recordings.empty() || model_path.empty()) {
     std::fprintf(stderr, "flight-fit: need RECORDING and --model (or the tf subcommand)\n%s", app.help().c_str());
     return 2;
   }
@@ -130,21 +134,41 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "flight-fit: note: %s already has effects enabled; the diagnosis starts from the nominal part\n",
                  model_path.c_str());
   src.use_speeds = !no_speeds;
-  mf::FlightLog log;
-  const std::string loaded = columns.empty() ? mf::load_mcap(recording, src, log) : mf::load_csv(recording, columns, log);
-  if (!loaded.empty()) return std::fprintf(stderr, "flight-fit: %s\n", loaded.c_str()), 2;
-  if (no_speeds) log.speed.clear();
+  std::vector<mf::FlightLog> flights(recordings.size());
+  for (size_t i = 0; i < recordings.size(); ++i) {
+    const std::string loaded = columns.empty() ? mf::load_mcap(recordings[i], src, flights[i])
+                                               : mf::load_csv(recordings[i], columns, flights[i]);
+    if (!loaded.empty()) return std::fprintf(stderr, "flight-fit: %s\n", loaded.c_str()), 2;
+    if (no_speeds) flights[i].speed.clear();
+  }
+  bool some_speeds = false, all_speeds = true;
+  for (const auto& f : flights) {
+    some_speeds = some_speeds || f.has_speed();
+    all_speeds = all_speeds && f.has_speed();
+  }
+  if (some_speeds && !all_speeds)
+    std::fprintf(stderr, "flight-fit: note: not every recording has rotor speeds; they are left out of all\n");
+  const mf::FlightLog log = mf::join(flights);
   opts.progress = progress_bar;
   mf::Diagnosis d;
   if (auto e = mf::diagnose(log, nominal, opts, d); !e.empty()) return std::fprintf(stderr, "flight-fit: %s\n", e.c_str()), 4;
-  const auto j = mf::to_json(d);
+  auto j = mf::to_json(d);
+  // Where each recording lies on the joint time axis the segments and the report use.
+  j["recordings"] = nlohmann::json::array();
+  for (size_t i = 0; i < recordings.size(); ++i) {
+    const size_t first = log.flights() > 1 ? log.flight_starts[i] : 0;
+    const size_t last = (log.flights() > 1 && i + 1 < recordings.size() ? log.flight_starts[i + 1] : log.size()) - 1;
+    j["recordings"].push_back({{"file", recordings[i]}, {"t0", log.t[first]}, {"t1", log.t[last]}});
+  }
   std::cout << j.dump(2) << '\n';
   if (int rc = write_json(j, json_path)) return rc;
   if (!write_model.empty()) {
     auto fitted = nominal;
     fitted.effects = d.fitted;
     std::ofstream f(write_model);
-    f << "# written by flight-fit from " << std::filesystem::path(recording).filename().string() << "\n"
+    f << "# written by flight-fit from";
+    for (const auto& r : recordings) f << " " << std::filesystem::path(r).filename().string();
+    f << "\n"
       << flight::model::format_vehicle_model(fitted);
     if (!f) return std::fprintf(stderr, "flight-fit: cannot write %s\n", write_model.c_str()), 3;
   }

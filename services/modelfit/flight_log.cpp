@@ -1,5 +1,6 @@
 #include "flight_log.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -33,6 +34,43 @@ FlightLog FlightLog::slice(size_t from, size_t to) const {
   cut(command, o.command);
   cut(speed, o.speed);
   cut(airborne, o.airborne);
+  for (const size_t k : flight_starts)
+    if (k >= from && k < to) o.flight_starts.push_back(k - from);
+  if (!o.flight_starts.empty() && o.flight_starts.front() != 0) o.flight_starts.insert(o.flight_starts.begin(), 0);
+  if (o.flight_starts.size() == 1) o.flight_starts.clear();
+  return o;
+}
+
+bool FlightLog::starts_flight(size_t k) const {
+  return k > 0 && std::binary_search(flight_starts.begin(), flight_starts.end(), k);
+}
+
+size_t FlightLog::flight_of(size_t k) const {
+  if (flight_starts.empty()) return 0;
+  return static_cast<size_t>(std::upper_bound(flight_starts.begin(), flight_starts.end(), k) - flight_starts.begin()) - 1;
+}
+
+FlightLog join(const std::vector<FlightLog>& flights, double gap_s) {
+  if (flights.size() == 1) return flights.front();
+  FlightLog o;
+  bool speeds = !flights.empty();
+  for (const auto& f : flights) speeds = speeds && f.has_speed();
+  double shift = 0.0;
+  for (const auto& f : flights) {
+    if (f.t.empty()) continue;
+    if (!o.t.empty()) shift = o.t.back() + gap_s - f.t.front();
+    o.flight_starts.push_back(o.t.size());
+    for (const double t : f.t) o.t.push_back(t + shift);
+    auto append = [](const auto& v, auto& out) { out.insert(out.end(), v.begin(), v.end()); };
+    append(f.position, o.position);
+    append(f.velocity, o.velocity);
+    append(f.attitude, o.attitude);
+    append(f.omega, o.omega);
+    append(f.command, o.command);
+    append(f.airborne, o.airborne);
+    if (speeds) append(f.speed, o.speed);
+  }
+  if (o.flight_starts.size() == 1) o.flight_starts.clear();
   return o;
 }
 

@@ -24,6 +24,10 @@ struct FlightLog {
   std::vector<Rotors> command;                   // rotor speed commands, rad/s
   std::vector<Rotors> speed;                     // measured rotor speeds, rad/s (empty: not recorded)
   std::vector<uint8_t> airborne;                 // 0 while resting on the ground (contact forces act)
+  // Several flights in one log (join()): the sample each flight begins at, the first being 0.
+  // Empty means one flight. Nothing is integrated across a start: the interval that ends at one
+  // is left out, and the motor model starts again from that flight's own first sample.
+  std::vector<size_t> flight_starts;
 
   [[nodiscard]] size_t size() const { return t.size(); }
   [[nodiscard]] bool has_speed() const { return !speed.empty(); }
@@ -31,6 +35,15 @@ struct FlightLog {
   [[nodiscard]] std::string check() const;
   // Samples [from, to) as a log of their own.
   [[nodiscard]] FlightLog slice(size_t from, size_t to) const;
+  [[nodiscard]] size_t flights() const { return flight_starts.empty() ? 1 : flight_starts.size(); }
+  // Whether sample k begins a flight after the first (k > 0).
+  [[nodiscard]] bool starts_flight(size_t k) const;
+  // The flight sample k belongs to (0-based).
+  [[nodiscard]] size_t flight_of(size_t k) const;
 };
+
+// The flights one after another on one time axis, each shifted to begin `gap_s` after the one
+// before ends; flight_starts says where each begins. All with speeds, or speeds dropped from all.
+FlightLog join(const std::vector<FlightLog>& flights, double gap_s = 1.0);
 
 }  // namespace flight::modelfit

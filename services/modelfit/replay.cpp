@@ -30,6 +30,7 @@ std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, R
   r.wrench_measured.resize(r.n);
   r.valid.resize(r.n);
   const Eigen::Vector3d j = nominal.inertia_kgm2;
+  size_t uniform = 0;  // intervals within a flight (not the gap before another)
   for (size_t k = 0; k < r.n; ++k) {
     const double h = log.t[k + 1] - log.t[k];
     r.dt[k] = h;
@@ -47,10 +48,13 @@ std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, R
     const Eigen::Vector3d tau = j.cwiseProduct(dw) + w.cross(j.cwiseProduct(w));
     r.wrench_measured[k] << f, tau;
     r.valid[k] = log.airborne[k] && log.airborne[k + 1] && r.z_mid[k] > kContactHeight_m && f.allFinite() &&
-                 tau.allFinite();
-    r.mean_dt += h;
+                 tau.allFinite() && !log.starts_flight(k + 1);
+    if (!log.starts_flight(k + 1)) {
+      r.mean_dt += h;
+      ++uniform;
+    }
   }
-  r.mean_dt /= static_cast<double>(r.n);
+  r.mean_dt /= static_cast<double>(std::max<size_t>(1, uniform));
   r.measured_all.resize(static_cast<size_t>(r.channels) * r.n);
   for (int c = 0; c < r.channels; ++c)
     for (size_t k = 0; k < r.n; ++k) r.measured_all[static_cast<size_t>(c) * r.n + k] = r.measured(c, k);
@@ -72,8 +76,9 @@ void simulate_rotors(const FlightLog& log, const fm::VehicleModel& m, const fm::
   const size_t n = log.size();
   out.resize(n);
   const int rotors = m.rotor_count;
+  long first = 0;  // the current flight's first sample: a delayed command never reaches before it
   auto held = [&](long j, int i) {
-    const size_t at = static_cast<size_t>(std::clamp<long>(j, 0, static_cast<long>(n) - 1));
+    const size_t at = static_cast<size_t>(std::clamp<long>(j, first, static_cast<long>(n) - 1));
     return std::clamp(log.command[at][static_cast<size_t>(i)], m.rotor_speed_min_radps, m.rotor_speed_max_radps);
   };
   // The first sample starts from the recorded speed when there is one, else from the command.
@@ -97,6 +102,14 @@ void simulate_rotors(const FlightLog& log, const fm::VehicleModel& m, const fm::
     return v;
   };
   for (size_t k = 0; k + 1 < n; ++k) {
+    if (log.starts_flight(k + 1)) {
+      // Another flight: its motors and battery start from its own first sample.
+      for (int i = 0; i < rotors; ++i)
+        out[k + 1][static_cast<size_t>(i)] = log.has_speed() ? log.speed[k + 1][static_cast<size_t>(i)] : held(static_cast<long>(k) + 1, i);
+      charge_ah = 0.0;
+      first = static_cast<long>(k) + 1;
+      continue;
+    }
     const double h = log.t[k + 1] - log.t[k];
     // The delayed command over [t_k, t_k+1): the command of sample k - s - 1 for the first r seconds,
     // then that of k - s, where delay = s h + r (held commands, nearly uniform sampling).

@@ -33,7 +33,13 @@ nlohmann::json to_json(const Diagnosis& d) {
                   {"rmse_after", numbers(d.rmse_after)},
                   {"improvement", number(d.improvement)},
                   {"improvement_whole_flight", number(d.improvement_whole)},
-                  {"rmse_kind", "held-out residual averaged over the detection window (its systematic part)"}};
+                  {"rmse_kind", "held-out residual averaged over the detection window (its systematic part)"},
+                  {"blocks", d.folds},
+                  {"blocks_are", d.folds_are_flights ? "flights: each predicted by the fit on the others" : "time blocks of the flight"}};
+  if (d.folds_are_flights) {
+    j["heldout"]["improvement_by_flight"] = nlohmann::json::array();
+    for (const double v : d.improvement_by_flight) j["heldout"]["improvement_by_flight"].push_back(number(v));
+  }
   j["verdict"] = d.missing_physics ? "missing_physics" : "no_missing_physics";
   j["noise_floor"] = numbers(d.noise_floor);
   j["candidates"] = nlohmann::json::array();

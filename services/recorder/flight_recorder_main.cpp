@@ -44,10 +44,58 @@ struct RecordArgs {
   std::string out, compression = "zstd", model, controller, params;
   std::vector<std::string> topics{"flight/*"}, metadata, vehicles;
   int domain = 0;
-  bool lockstep = false;
+  bool lockstep = false, discard = false;
   double chunk_seconds = 1.0;
   size_t queue = 65536;
 };
+
+// One topic of one vehicle, and the channel it is written to.
+struct Stream {
+  const TopicType* type;
+  std::string vehicle, channel_topic;
+  uint16_t channel = 0;
+};
+
+double process_cpu_s() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+}
+
+// --discard: the same readers with the same QoS, every sample taken and dropped. What this costs
+// is Fast DDS's part of recording, the floor under the recorder's own CPU (bench_recorder.sh
+// runs both on the same flight).
+int discard(const RecordArgs& a, const std::vector<Stream>& streams) {
+  std::string err;
+  auto participant = flight::dds::Participant::create(flight::dds::domain_id(a.domain), "flight-recorder", err);
+  if (!participant) {
+    spdlog::error("{}", err);
+    return 4;
+  }
+  std::vector<std::unique_ptr<Subscription>> subs;
+  for (const auto& st : streams) {
+    auto s = st.type->subscribe(*participant, st.vehicle, a.lockstep ? st.type->lockstep_qos : st.type->realtime_qos,
+                                RawSink{}, err);
+    if (!s) {
+      spdlog::error("{}", err);
+      return 4;
+    }
+    subs.push_back(std::move(s));
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  spdlog::info("discarding {} topics (baseline: nothing is written)", streams.size());
+  const auto wall0 = std::chrono::steady_clock::now();
+  while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (auto& s : subs) s->close();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double cpu_s = process_cpu_s();
+  spdlog::info("{} messages discarded", discarded_samples());
+  spdlog::info("cpu {:.2f} s in {:.2f} s: {:.1f} % of one core; {:.0f} messages/s", cpu_s, wall_s,
+               wall_s > 0 ? 100.0 * cpu_s / wall_s : 0.0, wall_s > 0 ? static_cast<double>(discarded_samples()) / wall_s : 0.0);
+  return 0;
+}
 
 int record(const RecordArgs& a) {
   if (!(a.chunk_seconds > 0.0) || a.chunk_seconds > 3600.0) {
@@ -87,14 +135,14 @@ int record(const RecordArgs& a) {
       return 2;
     }
   // What is recorded: each selected topic in each vehicle's namespace, one channel each.
-  struct Stream {
-    const TopicType* type;
-    std::string vehicle, channel_topic;
-    uint16_t channel = 0;
-  };
   std::vector<Stream> streams;
   for (const auto& v : vehicles)
     for (const auto* t : selected) streams.push_back({t, v, flight::dds::topic::scoped(v, t->topic)});
+  if (a.discard) return discard(a, streams);
+  if (a.out.empty()) {
+    spdlog::error("--out FILE is required (or --discard)");
+    return 2;
+  }
   flight::rec::StringMap vehicle, controller;
   if (!a.model.empty()) {
     std::string text;
@@ -253,10 +301,7 @@ int record(const RecordArgs& a) {
   }
   // CPU of the whole process (listener threads included) over the recording's wall time.
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                       static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+  const double cpu_s = process_cpu_s();
   spdlog::info("{}: {} messages, {} chunks, {} bytes, {} dropped, {} repeats dropped", a.out, st.messages, st.chunks, st.bytes,
                queue.dropped(), repeats);
   spdlog::info("cpu {:.2f} s in {:.2f} s: {:.1f} % of one core; {:.0f} bytes/s, {:.0f} messages/s", cpu_s, wall_s,
@@ -285,7 +330,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   RecordArgs ra;
   auto* rec = app.add_subcommand("record", "record topics until SIGINT/SIGTERM (the default subcommand)");
-  rec->add_option("--out,-o", ra.out, "MCAP file to write")->required();
+  rec->add_option("--out,-o", ra.out, "MCAP file to write (required unless --discard)");
+  rec->add_flag("--discard", ra.discard,
+                "subscribe as for recording but drop every sample and write nothing: the Fast DDS baseline of the recorder's CPU");
   rec->add_option("--domain", ra.domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
   rec->add_flag("--lockstep", ra.lockstep, "subscribe with the lockstep QoS (reliable, transient-local)");
   rec->add_option("--topics", ra.topics, "topic names or glob patterns")->capture_default_str();

@@ -31,6 +31,7 @@ using eprosima::fastrtps::rtps::SerializedPayload_t;
 namespace {
 
 std::atomic<uint64_t> g_listener_busy_ns{0};
+std::atomic<uint64_t> g_discarded{0};
 
 uint64_t steady_ns() {
   return static_cast<uint64_t>(
@@ -145,6 +146,14 @@ TopicType make(const char* topic, const char* type, QosKind realtime, QosKind lo
                                        std::string& err) -> std::unique_ptr<Subscription> {
     // Each reader's callback runs on one listener thread at a time; the type object and the
     // payload buffer are that callback's own.
+    if (!sink) {
+      // The baseline (flight-recorder record --discard): what Fast DDS costs to deliver the same
+      // samples to the same readers when nothing is done with them.
+      auto r = p.reader_in<T, PubSub>(
+          vehicle, topic_name, kind, [](const T&) { g_discarded.fetch_add(1, std::memory_order_relaxed); }, err);
+      if (!r) return nullptr;
+      return std::make_unique<TypedSubscription<T, PubSub>>(p, std::move(r));
+    }
     auto ps = std::make_shared<PubSub>();
     auto payload = std::make_shared<SerializedPayload_t>(ps->m_typeSize);
     auto r = p.reader_in<T, PubSub>(
@@ -210,6 +219,7 @@ const std::vector<TopicType>& topic_table() {
 }
 
 uint64_t listener_busy_ns() { return g_listener_busy_ns.load(std::memory_order_relaxed); }
+uint64_t discarded_samples() { return g_discarded.load(std::memory_order_relaxed); }
 
 const TopicType* find_topic(const std::string& topic) {
   const std::string base = dds::topic::split_scoped(topic).topic;

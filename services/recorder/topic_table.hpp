@@ -32,7 +32,8 @@ struct TopicType {
   std::string type;         // ImuSample (the IDL file's name)
   std::string schema_name;  // flight::msg::ImuSample
   dds::QosKind realtime_qos, lockstep_qos;
-  // Subscribes to the topic in vehicle namespace `vehicle` ("" : none).
+  // Subscribes to the topic in vehicle namespace `vehicle` ("" : none). An empty sink takes the
+  // samples and drops them (counted in discarded_samples()).
   std::function<std::unique_ptr<Subscription>(dds::Participant&, const std::string& vehicle, dds::QosKind, RawSink,
                                               std::string& err)>
       subscribe;
@@ -45,6 +46,8 @@ const std::vector<TopicType>& topic_table();
 // it), summed over every subscription: the recorder's own share of its listener threads' CPU,
 // the rest being Fast DDS's receive path.
 uint64_t listener_busy_ns();
+// Samples taken and dropped by subscriptions with an empty sink.
+uint64_t discarded_samples();
 // The topic of `topic`'s type, in any vehicle namespace ("v1/flight/x" finds flight/x); null if
 // this build has no such topic.
 const TopicType* find_topic(const std::string& topic);

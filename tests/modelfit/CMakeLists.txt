@@ -28,3 +28,7 @@ add_dependencies(modelfit_sitl_test flight-sitl flight-sim flight-mocap flight-e
 # Not a test: the length benchmark (tests/modelfit/bench_modelfit.sh prints its table).
 add_executable(modelfit_bench diagnose_bench.cpp)
 target_link_libraries(modelfit_bench PRIVATE flight_modelfit_core flight::model flight_warnings)
+
+flight_add_test(modelfit_several_flights_test LABEL unit TIMEOUT 600
+  SOURCES several_flights_test.cpp
+  LIBS flight_modelfit_core flight::model)
