@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace flight::modelfit {
 
@@ -144,41 +145,54 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
       out.candidates.push_back(c);
     }
 
+  auto in_set = [&](const std::vector<const EffectSpec*>& set, const std::string& name) {
+    return std::any_of(set.begin(), set.end(), [&](const EffectSpec* s) { return s->name == name; });
+  };
+  // Whether e may join `set`: not in it, identifiable, no effect of its group already there.
+  auto may_join = [&](const EffectSpec& e, const std::vector<const EffectSpec*>& set) {
+    if (in_set(set, e.name) || !e.identifiable(r).empty()) return false;
+    return e.group.empty() ||
+           std::none_of(set.begin(), set.end(), [&](const EffectSpec* s) { return s->group == e.group; });
+  };
+  // A candidate adds one effect to the set, or two at once: an effect that needs another (wind
+  // acts through drag) together with it, tried only in a round where no single effect was
+  // accepted. Alone, drag may not explain a windy flight well enough to be accepted, and wind
+  // cannot be tried without it.
+  struct Tried {
+    std::vector<const EffectSpec*> add;
+    FitResult fit;
+    double bic_gain;
+    [[nodiscard]] size_t params() const {
+      size_t n = 0;
+      for (const auto* e : add) n += e->params.size();
+      return n;
+    }
+    [[nodiscard]] std::string name() const {
+      std::string n;
+      for (const auto* e : add) n += (n.empty() ? "" : "+") + e->name;
+      return n;
+    }
+  };
+
   for (int round = 1; round <= opts.max_effects; ++round) {
-    // Fit every remaining candidate on the whole recording, each added to the current set.
-    struct Tried {
-      const EffectSpec* spec;
-      FitResult fit;
-      double bic_gain;
-    };
-    std::vector<Tried> tried;
-    const size_t total = cat.size();
-    for (size_t i = 0; i < total; ++i) {
-      const auto& e = cat[i];
-      progress("round " + std::to_string(round) + ": fitting " + e.name,
-               (static_cast<double>(round - 1) + static_cast<double>(i) / static_cast<double>(total)) / opts.max_effects);
-      if (std::find(current.begin(), current.end(), &e) != current.end() || !e.identifiable(r).empty()) continue;
-      if (!e.group.empty() &&
-          std::any_of(current.begin(), current.end(), [&](const EffectSpec* s) { return s->group == e.group; }))
-        continue;
-      if (!e.needs_one_of.empty() &&
-          std::none_of(current.begin(), current.end(), [&](const EffectSpec* s) {
-            return std::find(e.needs_one_of.begin(), e.needs_one_of.end(), s->name) != e.needs_one_of.end();
-          })) {
-        Candidate c;
-        c.round = round;
-        c.name = e.name;
-        c.note = "not a candidate yet: needs one of";
-        for (const auto& n : e.needs_one_of) c.note += " " + n;
-        c.note += " in the set";
-        out.candidates.push_back(c);
-        continue;
-      }
+    // Fits `add` after the current set on the whole recording: the effects already found start
+    // where they were, each new one at each of its starts.
+    auto fit_candidate = [&](const std::vector<const EffectSpec*>& add) -> std::optional<Tried> {
       auto set = current;
-      set.push_back(&e);
-      // Start the effects already found where they were; the new one at each of its starts.
+      set.insert(set.end(), add.begin(), add.end());
+      std::vector<std::vector<std::vector<double>>> combos{{}};
+      for (const auto* e : add) {
+        std::vector<std::vector<std::vector<double>>> next;
+        for (const auto& c : combos)
+          for (const auto& st : e->starts) {
+            auto n = c;
+            n.push_back(st);
+            next.push_back(std::move(n));
+          }
+        combos = std::move(next);
+      }
       FitResult best;
-      for (const auto& st : e.starts) {
+      for (const auto& starts : combos) {
         FitOptions one;
         size_t at = 0;
         for (const auto* s : current) {
@@ -186,106 +200,153 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
                                  cur_params.begin() + static_cast<std::ptrdiff_t>(at + s->params.size()));
           at += s->params.size();
         }
-        one.start.push_back(st);
+        one.start.insert(one.start.end(), starts.begin(), starts.end());
         auto f = fit_effects(r, set, w, all, one);
         if (f.ok && (!best.ok || f.chi2 < best.chi2)) best = f;
       }
-      if (!best.ok) continue;
-      const double gain = chi_cur - best.chi2 - penalty_per_param * static_cast<double>(e.params.size());
-      tried.push_back({&e, best, gain});
-    }
-    if (tried.empty()) break;
-    std::sort(tried.begin(), tried.end(), [](const Tried& a, const Tried& b) { return a.bic_gain > b.bic_gain; });
-    bool accepted_any = false;
-    int validated = 0;
-    // Every candidate of this round was fitted after the set as it stood when the round began (the
-    // set grows below once one is accepted, and must not shift where the others' parameters sit).
-    size_t at = 0;
-    for (const auto* s : current) at += s->params.size();
-    for (size_t ti = 0; ti < tried.size(); ++ti) {
-      const auto& t = tried[ti];
-      Candidate c;
-      c.round = round;
-      c.name = t.spec->name;
-      c.bic_gain = t.bic_gain;
-      for (size_t p = 0; p < t.spec->params.size(); ++p) {
-        c.params[t.spec->params[p].name] = t.fit.params[at + p];
-        const double se = t.fit.stderr_[at + p];
-        // A parameter whose error could not be estimated is no evidence either way.
-        if (!(se > 1e-12 * (1.0 + std::abs(t.fit.params[at + p]))) || !std::isfinite(se)) continue;
-        const double z = std::abs(t.fit.params[at + p] - nominal_value(*t.spec, p, nominal)) / se;
-        if (std::isfinite(z)) c.max_z = std::max(c.max_z, z);
-      }
-      // Candidates are cross-validated in BIC order until one is accepted (at most max_validated per round,
-      // which bounds the cost); the rest are recorded with their BIC evidence.
-      if (accepted_any || validated >= opts.max_validated) {
-        c.note = accepted_any ? "lower BIC gain than the effect accepted in this round"
-                              : "not cross-validated (" + std::to_string(opts.max_validated) + " were)";
+      if (!best.ok) return std::nullopt;
+      Tried t{add, best, 0.0};
+      t.bic_gain = chi_cur - best.chi2 - penalty_per_param * static_cast<double>(t.params());
+      return t;
+    };
+
+    std::vector<Tried> tried;
+    std::vector<std::pair<const EffectSpec*, const EffectSpec*>> pairs;  // (needed, needing), for the second pass
+    const size_t total = cat.size();
+    for (size_t i = 0; i < total; ++i) {
+      const auto& e = cat[i];
+      progress("round " + std::to_string(round) + ": fitting " + e.name,
+               (static_cast<double>(round - 1) + static_cast<double>(i) / static_cast<double>(total)) / opts.max_effects);
+      if (!may_join(e, current)) continue;
+      if (!e.needs_one_of.empty() &&
+          std::none_of(e.needs_one_of.begin(), e.needs_one_of.end(), [&](const std::string& n) { return in_set(current, n); })) {
+        Candidate c;
+        c.round = round;
+        c.name = e.name;
+        c.note = "not a candidate alone yet: needs one of";
+        for (const auto& n : e.needs_one_of) c.note += " " + n;
+        c.note += " in the set";
         out.candidates.push_back(c);
+        for (const auto& n : e.needs_one_of)
+          for (const auto& other : cat)
+            if (other.name == n && may_join(other, current)) pairs.emplace_back(&other, &e);
         continue;
       }
-      // A fit that ends on a physical bound (other than the nominal value, as zero drag is) has not
-      // found that effect: it is absorbing something else, typically an effect it trades off with.
-      std::string at_bound;
-      {
-        size_t q = 0;
-        std::vector<const EffectSpec*> set = current;
-        set.push_back(t.spec);
-        for (const auto* e : set)
-          for (size_t p = 0; p < e->params.size(); ++p, ++q) {
-            const auto& ps = e->params[p];
-            if (ps.fixed) continue;
-            const double v = t.fit.params[q], span = ps.upper - ps.lower, nom = nominal_value(*e, p, nominal);
-            const bool low = v - ps.lower < 1e-6 * span && std::abs(ps.lower - nom) > 1e-9 * span;
-            const bool high = ps.upper - v < 1e-6 * span && std::abs(ps.upper - nom) > 1e-9 * span;
-            if (low || high) at_bound = e->name + "." + ps.name;
+      if (auto t = fit_candidate({&e})) tried.push_back(std::move(*t));
+    }
+
+    // Cross-validates the tried candidates in BIC order until one is accepted; true if one was.
+    auto validate = [&](std::vector<Tried>& list) {
+      std::sort(list.begin(), list.end(), [](const Tried& a, const Tried& b) { return a.bic_gain > b.bic_gain; });
+      bool accepted_any = false;
+      int validated = 0;
+      // Every candidate of this round was fitted after the set as it stood when the round began
+      // (the set grows below once one is accepted, and must not shift where the others' parameters sit).
+      size_t at = 0;
+      for (const auto* s : current) at += s->params.size();
+      for (const auto& t : list) {
+        Candidate c;
+        c.round = round;
+        c.name = t.name();
+        c.bic_gain = t.bic_gain;
+        // For a pair, the effect that needs the other must stand out on its own parameters too:
+        // otherwise it rides on the other's evidence.
+        double z_last = 0.0;
+        size_t q = at;
+        for (size_t a = 0; a < t.add.size(); ++a)
+          for (size_t p = 0; p < t.add[a]->params.size(); ++p, ++q) {
+            c.params[t.add[a]->params[p].name] = t.fit.params[q];
+            const double se = t.fit.stderr_[q];
+            // A parameter whose error could not be estimated is no evidence either way.
+            if (!(se > 1e-12 * (1.0 + std::abs(t.fit.params[q]))) || !std::isfinite(se)) continue;
+            const double z = std::abs(t.fit.params[q] - nominal_value(*t.add[a], p, nominal)) / se;
+            if (!std::isfinite(z)) continue;
+            c.max_z = std::max(c.max_z, z);
+            if (a + 1 == t.add.size()) z_last = std::max(z_last, z);
           }
-      }
-      if (t.bic_gain <= 0.0) {
-        c.note = "BIC does not improve";
+        // Candidates are cross-validated in BIC order until one is accepted (at most max_validated per round,
+        // which bounds the cost); the rest are recorded with their BIC evidence.
+        if (accepted_any || validated >= opts.max_validated) {
+          c.note = accepted_any ? "lower BIC gain than the effect accepted in this round"
+                                : "not cross-validated (" + std::to_string(opts.max_validated) + " were)";
+          out.candidates.push_back(c);
+          continue;
+        }
+        auto set = current;
+        set.insert(set.end(), t.add.begin(), t.add.end());
+        // A fit that ends on a physical bound (other than the nominal value, as zero drag is) has not
+        // found that effect: it is absorbing something else, typically an effect it trades off with.
+        std::string at_bound;
+        {
+          size_t k = 0;
+          for (const auto* e : set)
+            for (size_t p = 0; p < e->params.size(); ++p, ++k) {
+              const auto& ps = e->params[p];
+              if (ps.fixed) continue;
+              const double v = t.fit.params[k], span = ps.upper - ps.lower, nom = nominal_value(*e, p, nominal);
+              const bool low = v - ps.lower < 1e-6 * span && std::abs(ps.lower - nom) > 1e-9 * span;
+              const bool high = ps.upper - v < 1e-6 * span && std::abs(ps.upper - nom) > 1e-9 * span;
+              if (low || high) at_bound = e->name + "." + ps.name;
+            }
+        }
+        if (t.bic_gain <= 0.0) {
+          c.note = "BIC does not improve";
+          out.candidates.push_back(c);
+          continue;
+        }
+        if (!at_bound.empty()) {
+          c.note = "the fit ends on the physical bound of " + at_bound;
+          out.candidates.push_back(c);
+          continue;
+        }
+        ++validated;
+        progress("round " + std::to_string(round) + ": cross-validating " + c.name, static_cast<double>(round) / opts.max_effects);
+        const auto cv = cross_validate(r, set, w, t.fit.params, folds);
+        const double need = penalty_per_param * static_cast<double>(t.params());
+        for (size_t b = 0; b < cv.chi2_block.size(); ++b) {
+          const double g = cv_cur.chi2_block[b] - cv.chi2_block[b];
+          c.cv_gain += g;
+          if (g > 0) ++c.blocks_improved;
+          if (g < -need) ++c.blocks_worse;
+        }
+        std::vector<double> per_new, per_cur;
+        windowed_ms(r, cv.residual, w, win, &per_new, nullptr);
+        windowed_ms(r, cv_cur.residual, w, win, &per_cur, nullptr);
+        // The channel the candidate helps most: an effect that shows on one axis (drag on x and y)
+        // must not be judged by the channels it leaves alone.
+        c.window_gain = -1.0;
+        for (size_t ch = 0; ch < per_new.size(); ++ch)
+          if (per_cur[ch] > 0) c.window_gain = std::max(c.window_gain, 1.0 - (per_new[ch] * per_new[ch]) / (per_cur[ch] * per_cur[ch]));
+        if (c.cv_gain <= need) c.note = "held-out chi-square does not improve by more than the BIC penalty";
+        else if (c.blocks_worse > 1) c.note = "makes more than one held-out block worse";
+        else if (c.window_gain < opts.min_window_gain) c.note = "the held-out systematic residual hardly changes";
+        else if (c.max_z < 3.0) c.note = "no parameter differs from nominal by 3 standard errors";
+        else if (t.add.size() > 1 && z_last < 3.0)
+          c.note = "no parameter of " + t.add.back()->name + " differs from nominal by 3 standard errors";
+        else c.accepted = true;
         out.candidates.push_back(c);
-        continue;
+        if (!c.accepted) continue;
+        accepted_any = true;
+        current = set;
+        cur_params = t.fit.params;
+        cur_fit = t.fit;
+        chi_cur = t.fit.chi2;
+        cv_cur = cv;
       }
-      if (!at_bound.empty()) {
-        c.note = "the fit ends on the physical bound of " + at_bound;
-        out.candidates.push_back(c);
-        continue;
+      return accepted_any;
+    };
+
+    bool accepted = validate(tried);
+    if (!accepted && !pairs.empty()) {
+      std::vector<Tried> second;
+      for (const auto& [needed, needing] : pairs) {
+        progress("round " + std::to_string(round) + ": fitting " + needed->name + "+" + needing->name,
+                 static_cast<double>(round) / opts.max_effects);
+        if (auto t = fit_candidate({needed, needing})) second.push_back(std::move(*t));
       }
-      ++validated;
-      progress("round " + std::to_string(round) + ": cross-validating " + c.name, static_cast<double>(round) / opts.max_effects);
-      auto set = current;
-      set.push_back(t.spec);
-      const auto cv = cross_validate(r, set, w, t.fit.params, folds);
-      for (size_t b = 0; b < cv.chi2_block.size(); ++b) {
-        const double g = cv_cur.chi2_block[b] - cv.chi2_block[b];
-        c.cv_gain += g;
-        if (g > 0) ++c.blocks_improved;
-        if (g < -penalty_per_param * static_cast<double>(t.spec->params.size())) ++c.blocks_worse;
-      }
-      std::vector<double> per_new, per_cur;
-      windowed_ms(r, cv.residual, w, win, &per_new, nullptr);
-      windowed_ms(r, cv_cur.residual, w, win, &per_cur, nullptr);
-      // The channel the candidate helps most: an effect that shows on one axis (drag on x and y)
-      // must not be judged by the channels it leaves alone.
-      c.window_gain = -1.0;
-      for (size_t ch = 0; ch < per_new.size(); ++ch)
-        if (per_cur[ch] > 0) c.window_gain = std::max(c.window_gain, 1.0 - (per_new[ch] * per_new[ch]) / (per_cur[ch] * per_cur[ch]));
-      const double need = penalty_per_param * static_cast<double>(t.spec->params.size());
-      if (c.cv_gain <= need) c.note = "held-out chi-square does not improve by more than the BIC penalty";
-      else if (c.blocks_worse > 1) c.note = "makes more than one held-out block worse";
-      else if (c.window_gain < opts.min_window_gain) c.note = "the held-out systematic residual hardly changes";
-      else if (c.max_z < 3.0) c.note = "no parameter differs from nominal by 3 standard errors";
-      else c.accepted = true;
-      out.candidates.push_back(c);
-      if (!c.accepted) continue;
-      accepted_any = true;
-      current = set;
-      cur_params = t.fit.params;
-      cur_fit = t.fit;
-      chi_cur = t.fit.chi2;
-      cv_cur = cv;
+      accepted = validate(second);
     }
-    if (!accepted_any) break;
+    if (!accepted) break;
   }
 
   // Held-out RMSE per channel, before (nominal) and after (out-of-fold fits of the chosen set).

@@ -1,7 +1,7 @@
 // Closed loop through the real stack: flight-sitl flies a mission in lockstep with a truth plant
 // that has an effect the controller was not designed for, flight-recorder records it, and the
-// diagnosis of the recording against the nominal model names the effect. Case 1 of the issue: a
-// 10 % thrust loss that the position loop's integrator hides (only the commands show it).
+// diagnosis of the recording against the nominal model names the effect (cases 1 to 5 of the
+// issue's suite, and more of the catalogue).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -66,8 +66,10 @@ std::string fly(const fm::VehicleModel& truth, const std::string& name) {
 struct StackCase {
   std::string name;
   std::function<void(fm::ModelEffects&)> set;
-  std::string effect;
-  std::map<std::string, double> expected;
+  std::map<std::string, std::map<std::string, double>> expected;  // effect -> parameter -> truth
+  // The state from flight/state_estimate (1 mm mocap noise, through the estimator), not the
+  // simulator's truth: what a real vehicle's recording has.
+  bool estimate = false;
 };
 
 void PrintTo(const StackCase& c, std::ostream* os) { *os << c.name; }
@@ -83,8 +85,21 @@ TEST_P(SitlFit, EffectInTheTruthPlantIsNamed) {
   const auto file = fly(truth, c.name);
   ASSERT_FALSE(file.empty());
   mf::FlightLog log;
-  ASSERT_EQ(mf::load_mcap(file, {}, log), "");
+  mf::McapSourceOptions src;
+  src.use_estimate = c.estimate;
+  ASSERT_EQ(mf::load_mcap(file, src, log), "");
   EXPECT_GT(log.size(), 1000u);
+  if (c.estimate && truth.effects.rotor_drag.enabled) {
+    // Concealed below the mocap noise: what drag moves the vehicle in one sample, at the
+    // flight's fastest, is a small fraction of the 1 mm noise of each mocap sample.
+    mf::FlightLog t;
+    ASSERT_EQ(mf::load_mcap(file, {}, t), "");
+    double a_max = 0.0;
+    for (const auto& v : t.velocity) a_max = std::max(a_max, truth.effects.rotor_drag.dx_per_s * v.head<2>().norm());
+    const double h = t.t[1] - t.t[0];
+    std::printf("drag: largest acceleration %.3f m/s^2, %.2g m per sample\n", a_max, 0.5 * a_max * h * h);
+    EXPECT_LT(0.5 * a_max * h * h, 0.01 * 0.001);
+  }
   mf::Diagnosis d;
   ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
   for (const auto& e : d.effects)
@@ -95,9 +110,13 @@ TEST_P(SitlFit, EffectInTheTruthPlantIsNamed) {
   for (const auto& k : d.candidates)
     std::printf("cand r%d %-16s bic %.1f cv %.1f worse %d win %.3f z %.1f %s\n", k.round, k.name.c_str(), k.bic_gain, k.cv_gain,
                 k.blocks_worse, k.window_gain, k.max_z, k.note.c_str());
-  ASSERT_EQ(d.effects.size(), 1u);
-  EXPECT_EQ(d.effects[0].name, c.effect);
-  for (const auto& [k, v] : c.expected) EXPECT_NEAR(d.effects[0].params.at(k), v, 0.15 * std::abs(v)) << k;
+  std::map<std::string, const mf::NamedEffect*> named;
+  for (const auto& e : d.effects) named[e.name] = &e;
+  ASSERT_EQ(named.size(), c.expected.size()) << "named other effects than the truth plant has";
+  for (const auto& [effect, params] : c.expected) {
+    ASSERT_TRUE(named.count(effect)) << effect << " not named";
+    for (const auto& [k, v] : params) EXPECT_NEAR(named[effect]->params.at(k), v, 0.15 * std::abs(v)) << effect << "." << k;
+  }
   EXPECT_GE(d.improvement, 0.5);
   if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());  // keep a failed flight's logs
 }
@@ -106,21 +125,50 @@ INSTANTIATE_TEST_SUITE_P(
     Stack, SitlFit,
     ::testing::Values(
         // Case 1 of the issue: a 10 % thrust loss the position loop's integrator hides.
-        StackCase{"thrust_loss", [](fm::ModelEffects& e) { e.thrust_scale = {true, 0.9}; }, "thrust_scale", {{"scale", 0.9}}},
+        StackCase{"thrust_loss", [](fm::ModelEffects& e) { e.thrust_scale = {true, 0.9}; }, {{"thrust_scale", {{"scale", 0.9}}}}},
         // Case 2: ground effect, acting only during take-off and landing.
-        StackCase{"ground_effect", [](fm::ModelEffects& e) { e.ground_effect = {true, 0.15}; }, "ground_effect",
-                  {{"rotor_radius_m", 0.15}}},
+        StackCase{"ground_effect", [](fm::ModelEffects& e) { e.ground_effect = {true, 0.15}; },
+                  {{"ground_effect", {{"rotor_radius_m", 0.15}}}}},
+        // Case 3: rotor drag seen through the estimator, its per-sample effect far below the mocap
+        // noise.
+        StackCase{"rotor_drag_through_the_estimator", [](fm::ModelEffects& e) { e.rotor_drag = {true, 0.4, 0.4, 0.2}; },
+                  {{"rotor_drag", {{"dx_per_s", 0.4}, {"dy_per_s", 0.4}, {"dz_per_s", 0.2}}}}, true},
         // Case 4: lag alone and delay alone.
-        StackCase{"motor_lag", [](fm::ModelEffects& e) { e.motor_lag = {true, 0.05, 0.05}; }, "motor_lag",
-                  {{"tau_up_s", 0.05}, {"tau_down_s", 0.05}}},
-        StackCase{"transport_delay", [](fm::ModelEffects& e) { e.transport_delay = {true, 0.02}; }, "transport_delay",
-                  {{"delay_s", 0.02}}},
+        StackCase{"motor_lag", [](fm::ModelEffects& e) { e.motor_lag = {true, 0.05, 0.05}; },
+                  {{"motor_lag", {{"tau_up_s", 0.05}, {"tau_down_s", 0.05}}}}},
+        StackCase{"transport_delay", [](fm::ModelEffects& e) { e.transport_delay = {true, 0.02}; },
+                  {{"transport_delay", {{"delay_s", 0.02}}}}},
+        // Case 5: two at once, one hidden by the integrator, the other by the estimator.
+        StackCase{"thrust_loss_and_rotor_drag",
+                  [](fm::ModelEffects& e) {
+                    e.thrust_scale = {true, 0.9};
+                    e.rotor_drag = {true, 0.4, 0.4, 0.2};
+                  },
+                  {{"thrust_scale", {{"scale", 0.9}}}, {"rotor_drag", {{"dx_per_s", 0.4}, {"dy_per_s", 0.4}, {"dz_per_s", 0.2}}}},
+                  true},
         // A weak motor the controller's loops compensate: the track is held, the commands show it.
-        StackCase{"weak_motor", [](fm::ModelEffects& e) { e.weak_motor = {true, 2, 0.9}; }, "weak_motor",
-                  {{"motor", 2.0}, {"gain", 0.9}}},
+        StackCase{"weak_motor", [](fm::ModelEffects& e) { e.weak_motor = {true, 2, 0.9}; },
+                  {{"weak_motor", {{"motor", 2.0}, {"gain", 0.9}}}}},
         // Battery sag: a slow loss of speed per command, absorbed by the integrator as it grows.
-        StackCase{"battery_sag", [](fm::ModelEffects& e) { e.battery_sag = {true, 0.3, 11.1, 0.7}; }, "battery_sag",
-                  {{"loss_per_ah", 0.3}}}),
+        StackCase{"battery_sag", [](fm::ModelEffects& e) { e.battery_sag = {true, 0.3, 11.1, 0.7}; },
+                  {{"battery_sag", {{"loss_per_ah", 0.3}}}}},
+        // A payload: the integrator hides it as it hides a thrust loss, but it also changes how
+        // the vehicle accelerates for a given force.
+        StackCase{"mass_error", [](fm::ModelEffects& e) { e.mass_error = {true, 0.1}; }, {{"mass_error", {{"payload_kg", 0.1}}}}},
+        // An offset centre of gravity: the attitude loop's integrators hold the vehicle level.
+        StackCase{"cog_offset", [](fm::ModelEffects& e) { e.cog_offset = {true, 0.01, -0.006}; },
+                  {{"cog_offset", {{"x_m", 0.01}, {"y_m", -0.006}}}}},
+        // Rotor inertia: a yaw torque only while the rotors speed up or slow down.
+        StackCase{"rotor_gyro", [](fm::ModelEffects& e) { e.rotor_gyro = {true, 6e-5}; },
+                  {{"rotor_gyro", {{"rotor_inertia_kgm2", 6e-5}}}}},
+        // A steady wind with gusts on a vehicle with rotor drag: the controller leans into it.
+        StackCase{"wind_and_rotor_drag",
+                  [](fm::ModelEffects& e) {
+                    e.rotor_drag = {true, 0.4, 0.4, 0.2};
+                    e.wind = {true, 1.0, -0.6, 0.0, 0.0, 2.0, 3};
+                  },
+                  {{"rotor_drag", {{"dx_per_s", 0.4}, {"dy_per_s", 0.4}, {"dz_per_s", 0.2}}},
+                   {"wind", {{"vx_mps", 1.0}, {"vy_mps", -0.6}}}}}),
     [](const ::testing::TestParamInfo<StackCase>& p) { return p.param.name; });
 
 TEST(SitlFitNominal, NominalPlantHasNoMissingPhysics) {
