@@ -23,6 +23,8 @@ packages=(
   can-utils kmod clang libclang-rt-14-dev
   # DDS-Security's keys and signed permissions (deploy/security/make-keys.sh)
   openssl
+  # tests/link/netns_formation.sh: each vehicle in a network namespace of its own (ip netns, veth)
+  iproute2
 )
 # The recorder's external-reader test runs node with @mcap/core (npm installs it into the build
 # tree). Only when missing: a node installed another way already brings its own npm.

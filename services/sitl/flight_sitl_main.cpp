@@ -252,7 +252,13 @@ int main(int argc, char** argv) {
   app.add_option("--formation-link", formation_link,
                  "with --vehicles and --follow: link model of the master-to-follower relay (YAML, see lib/link)");
   app.add_flag("--discovery-server", discovery_server,
-               "discover through a Fast DDS discovery server (started here, on 127.0.0.1) instead of multicast");
+               "discover through a Fast DDS discovery server (started here) instead of multicast");
+  std::string discovery_address = "127.0.0.1", vehicle_netns;
+  app.add_option("--discovery-address", discovery_address, "with --discovery-server: the address it listens on")
+      ->capture_default_str();
+  app.add_option("--vehicle-netns", vehicle_netns,
+                 "run vehicle i's onboard processes (flight-estimator, flightd) in network namespace PREFIX<i> "
+                 "(ip netns), Fast DDS over UDPv4; the rest stays in this one (the ground)");
   app.add_option("--safety-distance", safety_m, "with --vehicles: the separation under which the summary reports a violation, m")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -285,7 +291,7 @@ int main(int argc, char** argv) {
     h.mocap_noise = mocap_noise;
     h.mocap_latency = mocap_latency;
     h.timeout_s = timeout_s;
-    for (const char* unsupported : {"--follow", "--can", "--record", "--mocap-link", "--duration"})
+    for (const char* unsupported : {"--follow", "--can", "--record", "--mocap-link", "--duration", "--vehicle-netns"})
       if (app.count(unsupported)) {
         std::cerr << "flight-sitl: " << unsupported << " is not available for a heli2dof model\n";
         return 2;
@@ -335,15 +341,46 @@ int main(int argc, char** argv) {
   }
   setenv("FLIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
 
+  // Each vehicle on a network of its own (as on separate hosts): its onboard processes run in a
+  // network namespace the caller made, and reach the ground's (sim, mocap, recorder, this one)
+  // over UDP. Fast DDS's shared memory would bypass those links (/dev/shm is one for all), so it
+  // is off for every participant of the flight.
+  std::string ip_tool;
+  if (!vehicle_netns.empty()) {
+    for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"})
+      if (fs::exists(p)) {
+        ip_tool = p;
+        break;
+      }
+    if (ip_tool.empty()) {
+      std::cerr << "flight-sitl: --vehicle-netns needs the ip tool (Debian package iproute2)\n";
+      return 2;
+    }
+    for (int v = 0; v < vehicles; ++v)
+      if (!fs::exists("/run/netns/" + vehicle_netns + std::to_string(v))) {
+        std::cerr << "flight-sitl: no network namespace " << vehicle_netns << v << " (ip netns add; tests/net/netns_formation.sh "
+                  << "makes a set)\n";
+        return 2;
+      }
+    setenv("FLIGHT_DDS_TRANSPORT", "udp", 1);
+  }
+  // The command that starts process `name` of vehicle v: onboard ones inside its namespace.
+  auto placed = [&](const std::string& name, std::vector<std::string> args, int v) {
+    if (!vehicle_netns.empty() && (name == "flightd" || name == "flight-estimator"))
+      args.insert(args.begin(), {ip_tool, "netns", "exec", vehicle_netns + std::to_string(v)});
+    return args;
+  };
+
   // A discovery server instead of multicast (networks that drop multicast, or many vehicles):
   // every participant of the flight, this one included, is its client through the environment
   // Fast DDS reads at participant creation. One server per leased domain, on a port of its own.
   ProcessGroup discovery;
   if (discovery_server) {
-    const std::string where = "127.0.0.1:" + std::to_string(11811 + domain);
+    const std::string where = discovery_address + ":" + std::to_string(11811 + domain);
     const std::string log = (fs::path(run_dir) / "discovery-server.log").string();
-    if (auto e = discovery.spawn("fast-discovery-server",
-                                 {"/usr/bin/fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(11811 + domain)}, log);
+    if (auto e = discovery.spawn("fast-discovery-server", {"/usr/bin/fast-discovery-server", "-i", "0", "-l", discovery_address,
+                                                           "-p", std::to_string(11811 + domain)},
+                                 log);
         !e.empty()) {
       std::cerr << "flight-sitl: --discovery-server: " << e << " (Debian package fastdds-tools)\n";
       return 3;
@@ -604,7 +641,7 @@ int main(int argc, char** argv) {
             }
           }
           const std::string tag = name + "-" + ns;
-          if (auto e = group.spawn(tag, args, (fs::path(run_dir) / (tag + ".log")).string()); !e.empty()) {
+          if (auto e = group.spawn(tag, placed(name, args, v), (fs::path(run_dir) / (tag + ".log")).string()); !e.empty()) {
             std::cerr << "flight-sitl: " << e << "\n";
             return 3;
           }
@@ -613,7 +650,7 @@ int main(int argc, char** argv) {
       unsetenv("FLIGHT_VEHICLE");
     } else {
       for (const auto& [name, args] : procs) {
-        if (auto e = group.spawn(name, args, (fs::path(run_dir) / (name + ".log")).string()); !e.empty()) {
+        if (auto e = group.spawn(name, placed(name, args, 0), (fs::path(run_dir) / (name + ".log")).string()); !e.empty()) {
           std::cerr << "flight-sitl: " << e << "\n";
           return 3;
         }

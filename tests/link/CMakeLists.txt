@@ -13,3 +13,7 @@ flight_add_test(formation_report_test LABEL unit SOURCES formation_report_test.c
 flight_add_test(formation_flight_test LABEL integration SOURCES formation_flight_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 900)
 add_dependencies(formation_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_lqr)
 target_compile_definitions(formation_flight_test PRIVATE FORMATION_SLOW_MPS=0.75 FORMATION_FAST_MPS=2.0)
+
+# Each vehicle in a network namespace of its own (root: ip netns); the formation over UDP links.
+add_test(NAME netns_formation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_formation.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(netns_formation PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
