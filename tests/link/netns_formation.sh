@@ -43,7 +43,12 @@ for i in $(seq 0 $((vehicles - 1))); do
 done
 echo "namespaces: ground $ground (10.77.0.1), vehicles $prefix{0..$((vehicles - 1))} (10.77.0.10..)"
 
-args=(--lockstep -q --vehicles "$vehicles" --spacing 2 --mission "$src/tests/recorder/short_mission.yaml" --discovery-server)
+# Seed 004's formation (as in formation_flight_test): the master follows a ground station's
+# sinusoidal y reference at 0.75 m/s peak, each follower a relay of the master's state plus its
+# offset over the short-range link model; the stations run on the ground.
+args=(--lockstep -q --seed 3 --controller lqr --vehicles "$vehicles" --spacing 2 --safety-distance 1.5
+  --mission "$src/deploy/missions/follow_start.yaml" --follow --ground-pattern sine --ground-speed 0 --ground-amplitude 1
+  --ground-period 8.4 --formation-link "$src/deploy/links/formation.yaml" --duration 12 --discovery-server)
 rc=0
 ip netns exec "$ground" "$build/bin/flight-sitl" "${args[@]}" --discovery-address 10.77.0.1 --vehicle-netns "$prefix" \
   --json "$work/netns.json" --run-dir "$work/run-netns" > "$work/netns.log" 2>&1 || rc=$?
@@ -72,16 +77,19 @@ a, b = (json.load(open(p)) for p in sys.argv[1:3])
 assert a["ok"] and b["ok"], "both flights must succeed"
 va, vb = a["formation"]["vehicles"], b["formation"]["vehicles"]
 assert len(va) == len(vb) == 3, "three vehicles each"
-# The phases before the landing and where each vehicle came to rest (how many steps run after
-# touchdown depends on when flight-sitl sees the mission end, so whole-flight figures may not).
+fa, fb = a["formation"], b["formation"]
+for key in ("min_separation_m", "min_separation_t_s", "min_separation_pair"):
+    assert fa[key] == fb[key], f"formation {key}: {fa[key]} across namespaces, {fb[key]} in one"
+assert not fa["violation"], "the formation at 0.75 m/s keeps the safety distance"
 for x, y in zip(va, vb):
     for phase in ("takeoff", "hover"):
         for key in ("rms_m", "max_m", "samples"):
             p, q = x["phases"][phase][key], y["phases"][phase][key]
             assert p == q, f"{x['name']} {phase} {key}: {p} across namespaces, {q} in one"
-    assert x["final_position_m"] == y["final_position_m"], f"{x['name']}: final position differs"
-    print(f"{x['name']}: hover rms {100 * x['phases']['hover']['rms_m']:.4f} cm, take-off rms "
-          f"{100 * x['phases']['takeoff']['rms_m']:.4f} cm, rest at {x['final_position_m']}: identical across namespaces and in one")
+    print(f"{x['name']}: take-off rms {100 * x['phases']['takeoff']['rms_m']:.4f} cm, hover rms "
+          f"{100 * x['phases']['hover']['rms_m']:.4f} cm: identical across namespaces and in one")
+print(f"minimum separation {fa['min_separation_m']:.4f} m ({fa['min_separation_pair']}) at {fa['min_separation_t_s']:.3f} s: "
+      "identical")
 PY
 
 # A namespace that does not exist is refused before anything starts.
