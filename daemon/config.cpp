@@ -18,6 +18,15 @@ std::string resolve(const std::string& p, const std::filesystem::path& base) {
 
 }  // namespace
 
+bool parse_trigger(const std::string& s, LoopTrigger& out) {
+  if (s == "timer") out = LoopTrigger::timer;
+  else if (s == "estimate") out = LoopTrigger::estimate;
+  else return false;
+  return true;
+}
+
+const char* trigger_name(LoopTrigger t) { return t == LoopTrigger::estimate ? "estimate" : "timer"; }
+
 bool parse_setpoint_loss(const std::string& s, SetpointLoss& out) {
   if (s == "hover") out = SetpointLoss::hover;
   else if (s == "hold_last") out = SetpointLoss::hold_last;
@@ -37,7 +46,7 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
     return "cannot read config '" + path + "': " + e.what();
   }
   if (!root.IsMap()) return path + ": the config must be a YAML mapping";
-  static const std::set<std::string> known = {"vehicle_model", "loop_rate_hz", "time_mode", "rt", "plugin",
+  static const std::set<std::string> known = {"vehicle_model", "loop_rate_hz", "time_mode", "trigger", "rt", "plugin",
                                               "mission", "failsafe", "status_rate_hz", "dds", "swap", "ground"};
   for (const auto& kv : root)
     if (!known.count(kv.first.as<std::string>())) return path + ": unknown key '" + kv.first.as<std::string>() + "'";
@@ -53,6 +62,8 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
       else if (m == "lockstep") c.time_mode = TimeMode::lockstep;
       else return path + ": time_mode must be realtime or lockstep";
     }
+    if (root["trigger"] && !parse_trigger(root["trigger"].as<std::string>(), c.trigger))
+      return path + ": trigger must be timer or estimate";
     if (const auto rt = root["rt"]) {
       if (rt["priority"]) c.rt_priority = rt["priority"].as<int>();
       if (rt["cpu"]) c.rt_cpu = rt["cpu"].as<int>();

@@ -9,11 +9,15 @@
 namespace flight::daemon {
 
 enum class TimeMode { realtime, lockstep };
+// What starts a real-time cycle: a fixed-rate timer, or the arrival of a state estimate
+// (loop_trigger.hpp has the rule). Lockstep always runs one cycle per simulator step.
+enum class LoopTrigger { timer, estimate };
 
 struct DaemonConfig {
   std::string vehicle_model;           // path of the vehicle model file
   double loop_rate_hz = 500.0;
   TimeMode time_mode = TimeMode::realtime;
+  LoopTrigger trigger = LoopTrigger::timer;
   int rt_priority = 80;                // SCHED_FIFO priority of the control thread only
   int rt_cpu = -1;                     // CPU to pin the control thread to, -1: none
   bool lock_memory = true;
@@ -48,6 +52,9 @@ struct DaemonConfig {
 
 // Reads the file. Returns an empty string on success, otherwise a message naming the key.
 std::string load_config(const std::string& path, DaemonConfig& out);
+// "timer" or "estimate"; false for anything else.
+bool parse_trigger(const std::string& s, LoopTrigger& out);
+const char* trigger_name(LoopTrigger t);
 // "hover" or "hold_last"; false for anything else.
 bool parse_setpoint_loss(const std::string& s, SetpointLoss& out);
 // Checks values (rates, limits). Same return convention.

@@ -100,6 +100,7 @@ void ControlLoop::on_estimate(const Estimate& e) {
     sem_post(&estimate_ready_);
   } else {
     latest_estimate_.write(e);
+    if (cfg_.trigger == LoopTrigger::estimate) sem_post(&estimate_ready_);
   }
 }
 
@@ -159,10 +160,12 @@ void ControlLoop::rt_main() {
     rt::prefault_stack();
     msg += f.message;
     if (!a.ok) msg += "; " + a.message;
+    if (cfg_.trigger == LoopTrigger::estimate) msg += "; cycles triggered by estimates";
     set_rt_message(msg);
     if (f.ok) spdlog::info("control thread: {}", msg);
     else spdlog::warn("control thread: {}", msg);
-    run_realtime();
+    if (cfg_.trigger == LoopTrigger::estimate) run_on_estimates();
+    else run_realtime();
   } else {
     set_rt_message("lockstep: driven by the simulator's steps");
     run_lockstep();
@@ -264,6 +267,7 @@ void ControlLoop::reset_stats() {
   stats_.sensor_to_actuator.reset();
   stats_.mocap_transport.reset();
   stats_.overruns = 0;
+  stats_.trigger_timeouts = 0;
 }
 
 void ControlLoop::run_realtime() {
@@ -283,6 +287,46 @@ void ControlLoop::run_realtime() {
       stats_.overruns += static_cast<uint64_t>((after - next) / period_ns_ + 1);
       next += ((after - next) / period_ns_ + 1) * period_ns_;
     }
+  }
+}
+
+void ControlLoop::wait_estimate_until(int64_t deadline_ns) {
+  const timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000), static_cast<long>(deadline_ns % 1'000'000'000)};
+  if (sem_clockwait(&estimate_ready_, CLOCK_MONOTONIC, &ts) != 0) return;  // the deadline (or a signal)
+  // One look at the buffer serves every post made so far: drop the rest of the count, so that the
+  // next wait sleeps instead of returning at once for estimates already read.
+  while (sem_trywait(&estimate_ready_) == 0) {
+  }
+}
+
+void ControlLoop::run_on_estimates() {
+  EstimateTrigger trigger(period_ns_);
+  trigger.start(rt::monotonic_ns());
+  Estimate held;  // the newest estimate read, kept until a cycle runs on it
+  bool have_fresh = false, stream_started = false;
+  while (!stop_.load(std::memory_order_relaxed)) {
+    Estimate e;
+    if (latest_estimate_.read(e)) {
+      held = e;
+      have_fresh = stream_started = true;
+      trigger.on_estimate(e.received_ns, e.mocap_sample_stamp_ns);
+    }
+    const EstimateTrigger::Due due = trigger.next();
+    if (rt::monotonic_ns() < due.at_ns) {
+      wait_estimate_until(due.at_ns);
+      continue;  // an estimate posted meanwhile may make a cycle due sooner
+    }
+    const int64_t woke = rt::monotonic_ns();
+    stats_.wake_latency.record(woke - due.at_ns);
+    // Before the first estimate nothing is late: the stream has not started (flightd up before
+    // the estimator). From then on each timeout is an estimate that did not come in time.
+    if (due.reason == EstimateTrigger::Reason::timeout && stream_started) ++stats_.trigger_timeouts;
+    cycle(woke, have_fresh ? &held : nullptr);
+    have_fresh = false;
+    trigger.ran(due, woke);
+    // The command is late once the next cycle would have been due: a period after this one was.
+    const int64_t late = rt::monotonic_ns() - (due.at_ns + period_ns_);
+    if (late > 0) stats_.overruns += static_cast<uint64_t>(late / period_ns_ + 1);
   }
 }
 

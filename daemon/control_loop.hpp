@@ -7,6 +7,13 @@
 //
 // Real-time mode: the RT thread runs SCHED_FIFO (when permitted), sleeps to absolute deadlines on
 // CLOCK_MONOTONIC, reads the newest estimate without blocking and counts every missed deadline.
+// With `trigger: estimate` it sleeps on a POSIX semaphore instead, which the DDS listener posts
+// after each estimate (sem_post is a futex wake: no allocation, no mutex, async-signal-safe; the
+// RT thread waits with sem_clockwait on CLOCK_MONOTONIC, so the same clock gives its timeout),
+// and runs a cycle when EstimateTrigger (loop_trigger.hpp) says one is due. Its wake-up latency
+// is measured from the instant the cycle became due (the estimate's hand-over, or the grid slot or
+// timeout it waited for) to the thread running; a cycle that ends more than a period after it
+// became due is a missed deadline. Timer mode measures from the timer's deadline, as before.
 // Lockstep mode: the simulator owns time; the RT thread runs one cycle per estimate, in order,
 // stamped with the estimate's (simulated) time. The cycle itself is the same code in both modes.
 // A step's estimate that arrives again means the simulator did not get our answer (Fast DDS can
@@ -28,6 +35,7 @@
 #include "flight/rt/spsc_queue.hpp"
 #include "flight/rt/triple_buffer.hpp"
 #include "flight_core.hpp"
+#include "loop_trigger.hpp"
 #include "plugin_vetting.hpp"
 
 namespace flight::daemon {
@@ -36,6 +44,7 @@ struct LoopSnapshot {
   int64_t stamp_ns = 0;
   uint64_t step = 0;
   uint64_t overruns = 0;
+  uint64_t trigger_timeouts = 0;  // trigger: estimate: cycles run because no estimate came in time
   Mode mode = Mode::disarmed;
   bool mission_complete = false;
   int phase = -1;
@@ -111,6 +120,9 @@ class ControlLoop {
  private:
   void rt_main();
   void run_realtime();
+  void run_on_estimates();
+  // Sleeps until an estimate is posted or deadline_ns (CLOCK_MONOTONIC) passes.
+  void wait_estimate_until(int64_t deadline_ns);
   void run_lockstep();
   void cycle(int64_t now_ns, const Estimate* fresh);
   void wait_for_ground_step(uint64_t step);
@@ -137,7 +149,7 @@ class ControlLoop {
   uint64_t queued_event_seq_ = 0;               // RT thread
   EventSink event_sink_;
   rt::SpscQueue<Estimate, 4096> lockstep_estimates_;
-  sem_t estimate_ready_{};
+  sem_t estimate_ready_{};  // lockstep: a step is queued; trigger: estimate: a new one is there
   rt::SpscQueue<CommandEvent, 64> commands_;
   rt::SpscQueue<PublishItem, 1024> outbox_;
   std::mutex offer_mutex_;  // producers' side only: the RT thread pops without it

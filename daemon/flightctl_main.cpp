@@ -32,7 +32,7 @@ void print_status_text(const nlohmann::json& j) {
             << "cycles      " << j.value("cycles", 0) << ", overruns " << j.value("overruns", 0)
             << ", estimates rejected " << j.value("estimate_rejected", 0) << ", plugin errors "
             << j.value("plugin_errors", 0) << ", ground setpoints rejected " << j.value("ground_setpoint_rejected", 0)
-            << "\n";
+            << ", trigger timeouts " << j.value("trigger_timeouts", 0) << "\n";
   for (const char* k : {"wake_latency", "cycle_time", "input_age"}) {
     if (!j.contains(k)) continue;
     const auto& t = j[k];
@@ -46,11 +46,12 @@ void print_status_text(const nlohmann::json& j) {
 
 // One line per timing, then (with --hist) each histogram as bars on a log scale of latency.
 void print_stats_text(const nlohmann::json& j, bool hist) {
-  std::printf("cycles %llu, overruns %llu, estimates rejected %llu, plugin errors %llu, dropped outputs %llu\n",
+  std::printf("cycles %llu, overruns %llu, estimates rejected %llu, plugin errors %llu, dropped outputs %llu, trigger timeouts %llu\n",
               static_cast<unsigned long long>(j.value("cycles", 0ULL)), static_cast<unsigned long long>(j.value("overruns", 0ULL)),
               static_cast<unsigned long long>(j.value("estimate_rejected", 0ULL)),
               static_cast<unsigned long long>(j.value("plugin_errors", 0ULL)),
-              static_cast<unsigned long long>(j.value("dropped_outputs", 0ULL)));
+              static_cast<unsigned long long>(j.value("dropped_outputs", 0ULL)),
+              static_cast<unsigned long long>(j.value("trigger_timeouts", 0ULL)));
   std::printf("%-20s %10s %10s %10s %10s %10s\n", "(us)", "p50", "p99", "p99.9", "max", "count");
   const auto& hs = j["histograms"];
   for (const auto& [name, h] : hs.items())

@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   std::string config_path = "/etc/flight/flightd.yaml";
   std::string model, controller, plugin_dir, params_file, mission;
   bool lockstep = false, autostart = false, stay_up = false, follow = false;
-  std::string setpoint_loss;
+  std::string setpoint_loss, trigger;
   int domain = -1;
   double rate = 0.0;
   std::string log_level = "info";
@@ -144,6 +144,7 @@ int main(int argc, char** argv) {
   app.add_flag("--follow", follow, "follow the ground-station stream once the mission ends in the air (ground.follow_after_mission)");
   app.add_option("--setpoint-loss", setpoint_loss, "hover or hold_last (overrides failsafe.setpoint_loss)");
   app.add_flag("--lockstep", lockstep, "run one cycle per simulator step (time_mode: lockstep)");
+  app.add_option("--trigger", trigger, "timer or estimate: what starts a real-time cycle (overrides trigger)");
   app.add_option("--rate", rate, "loop rate in Hz (overrides loop_rate_hz)");
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides both)");
   app.add_flag("--stay-up-on-plugin-error", stay_up, "run without a controller (disarmed) if the plugin cannot be loaded");
@@ -168,6 +169,10 @@ int main(int argc, char** argv) {
     return kExitConfig;
   }
   if (lockstep) cfg.time_mode = TimeMode::lockstep;
+  if (!trigger.empty() && !parse_trigger(trigger, cfg.trigger)) {
+    spdlog::error("--trigger must be timer or estimate");
+    return kExitConfig;
+  }
   if (rate > 0.0) cfg.loop_rate_hz = rate;
   if (domain >= 0) cfg.domain_id = domain;
   if (!params_file.empty()) {
@@ -296,6 +301,7 @@ int main(int argc, char** argv) {
     st.swap_missed_cycles(w.missed_cycles);
     st.swap_time_ns(static_cast<uint64_t>(w.switch_ns));
     st.ground_setpoint_rejected(s.core.ground_rejected);
+    st.trigger_timeouts(s.trigger_timeouts);
     return st;
   };
   std::string last_logged_event;
@@ -397,7 +403,9 @@ int main(int argc, char** argv) {
   loop.start();
   manager->start();
   spdlog::info("running at {} Hz in {} mode on DDS domain {}{}", cfg.loop_rate_hz,
-               cfg.time_mode == TimeMode::lockstep ? "lockstep" : "real-time", dom,
+               cfg.time_mode == TimeMode::lockstep ? "lockstep"
+               : cfg.trigger == LoopTrigger::estimate ? "real-time (estimate-triggered)"
+                                                      : "real-time", dom,
                participant->secure_identity().empty() ? "" : ", DDS-Security on as '" + participant->secure_identity() + "'");
   ServiceNotifier notifier({cfg.time_mode == TimeMode::realtime, 0.1, cfg.loop_rate_hz});
   notifier.ready(controller_name.empty() ? "running without a controller" : "running " + controller_name);

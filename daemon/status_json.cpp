@@ -51,6 +51,7 @@ nlohmann::json status_to_json(const flight::msg::ControllerStatus& s) {
           {"estimate_rejected", s.estimate_rejected()},
           {"plugin_errors", s.plugin_errors()},
           {"ground_setpoint_rejected", s.ground_setpoint_rejected()},
+          {"trigger_timeouts", s.trigger_timeouts()},
           {"wake_latency", timing(s.wake_latency())},
           {"cycle_time", timing(s.cycle_time())},
           {"input_age", timing(s.input_age())},

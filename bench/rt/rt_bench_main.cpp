@@ -37,6 +37,9 @@ using nlohmann::json;
 namespace {
 
 std::atomic<bool> g_stop{false};
+// DDS hops between the mocap sample's stamp (taken by flight-sim) and flightd:
+// sim -> mocap -> estimator -> flightd.
+constexpr int kHops = 3;
 void on_signal(int) { g_stop = true; }
 
 // A latency distribution as (upper edge us, count) buckets; percentiles by walking them.
@@ -129,7 +132,7 @@ Distribution run_cyclictest(const fs::path& dir, int priority, int interval_us, 
 
 struct StackRun {
   Distribution wake, cycle, e2e, transport;
-  uint64_t overruns = 0;
+  uint64_t overruns = 0, trigger_timeouts = 0, cycles = 0;
   std::vector<long> rss_kb;
   std::string failure;
   int swaps_switched = 0, swaps_tried = 0;
@@ -149,13 +152,13 @@ long rss_kb(pid_t pid) {
 
 StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& data, const fs::path& plugins, int domain,
                    int priority, int interval_us, int cpu, double seconds, double rss_every_s, double swap_every_s = 0,
-                   bool status_only = false) {
+                   bool status_only = false, const std::string& trigger = "timer") {
   StackRun r;
   fs::create_directories(dir);
   const fs::path cfg = dir / "flightd.yaml";
   std::ofstream(cfg) << "vehicle_model: " << (data / "models/quadrotor.yaml").string() << "\n"
                      << "loop_rate_hz: " << 1e6 / interval_us << "\n"
-                     << "time_mode: realtime\nrt: {priority: " << priority << ", cpu: " << cpu << ", lock_memory: true}\n"
+                     << "time_mode: realtime\ntrigger: " << trigger << "\nrt: {priority: " << priority << ", cpu: " << cpu << ", lock_memory: true}\n"
                      << "plugin: {name: pid_cascade, dir: " << plugins.string() << "}\n"
                      << "mission: {file: " << (data / "missions/hover_long.yaml").string() << ", autostart: true}\n"
                      << "dds: {domain_id: " << domain << "}\n"
@@ -231,6 +234,8 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
       r.e2e = from_flightd(s["histograms"]["sensor_to_actuator"]);
       r.transport = from_flightd(s["histograms"]["mocap_transport"]);
       r.overruns = s.value("overruns", 0ULL);
+      r.trigger_timeouts = s.value("trigger_timeouts", 0ULL);
+      r.cycles = s.value("cycles", 0ULL);
     }
   }
   g.stop();
@@ -304,6 +309,7 @@ int main(int argc, char** argv) {
   double seconds = 10, soak_s = 0;
   std::string json_path, plot_path = "rt-bench.svg", run_dir;
   bool idle_only = false;
+  std::string trigger = "both";
   app.add_option("--pairs", pairs, "alternating cyclictest/flightd pairs per condition")->capture_default_str();
   app.add_option("--seconds", seconds, "length of each run, s")->capture_default_str();
   app.add_option("--priority", priority, "SCHED_FIFO priority of both")->capture_default_str();
@@ -313,6 +319,9 @@ int main(int argc, char** argv) {
   app.add_option("--plot", plot_path, "SVG of the wake-up latency histograms")->capture_default_str();
   app.add_option("--run-dir", run_dir, "logs (default: a new folder under /tmp)");
   app.add_flag("--idle-only", idle_only, "skip the runs under load");
+  app.add_option("--trigger", trigger, "both: each pair adds a flight with trigger: estimate for the sensor-to-actuator latency; timer: not")
+      ->check(CLI::IsMember({"timer", "both"}))
+      ->capture_default_str();
   app.add_option("--soak", soak_s, "instead: fly this long under load and report overruns, RSS growth, deaths, s");
   app.add_option("--pong", pong_domain, "internal: run the DDS pong on this domain");
   double swap_every_s = 0;
@@ -441,9 +450,9 @@ int main(int argc, char** argv) {
       if (auto e = start_load(load); !e.empty()) std::cerr << e << "\n";
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }
-    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping;
+    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, est_wake, est_e2e, est_cycle;
     std::map<std::string, std::vector<double>> ratios;
-    uint64_t overruns = 0;
+    uint64_t overruns = 0, est_overruns = 0, est_timeouts = 0, est_cycles = 0;
     for (int p = 0; p < pairs && !g_stop.load(); ++p) {
       std::string err;
       const fs::path dir = fs::path(run_dir) / (cond + "-" + std::to_string(p));
@@ -459,6 +468,24 @@ int main(int argc, char** argv) {
         std::cerr << "flightd run: " << s.failure << "\n";
         ++failures;
         continue;
+      }
+      if (trigger == "both") {
+        const StackRun t = run_stack(dir / "estimate", bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0, 0,
+                                     false, "estimate");
+        if (!t.failure.empty()) {
+          std::cerr << "flightd run (trigger: estimate): " << t.failure << "\n";
+          ++failures;
+          continue;
+        }
+        est_wake.push_back(t.wake);
+        est_e2e.push_back(t.e2e);
+        est_cycle.push_back(t.cycle);
+        est_overruns += t.overruns;
+        est_timeouts += t.trigger_timeouts;
+        est_cycles += t.cycles;
+        std::printf("%-4s pair %d: sensor to actuator p99 %7.0f us (timer), %7.0f us (estimate; %llu trigger timeouts, %llu overruns)\n",
+                    cond.c_str(), p + 1, s.e2e.quantile(0.99), t.e2e.quantile(0.99),
+                    static_cast<unsigned long long>(t.trigger_timeouts), static_cast<unsigned long long>(t.overruns));
       }
       ping.push_back(in_flightd_buckets(from_samples(flight::bench::run_ping(pong_dom, 3.0, 500.0))));
       cyc.push_back(c);
@@ -486,6 +513,18 @@ int main(int argc, char** argv) {
     out["mocap_transport"][cond] = median_figures(transport);
     out["cycle_time"][cond] = median_figures(cycle);
     out["dds_one_hop"][cond] = median_figures(ping);
+    if (!est_e2e.empty()) {
+      out["e2e_estimate"][cond] = median_figures(est_e2e);
+      out["wake_estimate"][cond] = median_figures(est_wake);
+      out["cycle_time_estimate"][cond] = median_figures(est_cycle);
+      out["estimate_trigger"][cond] = {{"overruns", est_overruns}, {"trigger_timeouts", est_timeouts}, {"cycles", est_cycles}};
+    }
+    {
+      const double target = (kHops + 1) * out["dds_one_hop"][cond]["p99_us"].get<double>();
+      out["e2e_target_us"][cond] = target;
+      out["e2e_target_met"][cond] = {{"timer", out["e2e"][cond]["p99_us"].get<double>() < target}};
+      if (!est_e2e.empty()) out["e2e_target_met"][cond]["estimate"] = out["e2e_estimate"][cond]["p99_us"].get<double>() < target;
+    }
     plot["cyclictest " + cond] = cyc;
     plot["flightd " + cond] = fd;
   }
@@ -511,6 +550,20 @@ int main(int argc, char** argv) {
     row("sensor to actuator", out["e2e"][cond], " ");
     row("  of it: mocap->flightd", out["mocap_transport"][cond], " ");
     row("DDS one hop", out["dds_one_hop"][cond], " ");
+    if (out.contains("e2e_estimate") && out["e2e_estimate"].contains(cond)) {
+      row("trigger estimate: wake", out["wake_estimate"][cond], " ");
+      row("  cycle time", out["cycle_time_estimate"][cond], " ");
+      row("  sensor to actuator", out["e2e_estimate"][cond], " ");
+      const auto& t = out["estimate_trigger"][cond];
+      std::printf("%-6s %-22s %llu trigger timeouts, %llu overruns in %llu cycles\n", cond.c_str(), "",
+                  t["trigger_timeouts"].get<unsigned long long>(), t["overruns"].get<unsigned long long>(),
+                  t["cycles"].get<unsigned long long>());
+    }
+    const auto& met = out["e2e_target_met"][cond];
+    std::printf("%-6s sensor to actuator p99 target %d x one hop p99 = %.0f us: timer %s", cond.c_str(), kHops + 1,
+                out["e2e_target_us"][cond].get<double>(), met["timer"].get<bool>() ? "met" : "missed");
+    if (met.contains("estimate")) std::printf(", estimate %s", met["estimate"].get<bool>() ? "met" : "missed");
+    std::printf("\n");
   }
   write_plot(plot_path, plot);
   std::printf("plot: %s\n", plot_path.c_str());

@@ -114,6 +114,7 @@ void columns(const M& m, Row r) {
   F(swap_seq); F(swap_final); F(swap_from); F(swap_to); F(swap_result); F(swap_output_step); F(swap_deviation_m);
   F(swap_missed_cycles); F(swap_time_ns);
   if constexpr (requires { m.ground_setpoint_rejected(); }) F(ground_setpoint_rejected);
+  if constexpr (requires { m.trigger_timeouts(); }) F(trigger_timeouts);
 }
 void columns(const fm::GroundSetpoint& m, Row r) {
   F(stamp_ns); F(seq); F(step); F(valid); F(position_m); F(velocity_mps); F(yaw_rad);

@@ -217,7 +217,7 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-rate", mocap_rate, "motion-capture rate, Hz (default: flight-mocap's own)");
   app.add_option("--mocap-timeout", mocap_timeout_s, "the estimator's motion-capture timeout, s (default: its own)");
   bool follow = false, discovery_server = false;
-  std::string ground_link, ground_mission, ground_pattern = "sine", setpoint_loss;
+  std::string ground_link, ground_mission, ground_pattern = "sine", setpoint_loss, trigger;
   double ground_speed = 1.0, ground_amplitude = 0.5, ground_period = 4.0, duration_s = 0, valid_without_mocap = 0;
   app.add_flag("--follow", follow, "start flight-ground and follow its stream after the mission");
   app.add_option("--ground-link", ground_link, "with --follow: link model between flight-ground and flightd (YAML, see lib/link)");
@@ -227,6 +227,8 @@ int main(int argc, char** argv) {
   app.add_option("--ground-amplitude", ground_amplitude, "with --follow: the sine's amplitude, m")->capture_default_str();
   app.add_option("--ground-period", ground_period, "with --follow: the sine's period, s")->capture_default_str();
   app.add_option("--setpoint-loss", setpoint_loss, "flightd's failsafe.setpoint_loss: hover or hold_last");
+  app.add_option("--trigger", trigger, "real time: flightd's trigger, timer or estimate (default: its config's)")
+      ->check(CLI::IsMember({"timer", "estimate"}));
   app.add_option("--duration", duration_s, "stop after this much simulated time, s (with --follow: not a failure)");
   app.add_option("--valid-without-mocap", valid_without_mocap, "the estimator keeps its IMU-only estimate valid this long without mocap, s");
   app.add_option("--record", record_path, "record every topic (PlantTruth included) to this MCAP file with flight-recorder");
@@ -504,6 +506,7 @@ int main(int argc, char** argv) {
   if (mocap_timeout_s > 0) procs[2].second.insert(procs[2].second.end(), {"--mocap-timeout", std::to_string(mocap_timeout_s)});
   if (valid_without_mocap > 0) procs[2].second.insert(procs[2].second.end(), {"--valid-without-mocap", std::to_string(valid_without_mocap)});
   if (!setpoint_loss.empty()) procs[3].second.insert(procs[3].second.end(), {"--setpoint-loss", setpoint_loss});
+  if (!trigger.empty()) procs[3].second.insert(procs[3].second.end(), {"--trigger", trigger});
   if (follow) {
     procs[3].second.push_back("--follow");
     // The stream rests where the mission leaves the vehicle until the mission is over.
@@ -800,12 +803,17 @@ int main(int argc, char** argv) {
     // flightd's own view of its loop (ControllerStatus): in real time, how late it woke.
     const auto& w = status.wake_latency();
     const auto& c = status.cycle_time();
-    std::printf("flightd: %llu cycles, %llu overruns; wake-up latency p50 %.0f us, p99 %.0f us, max %.0f us; cycle p99 %.0f us\n",
+    const auto& e2e = status.sensor_to_actuator();
+    std::printf("flightd: %llu cycles, %llu overruns, %llu trigger timeouts; wake-up latency p50 %.0f us, p99 %.0f us, max %.0f us; "
+                "cycle p99 %.0f us; sensor to actuator p50 %.0f us, p99 %.0f us\n",
                 static_cast<unsigned long long>(status.cycles()), static_cast<unsigned long long>(status.overruns()),
-                w.p50_us(), w.p99_us(), w.max_us(), c.p99_us());
+                static_cast<unsigned long long>(status.trigger_timeouts()), w.p50_us(), w.p99_us(), w.max_us(), c.p99_us(),
+                e2e.p50_us(), e2e.p99_us());
     loop = {{"cycles", status.cycles()}, {"overruns", status.overruns()}, {"wake_p50_us", w.p50_us()},
             {"wake_p99_us", w.p99_us()}, {"wake_max_us", w.max_us()}, {"cycle_p99_us", c.p99_us()},
-            {"estimate_rejected", status.estimate_rejected()}, {"plugin_errors", status.plugin_errors()}};
+            {"estimate_rejected", status.estimate_rejected()}, {"plugin_errors", status.plugin_errors()},
+            {"trigger_timeouts", status.trigger_timeouts()}, {"sensor_to_actuator_p50_us", e2e.p50_us()},
+            {"sensor_to_actuator_p99_us", e2e.p99_us()}};
   }
   // Every swap, with what flightd measured and what the truth says: the tracking error of the
   // true position in the 3 s after the switch above its level in the 1 s before, and how much

@@ -1,7 +1,9 @@
 // Every controller plugin in the build's plugin directory flies FlightCore::cycle (mission
 // reference, plugin step, mixing, failsafe checks) for a 60 s mission without one allocation on
 // the cycle's thread after warm-up, at 500 Hz and at seed 001's 35 ms. malloc and operator new
-// are interposed, so allocations inside a plugin, in C or C++, are counted too.
+// are interposed, so allocations inside a plugin, in C or C++, are counted too. The same again
+// with `trigger: estimate`: the cycles then run when EstimateTrigger says, on the estimator's
+// stream (an estimate per period, a mocap one after every fifth), and its bookkeeping is counted too.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +18,7 @@
 #include "flight/mission/attitude_steps.hpp"
 #include "flight/mission/mission.hpp"
 #include "flight_core.hpp"
+#include "loop_trigger.hpp"
 #include "plugin_loader.hpp"
 
 extern "C" void* __libc_malloc(size_t);
@@ -59,7 +62,7 @@ std::vector<std::string> plugins_in_build() {
   return out;
 }
 
-long allocations_over_mission(const std::string& path, double period_s, std::string& failure) {
+long allocations_over_mission(const std::string& path, double period_s, bool on_estimates, std::string& failure) {
   // The 2-DOF helicopter's plugins (heli*.so) fly its model and step file instead.
   const bool heli = std::filesystem::path(path).filename().string().rfind("heli", 0) == 0;
   flight::model::VehicleModel vehicle;
@@ -92,8 +95,37 @@ long allocations_over_mission(const std::string& path, double period_s, std::str
   const auto period = static_cast<int64_t>(period_s * 1e9);
   const int cycles = static_cast<int>(60.0 / period_s);
   long total = 0;
+  // trigger: estimate. Estimates are handed over at k * period (and the mocap one of every fifth
+  // a quarter period later); the cycle runs at the instant the trigger names.
+  flight::daemon::EstimateTrigger trigger(period);
+  trigger.start(0);
+  int64_t next_imu = period, mocap_ns = 0, mocap_post = -1;
+  auto next_cycle_at = [&]() -> int64_t {
+    while (true) {
+      const auto due = trigger.next();
+      const int64_t post = mocap_post >= 0 && mocap_post < next_imu ? mocap_post : next_imu;
+      if (post > due.at_ns) {
+        trigger.ran(due, due.at_ns);
+        return due.at_ns;
+      }
+      if (post == mocap_post) {
+        mocap_ns = post;
+        mocap_post = -1;
+      } else {
+        if ((next_imu / period) % 5 == 0) mocap_post = next_imu + period / 4;
+        next_imu += period;
+      }
+      trigger.on_estimate(post, mocap_ns);
+    }
+  };
   for (int k = 0; k < cycles; ++k) {
-    e.stamp_ns = k * period;
+    g_allocations = 0;
+    g_counting = k >= 10;
+    const int64_t now = on_estimates ? next_cycle_at() : k * period;
+    g_counting = false;
+    total += g_allocations;
+    e.stamp_ns = now;
+    e.mocap_sample_stamp_ns = mocap_ns;
     e.step = static_cast<uint64_t>(k);
     if (k == static_cast<int>(7.0 / period_s)) {
       // flightd's default timings (flightd.yaml swap:), all inside the mission's hover.
@@ -144,9 +176,22 @@ TEST(PluginCycleNoAlloc, EveryPluginInTheBuild) {
   for (const auto& path : plugins) {
     for (double period : {0.002, 0.035}) {
       std::string failure;
-      const long n = allocations_over_mission(path, period, failure);
+      const long n = allocations_over_mission(path, period, false, failure);
       EXPECT_EQ(failure, "") << path << " at " << period << " s";
       EXPECT_EQ(n, 0) << path << " at " << period << " s";
+    }
+  }
+}
+
+TEST(PluginCycleNoAlloc, EveryPluginInTheBuildTriggeredByEstimates) {
+  const auto plugins = plugins_in_build();
+  ASSERT_GE(plugins.size(), 5u);
+  for (const auto& path : plugins) {
+    for (double period : {0.002, 0.035}) {
+      std::string failure;
+      const long n = allocations_over_mission(path, period, true, failure);
+      EXPECT_EQ(failure, "") << path << " at " << period << " s, trigger: estimate";
+      EXPECT_EQ(n, 0) << path << " at " << period << " s, trigger: estimate";
     }
   }
 }

@@ -58,3 +58,9 @@ target_compile_definitions(heli_core_test PRIVATE
   FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so"
   FLIGHT_HELI_LPF_PID_SO="${FLIGHT_PLUGIN_BUILD_DIR}/heli2dof_lpf_pid.so")
 add_dependencies(heli_core_test flight_fault_plugins flight_plugin_pid_cascade flight_plugin_heli2dof_lpf_pid)
+
+# `trigger: estimate` (daemon/loop_trigger.hpp): the rule with made-up times, and the real-time
+# loop that sleeps on it.
+flight_add_test(loop_trigger_test LABEL unit
+  SOURCES loop_trigger_test.cpp
+  LIBS flight_daemon_core)

@@ -1,0 +1,63 @@
+// `trigger: estimate` flying the whole stack in real time (flight-sitl without --lockstep): the
+// default mission (take off, hover 10 s, 1 m step, square, return, land) with 1 mm mocap noise,
+// held to the same figures as the timer-driven flight (sitl_flight_test.cpp), and the loop rate
+// the controllers were designed for kept although estimates come faster than it.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "child_process.hpp"
+#include "flight/dds/domain_lease.hpp"
+
+namespace fs = std::filesystem;
+
+TEST(EstimateTriggeredFlight, DefaultMissionInRealTimeMeetsTheFoundationTargets) {
+  flight::dds::DomainLease lease(233, 236);
+  ASSERT_GE(lease.domain(), 0) << "no free DDS domain in 233..236";
+  const fs::path dir = fs::temp_directory_path() / ("flight-trigger-test-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const pid_t pid = flight::test::spawn(
+      {FLIGHT_SITL, "--trigger", "estimate", "--quiet", "--seed", "7", "--domain", std::to_string(lease.domain()),
+       "--run-dir", dir.string(), "--json", (dir / "summary.json").string(), "--timeout", "240",
+       "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml",
+       "--model", FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml",
+       "--config", FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml", "--plugin-dir", FLIGHT_PLUGIN_BUILD_DIR},
+      (dir / "out.txt").string());
+  ASSERT_GT(pid, 0);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  const std::string out = flight::test::slurp((dir / "out.txt").string());
+  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
+  std::ifstream j(dir / "summary.json");
+  const auto s = nlohmann::json::parse(j, nullptr, false);
+  ASSERT_TRUE(s.is_object()) << out;
+  EXPECT_TRUE(s["ok"].get<bool>()) << out;
+  EXPECT_TRUE(s["mission_complete"].get<bool>()) << out;
+  EXPECT_FALSE(s["crashed"].get<bool>()) << out;
+  EXPECT_NE(flight::test::slurp((dir / "flightd.log").string()).find("estimate-triggered"), std::string::npos)
+      << "flightd did not run with trigger: estimate";
+  // The same bounds as the timer-driven flight.
+  EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << out;
+  EXPECT_GT(s["hover"]["samples"].get<int>(), 4000) << out;
+  EXPECT_LT(s["step"]["overshoot_pct"].get<double>(), 15.0) << out;
+  EXPECT_TRUE(s["step"]["settled"].get<bool>()) << out;
+  EXPECT_LT(s["step"]["settling_s"].get<double>(), 5.0) << out;
+  EXPECT_LT(s["square"]["max_m"].get<double>(), 1.1) << out;
+  // 600 estimates a second (IMU and mocap) and still about 500 cycles a second; a busy machine
+  // loses some (timeouts run them late), never adds any.
+  const auto& loop = s["flightd"];
+  ASSERT_TRUE(loop.contains("cycles")) << out;
+  // flightd runs a little longer than the flight (from before the simulator starts) and less than
+  // flight-sitl.
+  const double cycles = loop["cycles"].get<double>(), sim_s = s["sim_s"].get<double>(), wall_s = s["wall_s"].get<double>();
+  EXPECT_GT(cycles, 400.0 * sim_s) << out;
+  EXPECT_LT(cycles, 510.0 * wall_s) << out;
+  EXPECT_LT(loop["trigger_timeouts"].get<double>(), 0.05 * cycles) << out;
+}
