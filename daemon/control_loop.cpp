@@ -98,9 +98,15 @@ void ControlLoop::on_estimate(const Estimate& e) {
     newest_queued_step_ = e.step;
     while (!lockstep_estimates_.try_push(e) && !stop_.load()) std::this_thread::yield();
     sem_post(&estimate_ready_);
+  } else if (cfg_.trigger == LoopTrigger::estimate) {
+    // Stamped here, not at reception: the wake-up latency starts at the hand-over, and what the
+    // listener took before it is transport (mocap_transport).
+    Estimate posted = e;
+    posted.posted_ns = rt::monotonic_ns();
+    latest_estimate_.write(posted);
+    sem_post(&estimate_ready_);
   } else {
     latest_estimate_.write(e);
-    if (cfg_.trigger == LoopTrigger::estimate) sem_post(&estimate_ready_);
   }
 }
 
@@ -309,7 +315,7 @@ void ControlLoop::run_on_estimates() {
     if (latest_estimate_.read(e)) {
       held = e;
       have_fresh = stream_started = true;
-      trigger.on_estimate(e.received_ns, e.mocap_sample_stamp_ns);
+      trigger.on_estimate(e.posted_ns, e.mocap_sample_stamp_ns);
     }
     const EstimateTrigger::Due due = trigger.next();
     if (rt::monotonic_ns() < due.at_ns) {

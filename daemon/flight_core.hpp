@@ -27,6 +27,7 @@ struct Estimate {
   int64_t sample_stamp_ns = 0;
   int64_t mocap_sample_stamp_ns = 0;  // newest mocap pose the estimate contains (0: none)
   int64_t received_ns = 0;            // CLOCK_MONOTONIC when flightd's listener got it
+  int64_t posted_ns = 0;              // real time: when the listener handed it to the RT thread
   uint64_t step = 0;
   uint32_t flags = 0;
   std::array<double, 3> position_m{};

@@ -3,6 +3,12 @@
 vehicle_model: ../models/quadrotor.yaml
 loop_rate_hz: 500            # 10 .. 2000
 time_mode: realtime          # realtime | lockstep (the simulator owns time)
+# What starts a real-time cycle (flightd --trigger). timer: a fixed-rate clock_nanosleep loop.
+# estimate: the arrival of a state estimate; a new mocap sample runs a cycle at once (at least half
+# a period after the last), other estimates on a one-period grid, and without one a cycle runs
+# half a period after its slot anyway (counted as trigger_timeouts). Needs estimates at the loop
+# rate or faster (flight-estimator publishes on every IMU sample). Lockstep ignores it.
+trigger: timer               # timer | estimate
 status_rate_hz: 10           # ControllerStatus publication rate
 rt:
   priority: 80               # SCHED_FIFO priority of the control thread only (1..99)

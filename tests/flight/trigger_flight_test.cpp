@@ -14,18 +14,16 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
-#include "flight/dds/domain_lease.hpp"
 
 namespace fs = std::filesystem;
 
 TEST(EstimateTriggeredFlight, DefaultMissionInRealTimeMeetsTheFoundationTargets) {
-  flight::dds::DomainLease lease(233, 236);
-  ASSERT_GE(lease.domain(), 0) << "no free DDS domain in 233..236";
+  // The domain: flight-sitl leases a free one (10..39), as for the neighbouring flight tests.
+  // (233..240 cannot be used: Fast DDS's port mapping stops at domain 232.)
   const fs::path dir = fs::temp_directory_path() / ("flight-trigger-test-" + std::to_string(getpid()));
   fs::create_directories(dir);
   const pid_t pid = flight::test::spawn(
-      {FLIGHT_SITL, "--trigger", "estimate", "--quiet", "--seed", "7", "--domain", std::to_string(lease.domain()),
-       "--run-dir", dir.string(), "--json", (dir / "summary.json").string(), "--timeout", "240",
+      {FLIGHT_SITL, "--trigger", "estimate", "--quiet", "--seed", "7", "--run-dir", dir.string(), "--json", (dir / "summary.json").string(), "--timeout", "240",
        "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml",
        "--model", FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml",
        "--config", FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml", "--plugin-dir", FLIGHT_PLUGIN_BUILD_DIR},
