@@ -450,7 +450,7 @@ int main(int argc, char** argv) {
       if (auto e = start_load(load); !e.empty()) std::cerr << e << "\n";
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }
-    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, est_wake, est_e2e, est_cycle;
+    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, est_wake, est_e2e, est_cycle, est_transport;
     std::map<std::string, std::vector<double>> ratios;
     uint64_t overruns = 0, est_overruns = 0, est_timeouts = 0, est_cycles = 0;
     for (int p = 0; p < pairs && !g_stop.load(); ++p) {
@@ -480,6 +480,7 @@ int main(int argc, char** argv) {
         est_wake.push_back(t.wake);
         est_e2e.push_back(t.e2e);
         est_cycle.push_back(t.cycle);
+        est_transport.push_back(t.transport);
         est_overruns += t.overruns;
         est_timeouts += t.trigger_timeouts;
         est_cycles += t.cycles;
@@ -517,6 +518,7 @@ int main(int argc, char** argv) {
       out["e2e_estimate"][cond] = median_figures(est_e2e);
       out["wake_estimate"][cond] = median_figures(est_wake);
       out["cycle_time_estimate"][cond] = median_figures(est_cycle);
+      out["mocap_transport_estimate"][cond] = median_figures(est_transport);
       out["estimate_trigger"][cond] = {{"overruns", est_overruns}, {"trigger_timeouts", est_timeouts}, {"cycles", est_cycles}};
     }
     {
@@ -554,6 +556,7 @@ int main(int argc, char** argv) {
       row("trigger estimate: wake", out["wake_estimate"][cond], " ");
       row("  cycle time", out["cycle_time_estimate"][cond], " ");
       row("  sensor to actuator", out["e2e_estimate"][cond], " ");
+      row("    of it: mocap->flightd", out["mocap_transport_estimate"][cond], " ");
       const auto& t = out["estimate_trigger"][cond];
       std::printf("%-6s %-22s %llu trigger timeouts, %llu overruns in %llu cycles\n", cond.c_str(), "",
                   t["trigger_timeouts"].get<unsigned long long>(), t["overruns"].get<unsigned long long>(),
