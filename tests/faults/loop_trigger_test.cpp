@@ -2,11 +2,14 @@
 // real-time loop that sleeps on it (ControlLoop, real threads and clock, so only counts and
 // generous bounds: these machines are shared and noisy).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -29,6 +32,29 @@ using Reason = EstimateTrigger::Reason;
 
 constexpr int64_t kP = 2'000'000;  // 500 Hz
 constexpr int64_t kMs = 1'000'000;
+
+TEST(LoopTriggerConfig, TheKeyParsesDefaultsToTimerAndRejectsOtherValues) {
+  using flight::daemon::load_config;
+  const auto dir = std::filesystem::temp_directory_path() / ("loop-trigger-config-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "flightd.yaml").string();
+  auto load = [&](const std::string& text, DaemonConfig& c) {
+    std::ofstream(file) << text;
+    return load_config(file, c);
+  };
+  DaemonConfig c;
+  ASSERT_EQ(load("loop_rate_hz: 500\n", c), "");
+  EXPECT_EQ(c.trigger, LoopTrigger::timer);
+  ASSERT_EQ(load("trigger: estimate\n", c), "");
+  EXPECT_EQ(c.trigger, LoopTrigger::estimate);
+  EXPECT_NE(load("trigger: sometimes\n", c).find("trigger must be timer or estimate"), std::string::npos);
+  // The documented file names the key with its default.
+  ASSERT_EQ(load_config(FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml", c), "");
+  EXPECT_EQ(c.trigger, LoopTrigger::timer);
+  ASSERT_EQ(load_config(FLIGHT_SOURCE_DIR "/deploy/etc/flightd.yaml", c), "");
+  EXPECT_EQ(c.trigger, LoopTrigger::timer);
+  std::filesystem::remove_all(dir);
+}
 
 TEST(EstimateTrigger, AnEstimateWithANewMocapSampleRunsACycleAtOnce) {
   EstimateTrigger t(kP);
