@@ -52,10 +52,11 @@ TEST(EstimateTriggeredFlight, DefaultMissionInRealTimeMeetsTheFoundationTargets)
   // loses some (timeouts run them late), never adds any.
   const auto& loop = s["flightd"];
   ASSERT_TRUE(loop.contains("cycles")) << out;
-  // flightd runs a little longer than the flight (from before the simulator starts) and less than
-  // flight-sitl.
-  const double cycles = loop["cycles"].get<double>(), sim_s = s["sim_s"].get<double>(), wall_s = s["wall_s"].get<double>();
+  // flightd runs a little longer than the flight it reports (its status is read at the end): up
+  // to a few seconds more at 500 Hz stays below 550 per simulated second, a cycle per estimate
+  // (600 a second) does not.
+  const double cycles = loop["cycles"].get<double>(), sim_s = s["sim_s"].get<double>();
   EXPECT_GT(cycles, 400.0 * sim_s) << out;
-  EXPECT_LT(cycles, 510.0 * wall_s) << out;
+  EXPECT_LT(cycles, 550.0 * sim_s) << out;
   EXPECT_LT(loop["trigger_timeouts"].get<double>(), 0.05 * cycles) << out;
 }
