@@ -189,7 +189,10 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
   // Take off and settle, then start the measuring window.
   std::this_thread::sleep_for(std::chrono::seconds(5));
   const pid_t fd_pid = g.children()[3].pid;
-  if (ctl({"stats", "--reset"}).is_discarded()) r.failure = "flightd did not answer flightctl stats";
+  const json at_reset = ctl({"stats", "--reset"});
+  if (at_reset.is_discarded()) r.failure = "flightd did not answer flightctl stats";
+  // The cycle counter is not reset with the histograms: the window's cycles are the difference.
+  const uint64_t cycles_at_reset = at_reset.is_discarded() ? 0 : at_reset.value("cycles", 0ULL);
   const auto t0 = std::chrono::steady_clock::now();
   double next_rss = 0.0, next_swap = swap_every_s;
   // Swaps back and forth between two controllers, one flightctl at a time, each started on the
@@ -235,7 +238,7 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
       r.transport = from_flightd(s["histograms"]["mocap_transport"]);
       r.overruns = s.value("overruns", 0ULL);
       r.trigger_timeouts = s.value("trigger_timeouts", 0ULL);
-      r.cycles = s.value("cycles", 0ULL);
+      r.cycles = s.value("cycles", 0ULL) - cycles_at_reset;
     }
   }
   g.stop();
