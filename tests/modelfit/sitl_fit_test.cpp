@@ -44,7 +44,7 @@ int wait_exit(pid_t pid, double timeout_s) {
 }
 
 // Flies the truth model and returns the recording's path.
-std::string fly(const fm::VehicleModel& truth, const std::string& name) {
+std::string fly(const fm::VehicleModel& truth, const std::string& name, int seed = 1) {
   const auto dir = fs::temp_directory_path() / ("flight-fit-sitl-" + std::to_string(getpid())) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -53,7 +53,7 @@ std::string fly(const fm::VehicleModel& truth, const std::string& name) {
   const auto file = (dir / "flight.mcap").string();
   const pid_t sitl = flight::test::spawn(
       {kBin + "flight-sitl", "--lockstep", "-q", "--mission", std::string(FLIGHT_SOURCE_DIR) + "/tests/modelfit/fit_mission.yaml",
-       "--model", model, "--record", file, "--run-dir", (dir / "run").string()},
+       "--model", model, "--seed", std::to_string(seed), "--record", file, "--run-dir", (dir / "run").string()},
       (dir / "sitl.log").string());
   EXPECT_GT(sitl, 0);
   const int rc = wait_exit(sitl, 400);
@@ -118,6 +118,20 @@ TEST_P(SitlFit, EffectInTheTruthPlantIsNamed) {
     for (const auto& [k, v] : params) EXPECT_NEAR(named[effect]->params.at(k), v, 0.15 * std::abs(v)) << effect << "." << k;
   }
   EXPECT_GE(d.improvement, 0.5);
+  // One row of the suite table (tests/modelfit/suite_table.sh): case, concealment, named, truth/fit, improvement.
+  std::string names, params;
+  for (const auto& e : d.effects) names += (names.empty() ? "" : " ") + e.name;
+  for (const auto& [effect, truth_params] : c.expected)
+    for (const auto& [k, v] : truth_params) {
+      char b[128];
+      const auto it = named.find(effect);
+      if (it != named.end() && it->second->params.count(k))
+        std::snprintf(b, sizeof b, "%s=%.4g/%.4g ", k.c_str(), v, it->second->params.at(k));
+      else std::snprintf(b, sizeof b, "%s=%.4g/- ", k.c_str(), v);
+      params += b;
+    }
+  std::printf("SUITE|stack_%s|%s|%s|%s|%.3f\n", c.name.c_str(), c.estimate ? "through the stack, state from the estimator" : "through the stack",
+              names.empty() ? "(none)" : names.c_str(), params.c_str(), d.improvement);
   if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());  // keep a failed flight's logs
 }
 
@@ -171,17 +185,27 @@ INSTANTIATE_TEST_SUITE_P(
                    {"wind", {{"vx_mps", 1.0}, {"vy_mps", -0.6}}}}}),
     [](const ::testing::TestParamInfo<StackCase>& p) { return p.param.name; });
 
-TEST(SitlFitNominal, NominalPlantHasNoMissingPhysics) {
+TEST(SitlFitNominal, NominalPlantHasNoMissingPhysicsOverTenSeeds) {
+  // Case 6: nothing left out, ten flights with their own noise, each diagnosed from the plant's
+  // truth and from the estimator's state: "no missing physics" every time.
   fm::VehicleModel nominal;
   ASSERT_EQ(fm::load_vehicle_model(kNominal, nominal), "");
-  const auto file = fly(nominal, "nominal");
-  ASSERT_FALSE(file.empty());
-  mf::FlightLog log;
-  ASSERT_EQ(mf::load_mcap(file, {}, log), "");
-  mf::Diagnosis d;
-  ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
-  std::string named;
-  for (const auto& e : d.effects) named += e.name + " ";
-  EXPECT_FALSE(d.missing_physics) << named;
-  if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());
+  for (int seed = 1; seed <= 10; ++seed) {
+    const auto file = fly(nominal, "nominal-" + std::to_string(seed), seed);
+    ASSERT_FALSE(file.empty()) << "seed " << seed;
+    for (const bool estimate : {false, true}) {
+      mf::FlightLog log;
+      mf::McapSourceOptions src;
+      src.use_estimate = estimate;
+      ASSERT_EQ(mf::load_mcap(file, src, log), "");
+      mf::Diagnosis d;
+      ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
+      std::string named;
+      for (const auto& e : d.effects) named += e.name + " ";
+      EXPECT_FALSE(d.missing_physics) << "seed " << seed << (estimate ? " (estimate)" : " (truth)") << " named: " << named;
+      std::printf("SUITE|stack_none_seed_%d%s|no effect in the truth plant|%s|-|-\n", seed, estimate ? "_estimate" : "",
+                  named.empty() ? "(none)" : named.c_str());
+    }
+    if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());
+  }
 }
