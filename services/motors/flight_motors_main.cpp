@@ -8,6 +8,13 @@
 // CAN (raw SocketCAN, 29-bit IDs): sends RawCommand (1030) and NodeStatus (341); receives
 // esc.Status (1034) and NodeStatus.
 //
+// --lockstep (flight-sitl --can --lockstep): the simulator owns time. flight-motors then sends
+// exactly one RawCommand per simulator step (a repeated step is not sent again) and nothing else
+// on that type, takes its clock from the ActuatorCommand stamps (simulated time: NodeStatus, the
+// ESCs' liveness and the command timeout follow it), and sends no last zero command when it
+// stops: the simulated ESCs count RawCommand transfers to know which step each answers
+// (motor_driver.hpp, services/sim/raw_command_steps.hpp).
+//
 // Exit codes: 0 stopped, 2 bad configuration, 4 DDS failure, 5 CAN bus unavailable or lost.
 #include <atomic>
 #include <csignal>
@@ -69,6 +76,7 @@ nlohmann::json stats_json(const MotorDriver& d, const flight::can::PortCounters&
           {"status_received", s.status_received}, {"status_rejected", s.status_rejected},
           {"node_status_received", s.node_status_received}, {"faults", d.faults()},
           {"frames_received", r.frames}, {"frames_dropped", r.dropped()}, {"bad_crc", r.bad_crc},
+          {"steps", s.steps}, {"repeated_steps", s.repeated_steps}, {"skipped_steps", s.skipped_steps},
           {"port_sent", port.sent}, {"port_send_errors", port.send_errors}, {"escs", escs}};
 }
 }  // namespace
@@ -78,12 +86,19 @@ int main(int argc, char** argv) {
   std::string interface = "can0", model_path, calibration_path, stats_path;
   int node_id = 100, priority = 8, domain = 0;
   double command_timeout_s = 0.1, status_timeout_s = 0.5, tick_s = 0.005;
+  bool lockstep = false;
   app.add_option("--interface", interface, "CAN interface, or udp:PORT for the loopback bus of a machine without CAN")->capture_default_str();
   app.add_option("--model", model_path, "vehicle model file: rotor count and, without --calibration, the speed for raw 8191")->required();
   app.add_option("--calibration", calibration_path, "YAML file with 'calibration: [[rotor speed rad/s, raw], ...]'");
   app.add_option("--node-id", node_id, "this node's DroneCAN node ID (1..127)")->capture_default_str();
   app.add_option("--priority", priority, "RawCommand transfer priority (0 highest .. 31)")->capture_default_str();
-  app.add_option("--command-timeout", command_timeout_s, "stop every ESC after this long without an ActuatorCommand, s")->capture_default_str();
+  app.add_option("--command-timeout", command_timeout_s,
+                 "stop every ESC after this long without an ActuatorCommand, s (lockstep: a gap this long in simulated "
+                 "time between commands is reported; the simulator stops a flight whose step goes unanswered)")
+      ->capture_default_str();
+  app.add_flag("--lockstep", lockstep,
+               "the simulator owns time: one RawCommand per simulator step and nothing else on that type, simulated "
+               "time from the ActuatorCommand stamps");
   app.add_option("--status-timeout", status_timeout_s, "report an ESC silent after this long without its Status, s")->capture_default_str();
   app.add_option("--stats-json", stats_path, "write the driver's counters here when stopping");
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
@@ -105,6 +120,7 @@ int main(int argc, char** argv) {
   cfg.esc_count = vehicle.rotor_count;
   cfg.command_timeout_s = command_timeout_s;
   cfg.status_timeout_s = status_timeout_s;
+  cfg.lockstep = lockstep;
   cfg.calibration = flight::can::EscCalibration::linear(vehicle.rotor_speed_max_radps);
   if (!calibration_path.empty()) {
     if (auto e = load_calibration(calibration_path, cfg.calibration); !e.empty()) {
@@ -129,17 +145,25 @@ int main(int argc, char** argv) {
   using flight::dds::QosKind;
   namespace topic = flight::dds::topic;
   std::mutex m;
-  MotorDriver driver(cfg, *port, flight::rt::monotonic_ns());
+  // Lockstep: the newest ActuatorCommand's stamp is the clock (simulated time starts at 0).
+  int64_t sim_now = 0;
+  auto now_ns = [&] { return lockstep ? sim_now : flight::rt::monotonic_ns(); };
+  MotorDriver driver(cfg, *port, lockstep ? 0 : flight::rt::monotonic_ns());
   auto fb_w = participant->writer<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(topic::motor_feedback, QosKind::sensor, err);
   auto cmd_r = participant->reader<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(
-      topic::actuator_command, QosKind::command,
+      topic::actuator_command, lockstep ? QosKind::lockstep : QosKind::command,
       [&](const fm::ActuatorCommand& a) {
         flight::motors::MotorCommand c;
         c.armed = a.armed();
         c.count = static_cast<int>(std::min<uint32_t>(a.count(), flight::motors::kMaxMotors));
         for (int i = 0; i < flight::motors::kMaxMotors; ++i) c.rotor_speed_radps[i] = a.rotor_speed_radps()[i];
         std::lock_guard<std::mutex> l(m);
-        driver.on_command(c, flight::rt::monotonic_ns());
+        if (!lockstep) {
+          driver.on_command(c, flight::rt::monotonic_ns());
+          return;
+        }
+        const auto stamp = static_cast<int64_t>(a.stamp_ns());
+        if (driver.on_step_command(c, a.step(), stamp)) sim_now = std::max(sim_now, stamp);
       },
       err);
   if (!fb_w || !cmd_r) {
@@ -148,8 +172,9 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  spdlog::info("{} ESC(s) on {} as node {}, raw 8191 = {:.0f} rad/s, command timeout {:.0f} ms", cfg.esc_count,
-               interface, node_id, cfg.calibration.max_speed(), command_timeout_s * 1e3);
+  spdlog::info("{} ESC(s) on {} as node {}, raw 8191 = {:.0f} rad/s, command timeout {:.0f} ms{}", cfg.esc_count,
+               interface, node_id, cfg.calibration.max_speed(), command_timeout_s * 1e3,
+               lockstep ? " of simulated time (lockstep: one RawCommand per step)" : "");
 
   int rc = 0;
   uint32_t seq = 0;
@@ -164,10 +189,13 @@ int main(int argc, char** argv) {
       break;
     }
     std::lock_guard<std::mutex> l(m);
-    if (r == 1) driver.on_frame(f, f.stamp_ns);
-    const int64_t now = flight::rt::monotonic_ns();
-    if (now < next_tick) continue;
-    next_tick = now + static_cast<int64_t>(tick_s * 1e9);
+    const int64_t now = now_ns();
+    if (r == 1) driver.on_frame(f, lockstep ? now : f.stamp_ns);
+    // Ticks on the wall clock in both modes (how often to look); what is due is the driver's
+    // judgement on the clock it is given.
+    const int64_t wall = flight::rt::monotonic_ns();
+    if (wall < next_tick) continue;
+    next_tick = wall + static_cast<int64_t>(tick_s * 1e9);
     driver.tick(now);
     if (const std::string changes = driver.take_fault_changes(); !changes.empty()) {
       if (driver.faults()) spdlog::warn("{}", changes); else spdlog::info("{}", changes);
@@ -189,8 +217,12 @@ int main(int argc, char** argv) {
     fb.online_mask(driver.online_mask());
     fb_w->write(fb);
   }
-  // Leaving: the motors stop now rather than at the ESCs' own timeout.
-  {
+  // No command is taken after the loop: the counters below are the whole story.
+  participant->close(cmd_r);
+  // Leaving: the motors stop now rather than at the ESCs' own timeout. Not in lockstep: there a
+  // RawCommand that answers no step would be taken for the next step's answer, and simulated
+  // motors do not turn while the simulator waits.
+  if (!lockstep) {
     std::lock_guard<std::mutex> l(m);
     driver.on_command(flight::motors::MotorCommand{}, flight::rt::monotonic_ns());
   }
@@ -199,6 +231,9 @@ int main(int argc, char** argv) {
                "{} Status, {} frames dropped, {} send errors",
                s.commands, s.raw_commands_sent + s.zero_commands_sent, s.zero_commands_sent, s.clamped, s.non_finite,
                s.timeouts, s.status_received, driver.reassembly().dropped(), s.send_errors);
+  if (lockstep)
+    spdlog::info("lockstep: {} steps answered with one RawCommand each, {} repeated steps not sent again, {} steps never "
+                 "seen", s.steps, s.repeated_steps, s.skipped_steps);
   if (!stats_path.empty()) {
     std::ofstream(stats_path) << stats_json(driver, port->counters()).dump(2) << "\n";
   }

@@ -63,6 +63,27 @@ void MotorDriver::on_command(const MotorCommand& c, int64_t now_ns) {
   ++(c.armed ? stats_.raw_commands_sent : stats_.zero_commands_sent);
 }
 
+bool MotorDriver::on_step_command(const MotorCommand& c, uint64_t step, int64_t sim_ns) {
+  if (have_step_ && step <= last_step_) {
+    ++stats_.repeated_steps;
+    return false;
+  }
+  // The simulator waits for each step's RawCommand, so a step that never came here is a broken
+  // lockstep: counted, and the simulator names it when the count of transfers stops matching.
+  const uint64_t expected = have_step_ ? last_step_ + 1 : 0;
+  if (step > expected) stats_.skipped_steps += step - expected;
+  const bool late = had_command_ && sim_ns - last_command_ns_ > seconds_ns(cfg_.command_timeout_s);
+  have_step_ = true;
+  last_step_ = step;
+  ++stats_.steps;
+  on_command(c, sim_ns);
+  if (late) {
+    ++stats_.timeouts;
+    faults_ |= kFaultCommandTimeout;  // until the next command comes in time
+  }
+  return true;
+}
+
 void MotorDriver::on_frame(const can::CanFrame& f, int64_t now_ns) {
   can::Transfer t;
   if (!rx_.accept(f, now_ns, t)) return;
@@ -106,9 +127,16 @@ void MotorDriver::send_node_status(int64_t now_ns) {
 }
 
 void MotorDriver::tick(int64_t now_ns) {
-  if (now_ns - last_node_status_ns_ >= kNodeStatusPeriodNs) {
+  if (!node_status_sent_ || now_ns - last_node_status_ns_ >= kNodeStatusPeriodNs) {
+    node_status_sent_ = true;
     last_node_status_ns_ = now_ns;
     send_node_status(now_ns);
+  }
+  // Lockstep: the timeout is judged per command in simulated time (on_step_command), and no
+  // RawCommand may go out that does not answer a step.
+  if (cfg_.lockstep) {
+    update_liveness(now_ns);
+    return;
   }
   // Command timeout: counted from the last command, or from start when none came yet.
   const int64_t since = now_ns - (had_command_ ? last_command_ns_ : start_ns_);
@@ -121,6 +149,10 @@ void MotorDriver::tick(int64_t now_ns) {
       ++stats_.zero_commands_sent;
     }
   }
+  update_liveness(now_ns);
+}
+
+void MotorDriver::update_liveness(int64_t now_ns) {
   const bool grace = now_ns - start_ns_ < seconds_ns(cfg_.startup_grace_s);
   bool silent = false;
   for (int i = 0; i < cfg_.esc_count; ++i) {

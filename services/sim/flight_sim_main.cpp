@@ -8,7 +8,11 @@
 //
 // With --esc-can IFACE the rotors are driven the way a vehicle's are: simulated DroneCAN ESCs
 // (simulated_escs.hpp) on that CAN bus take RawCommand from flight-motors and answer with ESC
-// Status, and flight-motors, not the simulator, publishes MotorFeedback. Real time only.
+// Status, and flight-motors, not the simulator, publishes MotorFeedback. In lockstep a step k
+// advances only when both the ActuatorCommand of step k has come on DDS and its RawCommand (the
+// (k+1)-th transfer, raw_command_steps.hpp) has reached the ESCs; the rotors then follow the
+// RawCommand's values (the CAN path, quantisation included), the DDS command only confirming
+// that the two answer the same step. Status and NodeStatus follow simulated time.
 //
 // Lockstep: the simulator owns time. It publishes step k (stamped k * step period), waits for the
 // ActuatorCommand that answers step k, then integrates to k + 1. Real time: it integrates on a
@@ -24,6 +28,13 @@
 //
 // Fault injection for tests: FLIGHT_SIM_DROP_COMMAND_OF_STEP=K (lockstep) throws away the first
 // command that answers step K, as if Fast DDS had lost it, so that step K is sent again.
+// FLIGHT_SIM_DROP_RAW_COMMAND=K (lockstep, --esc-can) throws away the RawCommand answering step
+// K, as if its frame had been lost on the bus.
+//
+// Exit codes: 0 done, 2 bad arguments, 4 DDS, 5 CAN bus; lockstep: 6 a step mid-flight went
+// unanswered (the message names what was missing), 7 (kExitStartStalled) the flight never got
+// going, 8 the CAN path broke the pairing of RawCommands with steps (a lost or foreign transfer,
+// or values that do not answer the step).
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -50,6 +61,7 @@
 #include "flight/msg/PlantTruthPubSubTypes.h"
 #include "flight/can/udp_bus.hpp"
 #include "flight/rt/rt_thread.hpp"
+#include "raw_command_steps.hpp"
 #include "simulated_escs.hpp"
 
 namespace fm = flight::msg;
@@ -62,8 +74,12 @@ constexpr std::chrono::milliseconds kResendAfter{500};
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
+// Lockstep through CAN: the pairing of RawCommands with steps broke.
+constexpr int kExitCanPairingBroken = 8;
+
 struct Command {
   bool armed = false;
+  int count = 0;
   std::array<double, kMaxRotors> rotor{};
 };
 
@@ -71,6 +87,7 @@ struct Command {
 Command from_msg(const fm::ActuatorCommand& m, int actuators) {
   Command c;
   c.armed = m.armed();
+  c.count = static_cast<int>(m.count());
   for (int i = 0; i < actuators && i < kMaxRotors; ++i) c.rotor[i] = m.armed() ? m.rotor_speed_radps()[i] : 0.0;
   return c;
 }
@@ -130,9 +147,13 @@ int main(int argc, char** argv) {
   std::string esc_can;
   std::vector<int> esc_nodes;
   double esc_status_hz = 100.0;
-  app.add_option("--esc-can", esc_can, "drive the rotors through simulated DroneCAN ESCs on this CAN interface (vcan0, or udp:PORT)");
+  app.add_option("--esc-can", esc_can,
+                 "drive the rotors through simulated DroneCAN ESCs on this CAN interface (vcan0, or udp:PORT); with "
+                 "--lockstep a step waits for its RawCommand too (flight-motors --lockstep)");
   app.add_option("--esc-node-ids", esc_nodes, "node IDs of the simulated ESCs, one per rotor (default 20, 21, ...)");
-  app.add_option("--esc-status-rate", esc_status_hz, "ESC Status rate of each simulated ESC, Hz")->capture_default_str();
+  app.add_option("--esc-status-rate", esc_status_hz,
+                 "ESC Status rate of each simulated ESC, Hz (lockstep: of simulated time, at most one per step)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_pattern("flight-sim [%l] %v");
 
@@ -177,10 +198,6 @@ int main(int argc, char** argv) {
   const int substeps = static_cast<int>(std::lround(physics_hz / step_hz));
   if (!(step_hz > 0) || substeps < 1 || std::abs(substeps * step_hz - physics_hz) > 1e-6 * physics_hz) {
     spdlog::error("--physics-rate ({}) must be a whole multiple of --step-rate ({})", physics_hz, step_hz);
-    return 2;
-  }
-  if (!esc_can.empty() && lockstep) {
-    spdlog::error("--esc-can runs in real time only: a RawCommand carries no step number to answer a lockstep step with");
     return 2;
   }
   if (!esc_can.empty() && vehicles > 1) {
@@ -255,6 +272,9 @@ int main(int argc, char** argv) {
   // rotor commands and gives them the rotor speeds to report.
   std::unique_ptr<flight::can::CanPort> esc_port;
   std::unique_ptr<flight::sim::SimulatedEscs> escs;
+  std::unique_ptr<flight::sim::RawCommandSteps> can_steps;  // lockstep: which RawCommand answers which step
+  std::atomic<int64_t> sim_clock{0};                        // lockstep: the step being answered, ns
+  uint64_t drop_raw_command = UINT64_MAX;
   std::mutex esc_m;
   std::thread esc_rx;
   // Joins the receiver on every way out of main, before the port and the ESCs it uses go.
@@ -279,10 +299,19 @@ int main(int argc, char** argv) {
     ec.command_timeout_s = command_timeout_s;
     ec.k_drag = rotor_k_drag;
     ec.calibration = flight::can::EscCalibration::linear(rotor_speed_max);
-    escs = std::make_unique<flight::sim::SimulatedEscs>(ec, *esc_port, flight::rt::monotonic_ns());
+    // Lockstep: the ESCs live in simulated time, which starts at 0 with step 0.
+    escs = std::make_unique<flight::sim::SimulatedEscs>(ec, *esc_port, lockstep ? 0 : flight::rt::monotonic_ns());
+    if (lockstep) {
+      can_steps = std::make_unique<flight::sim::RawCommandSteps>();
+      if (const char* env = std::getenv("FLIGHT_SIM_DROP_RAW_COMMAND")) {
+        drop_raw_command = std::strtoull(env, nullptr, 10);
+        spdlog::warn("fault injection: the RawCommand answering step {} will be thrown away", drop_raw_command);
+      }
+    }
     esc_rx = std::thread([&] {
       flight::can::CanFrame f;
       std::string rx_err;
+      uint64_t raw_index = 0;
       while (!g_stop.load()) {
         const int r = esc_port->receive(f, 50, &rx_err);
         if (r < 0) {
@@ -290,16 +319,26 @@ int main(int argc, char** argv) {
           g_stop = true;
           break;
         }
-        if (r == 1) {
+        if (r != 1) continue;
+        flight::sim::RawCommandTransfer t;
+        bool took = false;
+        {
           std::lock_guard<std::mutex> l(esc_m);
-          escs->on_frame(f, f.stamp_ns);
+          took = escs->on_frame(f, lockstep ? sim_clock.load() : f.stamp_ns, &t);
         }
+        if (!took || !can_steps) continue;
+        if (raw_index++ == drop_raw_command) {
+          spdlog::warn("fault injection: RawCommand transfer {} (transfer ID {}) thrown away", raw_index, t.transfer_id);
+          continue;
+        }
+        can_steps->put(t);
       }
     });
     spdlog::info("rotors through {} simulated DroneCAN ESC(s) on {}", ec.node_ids.size(), esc_can);
   }
   auto stop_escs = [&] {
     g_stop = true;
+    if (can_steps) can_steps->close();
     if (esc_rx.joinable()) esc_rx.join();
   };
 
@@ -344,6 +383,7 @@ int main(int argc, char** argv) {
   }
   for (uint64_t k = 0; !g_stop.load(); ++k) {
     const int64_t t_ns = lockstep ? static_cast<int64_t>(k) * step_ns : t0_wall + static_cast<int64_t>(k) * step_ns;
+    if (lockstep) sim_clock = t_ns;
     if (duration_s > 0 && static_cast<double>(k) * (1.0 / step_hz) > duration_s) break;
     for (auto& xp : world) {
       SimVehicle& x = *xp;
@@ -384,31 +424,77 @@ int main(int argc, char** argv) {
       for (auto& xp : world) {
         SimVehicle& x = *xp;
         std::optional<Command> c;
+        // Through CAN the step also waits for its RawCommand, which flight-motors sends once it has
+        // the ActuatorCommand: a step sent again reaches it too, should it have missed the first.
+        std::optional<flight::sim::RawCommandTransfer> raw;
+        auto answered = [&] { return c && (!can_steps || raw); };
         while (!g_stop.load()) {
-          const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+          const auto now = std::chrono::steady_clock::now();
+          const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
           if (left.count() <= 0) break;
-          c = x.mailbox.take(k, std::min(left, kResendAfter));
-          if (c && k == drop_command_of_step) {
-            drop_command_of_step = UINT64_MAX;
-            c.reset();
-            x.mailbox.forget(k);
-            std::this_thread::sleep_for(kResendAfter);  // late, as a lost command would be
+          const auto round_end = now + std::min(left, kResendAfter);
+          if (!c) {
+            c = x.mailbox.take(k, std::min(left, kResendAfter));
+            if (c && k == drop_command_of_step) {
+              drop_command_of_step = UINT64_MAX;
+              c.reset();
+              x.mailbox.forget(k);
+              std::this_thread::sleep_for(kResendAfter);  // late, as a lost command would be
+            }
           }
-          if (c) break;
+          if (c && can_steps && !raw) {
+            const auto wait = std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                                         round_end - std::chrono::steady_clock::now()));
+            flight::sim::RawCommandTransfer t;
+            std::string why;
+            const auto r = can_steps->take(k, wait, t, why);
+            if (r == flight::sim::RawCommandSteps::Result::broken) {
+              spdlog::error("lockstep through CAN at step {} (t = {:.3f} s): {}; stopping the flight", k,
+                            static_cast<double>(t_ns) * 1e-9, why);
+              return kExitCanPairingBroken;
+            }
+            if (r == flight::sim::RawCommandSteps::Result::ok) raw = t;
+          }
+          if (answered()) break;
           if (std::chrono::steady_clock::now() >= deadline) break;
           ++resent_steps;
-          spdlog::warn("lockstep: no command{} for step {} after {} ms; sending the step again",
-                       x.ns.empty() ? "" : " of " + x.ns, k, kResendAfter.count());
+          spdlog::warn("lockstep: no {}{} for step {} after {} ms; sending the step again",
+                       c ? "RawCommand on " + esc_can : std::string("command"), x.ns.empty() ? "" : " of " + x.ns, k,
+                       kResendAfter.count());
           x.truth_w->write(x.truth);
           x.imu_w->write(x.imu);
         }
-        if (!c) {
+        if (!answered()) {
           if (g_stop.load()) break;
-          spdlog::error("lockstep: no ActuatorCommand{} for step {} within {} s: flightd or the estimator is not answering",
-                        x.ns.empty() ? "" : " of " + x.ns, k, step_timeout_s);
+          if (!c)
+            spdlog::error("lockstep: no ActuatorCommand{} for step {} within {} s: flightd or the estimator is not answering",
+                          x.ns.empty() ? "" : " of " + x.ns, k, step_timeout_s);
+          else
+            spdlog::error(
+                "lockstep: the ActuatorCommand for step {} came, but no RawCommand answering it (transfer {}, transfer ID "
+                "{}) reached the simulated ESCs on {} within {} s ({} RawCommand transfers received, {} frames dropped): "
+                "flight-motors is not answering, or the frame was lost on the bus",
+                k, k + 1, k & 31, esc_can, step_timeout_s, can_steps->received(), escs->reassembly().dropped());
           return k == 0 ? flight::dds::kExitStartStalled : 6;
         }
         x.cmd = *c;
+        if (raw) {
+          // The rotors follow what came over CAN; the DDS command only confirms the pairing.
+          const auto expected = flight::sim::raw_for(escs->calibration(), c->armed, c->rotor.data(), c->count, actuators);
+          if (auto e = flight::sim::compare_answer(*raw, expected, actuators, k); !e.empty()) {
+            spdlog::error("lockstep through CAN: {}; stopping the flight", e);
+            return kExitCanPairingBroken;
+          }
+          x.cmd.armed = false;
+          for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) {
+            x.cmd.rotor[i] = escs->to_speed(raw->raw[i]);
+            x.cmd.armed = x.cmd.armed || raw->raw[i] > 0;
+          }
+          std::array<double, flight::sim::kMaxEscs> measured{};
+          for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) measured[i] = x.fb.rotor_speed_radps()[i];
+          std::lock_guard<std::mutex> l(esc_m);
+          escs->tick(t_ns, measured);
+        }
       }
       if (g_stop.load()) break;
     } else if (escs) {
@@ -445,6 +531,9 @@ int main(int argc, char** argv) {
     const auto& rc = escs->reassembly();
     spdlog::info("simulated ESCs: {} RawCommand, {} Status and {} NodeStatus sent, {} send errors, {} frames dropped",
                  st.raw_commands, st.status_sent, st.node_status_sent, st.send_errors, rc.dropped());
+    if (can_steps)
+      spdlog::info("lockstep through CAN: {} RawCommand transfers received, each paired with its step",
+                   can_steps->received());
   }
   spdlog::info("stopped after {} steps{}", seq, resent_steps ? fmt::format(", {} sent again", resent_steps) : std::string());
   return 0;

@@ -19,15 +19,21 @@ SimulatedEscs::SimulatedEscs(SimulatedEscConfig cfg, can::CanPort& port, int64_t
   if (cfg_.node_ids.size() > kMaxEscs) cfg_.node_ids.resize(kMaxEscs);
 }
 
-void SimulatedEscs::on_frame(const can::CanFrame& f, int64_t now_ns) {
+bool SimulatedEscs::on_frame(const can::CanFrame& f, int64_t now_ns, RawCommandTransfer* taken) {
   can::Transfer t;
-  if (!rx_.accept(f, now_ns, t) || t.type_id != dc::kRawCommand.id) return;
+  if (!rx_.accept(f, now_ns, t) || t.type_id != dc::kRawCommand.id) return false;
   dc::RawCommand m;
-  if (!dc::decode(t.payload, t.len, m)) return;
+  if (!dc::decode(t.payload, t.len, m)) return false;
   ++stats_.raw_commands;
   // A command shorter than the ESC count leaves the ESCs beyond it without a command: stop.
   for (int i = 0; i < count(); ++i) raw_[i] = i < m.count ? m.cmd[i] : 0;
   last_command_ns_ = now_ns;
+  if (taken) {
+    taken->source = t.source;
+    taken->transfer_id = t.transfer_id;
+    taken->raw = raw_;
+  }
+  return true;
 }
 
 bool SimulatedEscs::armed(int64_t now_ns) const {

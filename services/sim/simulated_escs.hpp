@@ -29,6 +29,13 @@ struct SimulatedEscConfig {
   can::EscCalibration calibration = can::EscCalibration::linear(900.0);
 };
 
+// A RawCommand as the ESCs took it: who sent it, its transfer ID, and each ESC's raw value.
+struct RawCommandTransfer {
+  uint8_t source = 0;
+  uint8_t transfer_id = 0;
+  std::array<int, kMaxEscs> raw{};
+};
+
 struct SimulatedEscStats {
   uint64_t raw_commands = 0, status_sent = 0, node_status_sent = 0, send_errors = 0;
 };
@@ -37,7 +44,11 @@ class SimulatedEscs {
  public:
   SimulatedEscs(SimulatedEscConfig cfg, can::CanPort& port, int64_t start_ns);
 
-  void on_frame(const can::CanFrame& f, int64_t now_ns);
+  // True when f completed a RawCommand; *taken (if given) then describes it.
+  bool on_frame(const can::CanFrame& f, int64_t now_ns, RawCommandTransfer* taken = nullptr);
+  // What ESC i makes of raw value r: the rotor speed command (the calibration inverted).
+  double to_speed(int raw) const { return cfg_.calibration.to_speed(raw); }
+  const can::EscCalibration& calibration() const { return cfg_.calibration; }
   // The rotor speed command of each ESC now (0 after the command timeout).
   std::array<double, kMaxEscs> commanded(int64_t now_ns) const;
   bool armed(int64_t now_ns) const;

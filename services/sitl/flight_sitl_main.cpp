@@ -205,8 +205,12 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no progress lines");
   std::string can_if;
   double motor_timeout_s = 0.1;
-  app.add_option("--can", can_if, "fly through CAN: flight-motors and flight-sim's simulated DroneCAN ESCs on this interface (real time)");
-  app.add_option("--motor-timeout", motor_timeout_s, "with --can: flight-motors' command timeout, s")->capture_default_str();
+  app.add_option("--can", can_if,
+                 "fly through CAN: flight-motors and flight-sim's simulated DroneCAN ESCs on this interface (vcan0, or "
+                 "udp:PORT); with --lockstep each step waits for its RawCommand on the bus too");
+  app.add_option("--motor-timeout", motor_timeout_s,
+                 "with --can: flight-motors' command timeout, s (lockstep: of simulated time, between commands)")
+      ->capture_default_str();
   // A slow machine (an emulated guest) keeps the flight alive with a lower camera rate and a more
   // patient estimator; the defaults are what a vehicle uses.
   double mocap_rate = 0, mocap_timeout_s = 0;
@@ -518,10 +522,6 @@ int main(int argc, char** argv) {
     procs.push_back({"flight-ground", g});
   }
   if (!can_if.empty()) {
-    if (lockstep) {
-      std::cerr << "flight-sitl: --can flies in real time only (a RawCommand carries no lockstep step)\n";
-      return 2;
-    }
     procs[0].second.insert(procs[0].second.end(), {"--esc-can", can_if});
     procs.push_back({"flight-motors", {(bin / "flight-motors").string(), "--interface", can_if, "--model", model, "--domain", dom_s,
                                        "--command-timeout", std::to_string(motor_timeout_s),

@@ -11,7 +11,8 @@ target_link_libraries(can_socket_test PRIVATE GTest::gtest GTest::gtest_main fli
 add_executable(flight-can-check can_log_check.cpp)
 target_link_libraries(flight-can-check PRIVATE flight::can CLI11::CLI11 flight_warnings)
 
-# The guest boots in a few seconds, then flies ~25 s in real time at a reduced rate (emulated CPU).
+# The guest boots in a few seconds, then flies the CAN mission in lockstep (strict), and again in
+# real time at a reduced rate (emulated CPU).
 # 77 means it cannot run on this machine (no qemu or candump: deploy/install-deps.sh installs them).
 add_test(NAME socketcan_vm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-can-vm.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(socketcan_vm PROPERTIES LABELS socketcan-vm TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
@@ -20,7 +21,8 @@ set_tests_properties(socketcan_vm PROPERTIES LABELS socketcan-vm TIMEOUT 900 RUN
 add_test(NAME can_frame_fuzz COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_BINARY_DIR} 60)
 set_tests_properties(can_frame_fuzz PROPERTIES LABELS faults TIMEOUT 300 SKIP_RETURN_CODE 77)
 
-# The flight through the CAN code path on this machine (loopback UDP bus), in real time.
+# Flights through the CAN code path on this machine (loopback UDP bus): in real time, and in
+# lockstep (twice, for determinism; and once with a RawCommand lost).
 flight_add_test(can_flight_test LABEL integration SOURCES can_flight_test.cpp LIBS nlohmann_json::nlohmann_json
-  TIMEOUT 300 RUN_SERIAL)
+  TIMEOUT 500 RUN_SERIAL)
 add_dependencies(can_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight-motors flight_plugin_pid_cascade)

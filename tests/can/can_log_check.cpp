@@ -4,6 +4,12 @@
 // table-driven CRC written apart from the library's bitwise one, so that a shared mistake does
 // not pass itself), command values within the calibration, and the rates of each message.
 // Prints PASS/FAIL lines, a bus load table, and exits 0 only when every check passed.
+//
+// --lockstep-rate HZ: the capture is of a lockstep flight at that step rate. Every RawCommand
+// transfer is then one step, so simulated time is counted in transfers and the rates are judged
+// per simulated second (the wall clock says only how fast the machine was); and since the ESCs
+// answer a step after its RawCommand, no ESC may send two Status between two RawCommands.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -82,13 +88,15 @@ int main(int argc, char** argv) {
   CLI::App app{"flight-can-check: check a candump log of a flight through CAN"};
   std::string log_path;
   int motors_node = 100, esc_first = 20, escs = 4;
-  double max_speed = 900, bitrate = 1e6;
+  double max_speed = 900, bitrate = 1e6, lockstep_rate = 0, status_rate = 100;
   app.add_option("log", log_path, "candump -L log file")->required();
   app.add_option("--motors-node", motors_node, "flight-motors' node ID")->capture_default_str();
   app.add_option("--esc-first-node", esc_first, "node ID of ESC 0")->capture_default_str();
   app.add_option("--escs", escs, "number of ESCs")->capture_default_str();
   app.add_option("--max-rotor-speed", max_speed, "rotor speed for raw 8191 (the calibration), rad/s")->capture_default_str();
   app.add_option("--bitrate", bitrate, "bus bit rate for the load figure, bit/s")->capture_default_str();
+  app.add_option("--lockstep-rate", lockstep_rate, "a lockstep flight's step rate, Hz: rates per simulated second");
+  app.add_option("--status-rate", status_rate, "lockstep: the simulated ESCs' Status rate, Hz")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   std::ifstream in(log_path);
@@ -110,7 +118,9 @@ int main(int argc, char** argv) {
   }
 
   Check ids{"identifiers"}, tails{"tail bytes and toggles"}, tids{"transfer IDs"}, crcs{"multi-frame CRCs"},
-      values{"RawCommand values"}, status{"ESC Status"}, rates{"message rates"};
+      values{"RawCommand values"}, status{"ESC Status"}, rates{"message rates"}, steps{"lockstep steps"};
+  const bool lockstep = lockstep_rate > 0;
+  std::vector<int> status_since_raw(escs, 0);  // lockstep: Status of each ESC since the last RawCommand
   std::set<int> nodes{motors_node};
   for (int i = 0; i < escs; ++i) nodes.insert(esc_first + i);
 
@@ -194,6 +204,7 @@ int main(int argc, char** argv) {
       dc::decode(payload.data(), payload.size(), rc);
       if (rc.count != escs || m.source != motors_node) values.fail("RawCommand with " + std::to_string(rc.count) + " values");
       ++raw_count;
+      std::fill(status_since_raw.begin(), status_since_raw.end(), 0);
       bool any = false;
       for (int i = 0; i < std::min<int>(rc.count, escs); ++i) {
         if (rc.cmd[i] < 0 || rc.cmd[i] > dc::kRawCommandMax) values.fail("raw value " + std::to_string(rc.cmd[i]));
@@ -208,15 +219,32 @@ int main(int argc, char** argv) {
       if (es.esc_index != m.source - esc_first) status.fail("ESC index " + std::to_string(es.esc_index) + " from node " + std::to_string(m.source));
       if (es.rpm < 0 || es.rpm * 2 * M_PI / 60 > max_speed * 1.01) status.fail("rpm " + std::to_string(es.rpm));
       ++status_per_index[es.esc_index];
+      if (lockstep && es.esc_index < escs) {
+        ++steps.checked;
+        if (++status_since_raw[es.esc_index] > 1)
+          steps.fail("ESC " + std::to_string(es.esc_index) + " sent two Status within step " + std::to_string(raw_count));
+      }
     }
   }
 
   const double span = frames.back().t - frames.front().t;
+  // Lockstep: one RawCommand per step is the clock.
+  const double rate_span = lockstep ? static_cast<double>(raw_count) / lockstep_rate : span;
   // NodeStatus at 1 Hz from every node; Status from every ESC; commands flowing.
   ++rates.checked;
   for (int n : nodes) {
-    const double hz = transfers[{dc::kNodeStatus.id, n}] / span;
+    const double hz = transfers[{dc::kNodeStatus.id, n}] / rate_span;
     if (hz < 0.7 || hz > 1.5) rates.fail("NodeStatus from node " + std::to_string(n) + " at " + std::to_string(hz) + " Hz");
+  }
+  if (lockstep) {
+    // At most one Status per step, so the rate is the step rate when that is the lower.
+    const double want = std::min(status_rate, lockstep_rate);
+    for (int i = 0; i < escs; ++i) {
+      const double hz = static_cast<double>(status_per_index[i]) / rate_span;
+      if (std::abs(hz - want) > 0.1 * want)
+        rates.fail("Status of ESC " + std::to_string(i) + " at " + std::to_string(hz) + " Hz of simulated time, not " +
+                   std::to_string(want));
+    }
   }
   for (int i = 0; i < escs; ++i)
     if (status_per_index[i] == 0) rates.fail("no Status from ESC " + std::to_string(i));
@@ -226,7 +254,8 @@ int main(int argc, char** argv) {
     if (raw_max[i] == 0 || raw_max[i] > dc::kRawCommandMax) values.fail("ESC " + std::to_string(i) + " max raw " + std::to_string(raw_max[i]));
 
   int failed = 0;
-  for (const Check* c : {&ids, &tails, &tids, &crcs, &values, &status, &rates}) {
+  for (const Check* c : {&ids, &tails, &tids, &crcs, &values, &status, &rates, &steps}) {
+    if (c == &steps && !lockstep) continue;
     const bool ok = c->failures == 0 && c->checked > 0;
     failed += !ok;
     std::printf("%s %-24s %8llu checked, %llu failed%s%s\n", ok ? "PASS" : "FAIL", c->name.c_str(),
@@ -235,18 +264,21 @@ int main(int argc, char** argv) {
   }
   std::printf("\n%zu frames in %.1f s (%zu lines unparsed); RawCommand transfers %llu (%llu spinning)\n", frames.size(), span,
               unparsed, static_cast<unsigned long long>(raw_count), static_cast<unsigned long long>(raw_nonzero));
+  if (lockstep)
+    std::printf("lockstep: %llu steps at %.0f Hz = %.1f s simulated in %.1f s of capture (%.2fx real time)\n",
+                static_cast<unsigned long long>(raw_count), lockstep_rate, rate_span, span, span > 0 ? rate_span / span : 0.0);
   std::printf("%-12s %10s %12s %9s\n", "type", "frames/s", "bits/s", "load");
   uint64_t tf = 0, tb = 0;
   for (const auto& [type, fb] : load) {
     const char* name = type == dc::kRawCommand.id ? "RawCommand" : type == dc::kEscStatus.id ? "esc.Status" : "NodeStatus";
     const double n = static_cast<double>(fb.first), b = static_cast<double>(fb.second);
-    std::printf("%-12s %10.1f %12.0f %8.2f%%\n", name, n / span, b / span, 100.0 * b / span / bitrate);
+    std::printf("%-12s %10.1f %12.0f %8.2f%%\n", name, n / rate_span, b / rate_span, 100.0 * b / rate_span / bitrate);
     tf += fb.first;
     tb += fb.second;
   }
   const double n = static_cast<double>(tf), b = static_cast<double>(tb);
-  std::printf("%-12s %10.1f %12.0f %8.2f%%  (of %.0f kbit/s, stuff bits counted)\n", "total", n / span, b / span,
-              100.0 * b / span / bitrate, bitrate / 1e3);
+  std::printf("%-12s %10.1f %12.0f %8.2f%%  (of %.0f kbit/s, stuff bits counted%s)\n", "total", n / rate_span,
+              b / rate_span, 100.0 * b / rate_span / bitrate, bitrate / 1e3, lockstep ? ", per simulated second" : "");
   std::printf("%s\n", failed ? "CHECK FAILED" : "CHECK OK");
   return failed ? 1 : 0;
 }

@@ -6,6 +6,7 @@
 
 #include "flight/can/memory_bus.hpp"
 #include "motor_driver.hpp"
+#include "raw_command_steps.hpp"
 #include "simulated_escs.hpp"
 
 using namespace flight;
@@ -178,4 +179,155 @@ TEST(DriverAndEscs, GarbageOnTheBusChangesNothing) {
   r.step(5 * kMs);
   EXPECT_EQ(r.rotor[1], before);
   EXPECT_GE(r.escs.reassembly().bad_toggle, 1u);
+}
+
+// Lockstep through CAN: one RawCommand per step, none for a repeated step, no zero stream, and
+// the simulated ESCs' side pairing the (k+1)-th transfer with step k.
+namespace {
+struct LockstepRig {
+  can::MemoryBus bus;
+  std::unique_ptr<can::CanPort> driver_port = bus.open_port("driver"), esc_port = bus.open_port("escs");
+  motors::MotorDriver driver{[] {
+                               motors::MotorDriverConfig c;
+                               c.lockstep = true;
+                               return c;
+                             }(),
+                             *driver_port, 0};
+  sim::SimulatedEscs escs{sim::SimulatedEscConfig{}, *esc_port, 0};
+  sim::RawCommandSteps steps;
+  uint64_t node_status_from_driver = 0;
+
+  // Frames from the driver to the ESCs, each RawCommand handed to the pairing as the simulator does.
+  void pump(int64_t now) {
+    can::CanFrame f;
+    while (esc_port->receive(f, 0) == 1) {
+      if (can::parse_id(f.id).type_id == dc::kNodeStatus.id) ++node_status_from_driver;
+      sim::RawCommandTransfer t;
+      if (escs.on_frame(f, now, &t)) steps.put(t);
+    }
+    while (driver_port->receive(f, 0) == 1) driver.on_frame(f, now);
+  }
+};
+constexpr int64_t kStepNs = 4 * kMs;  // 250 Hz
+}  // namespace
+
+TEST(LockstepThroughCan, OneRawCommandPerStepAndNothingElse) {
+  LockstepRig r;
+  for (uint64_t k = 0; k < 100; ++k) {
+    const int64_t t = static_cast<int64_t>(k) * kStepNs;
+    EXPECT_TRUE(r.driver.on_step_command(armed(400.0 + static_cast<double>(k)), k, t));
+    // The simulator sent the step again and flightd repeated its answer: nothing more goes out.
+    EXPECT_FALSE(r.driver.on_step_command(armed(400.0 + static_cast<double>(k)), k, t));
+    // However often the driver is ticked while the simulator waits, it sends no RawCommand.
+    for (int i = 0; i < 20; ++i) r.driver.tick(t);
+    r.pump(t);
+    sim::RawCommandTransfer got;
+    std::string why;
+    ASSERT_EQ(r.steps.take(k, std::chrono::milliseconds(0), got, why), sim::RawCommandSteps::Result::ok) << why;
+    EXPECT_EQ(got.transfer_id, k % 32);  // the 5-bit ID wraps three times in 100 steps
+    const auto cmd = armed(400.0 + static_cast<double>(k));
+    const auto expected = sim::raw_for(r.escs.calibration(), true, cmd.rotor_speed_radps.data(), 4, 4);
+    EXPECT_EQ(sim::compare_answer(got, expected, 4, k), "");
+  }
+  // Simulated time stands still: no timeout, no zero stream, however long the wall clock runs.
+  for (int i = 0; i < 1000; ++i) r.driver.tick(99 * kStepNs);
+  r.pump(99 * kStepNs);
+  EXPECT_EQ(r.escs.stats().raw_commands, 100u);
+  EXPECT_EQ(r.driver.stats().steps, 100u);
+  EXPECT_EQ(r.driver.stats().repeated_steps, 100u);
+  EXPECT_EQ(r.driver.stats().zero_commands_sent, 0u);
+  EXPECT_EQ(r.driver.stats().timeouts, 0u);
+  EXPECT_EQ(r.driver.faults() & motors::kFaultCommandTimeout, 0u);
+  // NodeStatus follows simulated time: at 0 s only, 0.4 s having passed.
+  EXPECT_EQ(r.node_status_from_driver, 1u);
+}
+
+TEST(LockstepThroughCan, NodeStatusAndTheCommandTimeoutFollowSimulatedTime) {
+  LockstepRig r;
+  uint64_t k = 0;
+  for (int64_t t = 0; t <= 2500 * kMs; t += kStepNs, ++k) {
+    r.driver.on_step_command(armed(400.0), k, t);
+    r.driver.tick(t);
+    r.pump(t);
+  }
+  EXPECT_EQ(r.node_status_from_driver, 3u);  // 0, 1 and 2 s
+  EXPECT_EQ(r.driver.stats().timeouts, 0u);
+  // A gap of 0.2 s of simulated time between two commands (steps flightd never answered) is the
+  // command timeout's fault, until a command comes in time again.
+  const int64_t t = 2500 * kMs + 200 * kMs;
+  r.driver.on_step_command(armed(400.0), k + 50, t);
+  EXPECT_EQ(r.driver.stats().timeouts, 1u);
+  EXPECT_EQ(r.driver.stats().skipped_steps, 50u);
+  EXPECT_NE(r.driver.faults() & motors::kFaultCommandTimeout, 0u);
+  EXPECT_NE(r.driver.take_fault_changes().find("no ActuatorCommand"), std::string::npos);
+  r.driver.on_step_command(armed(400.0), k + 51, t + kStepNs);
+  EXPECT_EQ(r.driver.faults() & motors::kFaultCommandTimeout, 0u);
+}
+
+TEST(LockstepThroughCan, ALostTransferBreaksThePairing) {
+  sim::RawCommandSteps steps;
+  sim::RawCommandTransfer t;
+  t.source = 100;
+  std::string why;
+  for (uint8_t k = 0; k < 5; ++k) {
+    t.transfer_id = k;
+    steps.put(t);
+    ASSERT_EQ(steps.take(k, std::chrono::milliseconds(0), t, why), sim::RawCommandSteps::Result::ok) << why;
+  }
+  // Nothing for step 5 yet: the loop waits (and sends the step again), it does not fail.
+  EXPECT_EQ(steps.take(5, std::chrono::milliseconds(1), t, why), sim::RawCommandSteps::Result::timeout);
+  t.transfer_id = 6;  // transfer ID 5 never came
+  steps.put(t);
+  ASSERT_EQ(steps.take(5, std::chrono::milliseconds(0), t, why), sim::RawCommandSteps::Result::broken);
+  EXPECT_NE(why.find("transfer ID 6 arrived where 5"), std::string::npos) << why;
+  EXPECT_NE(why.find("lost"), std::string::npos) << why;
+  // Broken for good: a later transfer does not mend it.
+  t.transfer_id = 7;
+  steps.put(t);
+  EXPECT_EQ(steps.take(5, std::chrono::milliseconds(0), t, why), sim::RawCommandSteps::Result::broken);
+}
+
+TEST(LockstepThroughCan, OutOfTurnForeignAndWrongTransfersBreakThePairing) {
+  std::string why;
+  sim::RawCommandTransfer t;
+  t.source = 100;
+  {
+    // Two transfers before step 1 was published: the second answers no step.
+    sim::RawCommandSteps steps;
+    t.transfer_id = 0;
+    steps.put(t);
+    t.transfer_id = 1;
+    steps.put(t);
+    EXPECT_EQ(steps.take(0, std::chrono::milliseconds(0), t, why), sim::RawCommandSteps::Result::broken);
+    EXPECT_NE(why.find("out of turn"), std::string::npos) << why;
+  }
+  {
+    // A second node sending RawCommand.
+    sim::RawCommandSteps steps;
+    t.transfer_id = 0;
+    steps.put(t);
+    ASSERT_EQ(steps.take(0, std::chrono::milliseconds(0), t, why), sim::RawCommandSteps::Result::ok);
+    t.source = 101;
+    t.transfer_id = 1;
+    steps.put(t);
+    EXPECT_EQ(steps.take(1, std::chrono::milliseconds(0), t, why), sim::RawCommandSteps::Result::broken);
+    EXPECT_NE(why.find("node 101"), std::string::npos) << why;
+  }
+  // Values that are not the step's command (another step's answer, say).
+  const auto cal = can::EscCalibration::linear(900.0);
+  const std::array<double, 4> w{400, 410, 420, 430};
+  sim::RawCommandTransfer got;
+  got.raw = sim::raw_for(cal, true, w.data(), 4, 4);
+  EXPECT_EQ(sim::compare_answer(got, sim::raw_for(cal, true, w.data(), 4, 4), 4, 7), "");
+  const std::array<double, 4> other{400, 410, 425, 430};
+  why = sim::compare_answer(got, sim::raw_for(cal, true, other.data(), 4, 4), 4, 7);
+  EXPECT_NE(why.find("ESC 2"), std::string::npos) << why;
+  EXPECT_NE(why.find("does not answer step 7"), std::string::npos) << why;
+  // flight-motors' rules for a disarmed or non-finite command: 0.
+  const std::array<double, 4> bad{NAN, 2000, -5, 400};
+  const auto raw = sim::raw_for(cal, true, bad.data(), 4, 4);
+  EXPECT_EQ(raw[0], 0);
+  EXPECT_EQ(raw[1], 8191);
+  EXPECT_EQ(raw[2], 0);
+  EXPECT_EQ(sim::raw_for(cal, false, w.data(), 4, 4)[3], 0);
 }

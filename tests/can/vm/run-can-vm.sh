@@ -4,7 +4,8 @@
 # busybox initramfs that carries the CAN modules, our programs with the libraries ldd names (at
 # the same paths), candump, and guest-init, which creates vcan0 and runs the tests.
 # Usage: run-can-vm.sh BUILD_DIR. FLIGHT_CAN_VM_CACHE (default /var/cache/flight-can-vm) keeps the
-# kernel; FLIGHT_CAN_VM_RATE (default 50) is the loop rate of the guest's flight.
+# kernel; FLIGHT_CAN_VM_RATE (default 50) is the loop rate of the guest's flights (lockstep and
+# real time).
 # Exit: 0 all passed, 77 cannot run here (no qemu, or not root for the kernel fetch), else failed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -39,7 +40,9 @@ done
 cp "$build"/plugins/*.so "$root/opt/flight/plugins/"
 cp "$(command -v candump)" "$root/opt/flight/bin/"
 cp -r "$src/deploy/models" "$src/deploy/missions" "$src/deploy/config" "$root/opt/flight/share/"
-# The emulated CPU is many times slower than this one: the guest's flightd accepts older
+# The lockstep flight keeps the vehicle's configuration: its timeouts are in simulated time.
+cp "$root/opt/flight/share/config/flightd.yaml" "$root/opt/flight/share/config/flightd-vehicle.yaml"
+# The emulated CPU is many times slower than this one: the real-time flight's flightd accepts older
 # estimates and older poses (a real vehicle keeps the configured 0.1 s and 0.2 s).
 sed -i "s/^  estimate_timeout_s: .*/  estimate_timeout_s: 1.0/" "$root/opt/flight/share/config/flightd.yaml"
 sed -i "s/^  mocap_timeout_s: [0-9.]*/  mocap_timeout_s: 1.0/" "$root/opt/flight/share/config/flightd.yaml"
