@@ -106,7 +106,7 @@ TEST(CanFlight, LockstepThroughTheBusIsStrictAndDeterministic) {
     const auto& st = r->motors_stats;
     ASSERT_TRUE(st.is_object()) << "flight-motors wrote no stats";
     // One RawCommand per step, armed or not, and not one more: no zero stream, no last zero.
-    EXPECT_GT(st["steps"].get<int>(), 6000);  // 25 s at 250 Hz
+    EXPECT_GT(st["steps"].get<int>(), 4500);  // landed after 20 s at 250 Hz
     EXPECT_EQ(st["steps"].get<int>(), st["raw_commands_sent"].get<int>() + st["zero_commands_sent"].get<int>());
     EXPECT_EQ(st["steps"].get<int>(), st["commands"].get<int>());
     EXPECT_EQ(st["skipped_steps"].get<int>(), 0);
