@@ -11,8 +11,8 @@ target_link_libraries(can_socket_test PRIVATE GTest::gtest GTest::gtest_main fli
 add_executable(flight-can-check can_log_check.cpp)
 target_link_libraries(flight-can-check PRIVATE flight::can CLI11::CLI11 flight_warnings)
 
-# The guest boots in a few seconds, then flies the CAN mission in lockstep (strict), and again in
-# real time at a reduced rate (emulated CPU).
+# The guest boots in a few seconds, then flies the CAN mission in lockstep at 50 Hz, every check
+# strict (FLIGHT_CAN_VM_REALTIME=1 adds the same flight in real time, KNOWN when the guest starves).
 # 77 means it cannot run on this machine (no qemu or candump: deploy/install-deps.sh installs them).
 add_test(NAME socketcan_vm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-can-vm.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(socketcan_vm PROPERTIES LABELS socketcan-vm TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

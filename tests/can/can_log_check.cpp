@@ -8,7 +8,11 @@
 // --lockstep-rate HZ: the capture is of a lockstep flight at that step rate. Every RawCommand
 // transfer is then one step, so simulated time is counted in transfers and the rates are judged
 // per simulated second (the wall clock says only how fast the machine was); and since the ESCs
-// answer a step after its RawCommand, no ESC may send two Status between two RawCommands.
+// send at most one Status per step, after its RawCommand, no ESC may run ahead of the steps: its
+// Status count never exceeds the RawCommands seen so far by more than one. (One, because a
+// capture is not strictly causal across senders: the kernel hands a frame to each socket in
+// turn, so the simulator can read a RawCommand and answer with Status before candump has been
+// given that RawCommand; a 2-CPU guest showed it once in a thousand steps.)
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -120,7 +124,7 @@ int main(int argc, char** argv) {
   Check ids{"identifiers"}, tails{"tail bytes and toggles"}, tids{"transfer IDs"}, crcs{"multi-frame CRCs"},
       values{"RawCommand values"}, status{"ESC Status"}, rates{"message rates"}, steps{"lockstep steps"};
   const bool lockstep = lockstep_rate > 0;
-  std::vector<int> status_since_raw(escs, 0);  // lockstep: Status of each ESC since the last RawCommand
+  std::vector<uint64_t> status_seen(escs, 0);  // lockstep: Status of each ESC so far
   std::set<int> nodes{motors_node};
   for (int i = 0; i < escs; ++i) nodes.insert(esc_first + i);
 
@@ -204,7 +208,6 @@ int main(int argc, char** argv) {
       dc::decode(payload.data(), payload.size(), rc);
       if (rc.count != escs || m.source != motors_node) values.fail("RawCommand with " + std::to_string(rc.count) + " values");
       ++raw_count;
-      std::fill(status_since_raw.begin(), status_since_raw.end(), 0);
       bool any = false;
       for (int i = 0; i < std::min<int>(rc.count, escs); ++i) {
         if (rc.cmd[i] < 0 || rc.cmd[i] > dc::kRawCommandMax) values.fail("raw value " + std::to_string(rc.cmd[i]));
@@ -221,8 +224,9 @@ int main(int argc, char** argv) {
       ++status_per_index[es.esc_index];
       if (lockstep && es.esc_index < escs) {
         ++steps.checked;
-        if (++status_since_raw[es.esc_index] > 1)
-          steps.fail("ESC " + std::to_string(es.esc_index) + " sent two Status within step " + std::to_string(raw_count));
+        if (++status_seen[es.esc_index] > raw_count + 1)
+          steps.fail("ESC " + std::to_string(es.esc_index) + " sent Status " + std::to_string(status_seen[es.esc_index]) +
+                     " after only " + std::to_string(raw_count) + " RawCommands: ahead of the steps");
       }
     }
   }

@@ -4,8 +4,8 @@
 # busybox initramfs that carries the CAN modules, our programs with the libraries ldd names (at
 # the same paths), candump, and guest-init, which creates vcan0 and runs the tests.
 # Usage: run-can-vm.sh BUILD_DIR. FLIGHT_CAN_VM_CACHE (default /var/cache/flight-can-vm) keeps the
-# kernel; FLIGHT_CAN_VM_RATE (default 50) is the loop rate of the guest's flights (lockstep and
-# real time).
+# kernel; FLIGHT_CAN_VM_RATE (default 50) is the loop rate of the guest's flights;
+# FLIGHT_CAN_VM_REALTIME=1 adds the flight in real time (guest-init, 3.).
 # Exit: 0 all passed, 77 cannot run here (no qemu, or not root for the kernel fetch), else failed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -32,6 +32,7 @@ install -m 0755 "$here/guest-init" "$root/init"
 printf 'root:x:0:0:root:/root:/bin/sh\n' > "$root/etc/passwd"
 printf '127.0.0.1 localhost\n' > "$root/etc/hosts"
 echo "$rate" > "$root/opt/flight/rate"
+echo "${FLIGHT_CAN_VM_REALTIME:-0}" > "$root/opt/flight/realtime"
 progs="flightd flight-plugin-vet flight-sim flight-mocap flight-estimator flight-motors flight-sitl flight-can-check can_socket_test flight-can-bench"
 for p in $progs; do
   [ -x "$build/bin/$p" ] || { echo "run-can-vm: $build/bin/$p not built"; exit 1; }
