@@ -92,6 +92,18 @@ Command from_msg(const fm::ActuatorCommand& m, int actuators) {
   return c;
 }
 
+// What the simulated ESCs make of a RawCommand: the rotor speed commands, the CAN path's
+// quantisation included.
+Command from_can(const flight::sim::SimulatedEscs& escs, const flight::sim::RawCommandTransfer& raw, int actuators) {
+  Command c;
+  c.count = actuators;
+  for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) {
+    c.rotor[i] = escs.to_speed(raw.raw[i]);
+    c.armed = c.armed || raw.raw[i] > 0;
+  }
+  return c;
+}
+
 // One simulated vehicle of the world: its plant, its topics, its step's samples and command.
 struct SimVehicle {
   std::string ns;  // vehicle namespace ("" : none)
@@ -485,11 +497,7 @@ int main(int argc, char** argv) {
             spdlog::error("lockstep through CAN: {}; stopping the flight", e);
             return kExitCanPairingBroken;
           }
-          x.cmd.armed = false;
-          for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) {
-            x.cmd.rotor[i] = escs->to_speed(raw->raw[i]);
-            x.cmd.armed = x.cmd.armed || raw->raw[i] > 0;
-          }
+          x.cmd = from_can(*escs, *raw, actuators);
           std::array<double, flight::sim::kMaxEscs> measured{};
           for (int i = 0; i < actuators && i < flight::sim::kMaxEscs; ++i) measured[i] = x.fb.rotor_speed_radps()[i];
           std::lock_guard<std::mutex> l(esc_m);
