@@ -6,6 +6,11 @@
 // (--plot, SVG). Exits non-zero when the flight failed: a crash, a process that died, a mission
 // that did not complete in time, or the flight's figures outside --max-hover-rms etc.
 //
+// --can IFACE flies the motors through CAN: flight-motors drives flight-sim's simulated DroneCAN
+// ESCs on IFACE (vcan0, or udp:PORT where the kernel has no CAN), and MotorFeedback comes from the
+// ESCs' Status. With --lockstep each step also waits for its RawCommand on the bus (the simulator
+// pairs the (k+1)-th RawCommand transfer with step k; services/sim/raw_command_steps.hpp).
+//
 // --follow also starts flight-ground, which streams a reference (a pattern or --ground-mission)
 // over --ground-link; flightd flies the mission, then follows that stream (flightd --follow)
 // until it lands (a failsafe) or --duration simulated seconds have passed. The summary then
