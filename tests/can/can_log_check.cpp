@@ -131,11 +131,14 @@ int main(int argc, char** argv) {
   struct Session {
     bool active = false;
     int tid = -1, last_tid = -1;
+    double last_t = 0;  // end of the last complete transfer
     bool toggle = false;
     std::vector<uint8_t> buf;
     uint16_t crc = 0;
   };
   std::map<std::pair<int, int>, Session> sessions;  // (type, source)
+  constexpr double kTransferIdTimeoutS = 2.0;
+  uint64_t restarted = 0;
   std::map<std::pair<int, int>, int> transfers;
   std::map<int, std::pair<uint64_t, uint64_t>> load;  // type -> frames, bits
   std::vector<int> raw_max(escs, 0);
@@ -197,10 +200,15 @@ int main(int argc, char** argv) {
     }
     if (!complete) continue;
     ++tids.checked;
-    if (s.last_tid >= 0 && tid != ((s.last_tid + 1) & 31))
+    // DroneCAN lets a source's transfer ID start anywhere after the transfer-ID timeout (2 s) of
+    // silence: a node that started again (flight-sitl restarts a lockstep start that stalled).
+    if (s.last_tid >= 0 && tid != ((s.last_tid + 1) & 31) && lf.t - s.last_t > kTransferIdTimeoutS)
+      ++restarted;
+    else if (s.last_tid >= 0 && tid != ((s.last_tid + 1) & 31))
       tids.fail("type " + std::to_string(m.type_id) + " from node " + std::to_string(m.source) + ": transfer ID " +
                 std::to_string(tid) + " after " + std::to_string(s.last_tid));
     s.last_tid = tid;
+    s.last_t = lf.t;
     ++transfers[{m.type_id, m.source}];
     if (m.type_id == dc::kRawCommand.id) {
       ++values.checked;
@@ -268,6 +276,9 @@ int main(int argc, char** argv) {
   }
   std::printf("\n%zu frames in %.1f s (%zu lines unparsed); RawCommand transfers %llu (%llu spinning)\n", frames.size(), span,
               unparsed, static_cast<unsigned long long>(raw_count), static_cast<unsigned long long>(raw_nonzero));
+  if (restarted)
+    std::printf("%llu source(s) started their transfer IDs again after more than 2 s of silence\n",
+                static_cast<unsigned long long>(restarted));
   if (lockstep)
     std::printf("lockstep: %llu steps at %.0f Hz = %.1f s simulated in %.1f s of capture (%.2fx real time)\n",
                 static_cast<unsigned long long>(raw_count), lockstep_rate, rate_span, span, span > 0 ? rate_span / span : 0.0);
