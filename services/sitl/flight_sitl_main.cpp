@@ -6,6 +6,11 @@
 // (--plot, SVG). Exits non-zero when the flight failed: a crash, a process that died, a mission
 // that did not complete in time, or the flight's figures outside --max-hover-rms etc.
 //
+// --can IFACE flies the motors through CAN: flight-motors drives flight-sim's simulated DroneCAN
+// ESCs on IFACE (vcan0, or udp:PORT where the kernel has no CAN), and MotorFeedback comes from the
+// ESCs' Status. With --lockstep each step also waits for its RawCommand on the bus (the simulator
+// pairs the (k+1)-th RawCommand transfer with step k; services/sim/raw_command_steps.hpp).
+//
 // --follow also starts flight-ground, which streams a reference (a pattern or --ground-mission)
 // over --ground-link; flightd flies the mission, then follows that stream (flightd --follow)
 // until it lands (a failsafe) or --duration simulated seconds have passed. The summary then
@@ -213,8 +218,12 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no progress lines");
   std::string can_if;
   double motor_timeout_s = 0.1;
-  app.add_option("--can", can_if, "fly through CAN: flight-motors and flight-sim's simulated DroneCAN ESCs on this interface (real time)");
-  app.add_option("--motor-timeout", motor_timeout_s, "with --can: flight-motors' command timeout, s")->capture_default_str();
+  app.add_option("--can", can_if,
+                 "fly through CAN: flight-motors and flight-sim's simulated DroneCAN ESCs on this interface (vcan0, or "
+                 "udp:PORT); with --lockstep each step waits for its RawCommand on the bus too");
+  app.add_option("--motor-timeout", motor_timeout_s,
+                 "with --can: flight-motors' command timeout, s (lockstep: of simulated time, between commands)")
+      ->capture_default_str();
   // A slow machine (an emulated guest) keeps the flight alive with a lower camera rate and a more
   // patient estimator; the defaults are what a vehicle uses.
   double mocap_rate = 0, mocap_timeout_s = 0;
@@ -564,10 +573,6 @@ int main(int argc, char** argv) {
     procs.push_back({"flight-ground", g});
   }
   if (!can_if.empty()) {
-    if (lockstep) {
-      std::cerr << "flight-sitl: --can flies in real time only (a RawCommand carries no lockstep step)\n";
-      return 2;
-    }
     procs[0].second.insert(procs[0].second.end(), {"--esc-can", can_if});
     procs.push_back({"flight-motors", {(bin / "flight-motors").string(), "--interface", can_if, "--model", model, "--domain", dom_s,
                                        "--command-timeout", std::to_string(motor_timeout_s),
