@@ -13,6 +13,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <thread>
 
@@ -63,6 +64,20 @@ double process_cpu_s() {
          static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
 }
 
+// One subscription per stream, with the QoS its writers use in this time mode; the sink of stream
+// i from make_sink(i) (an empty sink drops the samples). False, with err, when one fails.
+bool subscribe_all(flight::dds::Participant& p, const std::vector<Stream>& streams, bool lockstep,
+                   const std::function<RawSink(size_t)>& make_sink, std::vector<std::unique_ptr<Subscription>>& subs,
+                   std::string& err) {
+  for (size_t i = 0; i < streams.size(); ++i) {
+    const auto& st = streams[i];
+    auto s = st.type->subscribe(p, st.vehicle, lockstep ? st.type->lockstep_qos : st.type->realtime_qos, make_sink(i), err);
+    if (!s) return false;
+    subs.push_back(std::move(s));
+  }
+  return true;
+}
+
 // --discard: the same readers with the same QoS, every sample taken and dropped. What this costs
 // is Fast DDS's part of recording, the floor under the recorder's own CPU (bench_recorder.sh
 // runs both on the same flight).
@@ -74,14 +89,9 @@ int discard(const RecordArgs& a, const std::vector<Stream>& streams) {
     return 4;
   }
   std::vector<std::unique_ptr<Subscription>> subs;
-  for (const auto& st : streams) {
-    auto s = st.type->subscribe(*participant, st.vehicle, a.lockstep ? st.type->lockstep_qos : st.type->realtime_qos,
-                                RawSink{}, err);
-    if (!s) {
-      spdlog::error("{}", err);
-      return 4;
-    }
-    subs.push_back(std::move(s));
+  if (!subscribe_all(*participant, streams, a.lockstep, [](size_t) { return RawSink{}; }, subs, err)) {
+    spdlog::error("{}", err);
+    return 4;
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -207,20 +217,16 @@ int record(const RecordArgs& a) {
   }
   SampleQueue queue(a.queue, a.lockstep ? LogClock::simulated : LogClock::monotonic);
   std::vector<std::unique_ptr<Subscription>> subs;
-  for (const auto& st : streams) {
-    const uint16_t ch = st.channel;
+  auto queue_sink = [&](size_t i) -> RawSink {
+    const uint16_t ch = streams[i].channel;
     // The lockstep streams are stamped with simulated time; status, requests and motor feedback
     // are not stepped, so they take the simulated time at their receipt instead.
-    const bool sim_stamped = a.lockstep && st.type->lockstep_qos == flight::dds::QosKind::lockstep;
-    auto s = st.type->subscribe(
-        *participant, st.vehicle, a.lockstep ? st.type->lockstep_qos : st.type->realtime_qos,
-        [&queue, ch, sim_stamped](uint64_t stamp, const uint8_t* d, size_t n) { queue.push(ch, stamp, d, n, sim_stamped); },
-        err);
-    if (!s) {
-      spdlog::error("{}", err);
-      return 4;
-    }
-    subs.push_back(std::move(s));
+    const bool sim_stamped = a.lockstep && streams[i].type->lockstep_qos == flight::dds::QosKind::lockstep;
+    return [&queue, ch, sim_stamped](uint64_t stamp, const uint8_t* d, size_t n) { queue.push(ch, stamp, d, n, sim_stamped); };
+  };
+  if (!subscribe_all(*participant, streams, a.lockstep, queue_sink, subs, err)) {
+    spdlog::error("{}", err);
+    return 4;
   }
 
   std::signal(SIGINT, on_signal);
