@@ -1,5 +1,8 @@
 #include "dds_ping.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -21,16 +24,26 @@ constexpr const char* kPing = "bench/ping";
 constexpr const char* kPong = "bench/pong";
 }  // namespace
 
-int run_pong(int domain) {
+static void report(bool ok, const std::string& m) {
+  if (!ok) std::fprintf(stderr, "ping-pong: %s\n", m.c_str());
+}
+
+int run_pong(int domain, int priority) {
   std::string err;
   auto p = dds::Participant::create(domain, "flight-bench-pong", err);
   if (!p) {
     std::fprintf(stderr, "pong: %s\n", err.c_str());
     return 4;
   }
+  if (priority > 0) p->set_delivery_priority({priority, report});
   auto w = p->writer<msg::ImuSample, msg::ImuSamplePubSubType>(kPong, dds::QosKind::sensor, err);
   auto r = p->reader<msg::ImuSample, msg::ImuSamplePubSubType>(kPing, dds::QosKind::sensor,
-                                                                [&](const msg::ImuSample& s) { w->write(s); }, err);
+                                                                [&](const msg::ImuSample& s) {
+                                                                  msg::ImuSample echo = s;
+                                                                  echo.sample_stamp_ns(static_cast<uint64_t>(rt::monotonic_ns()));
+                                                                  w->write(echo);
+                                                                },
+                                                                err);
   if (!w || !r) {
     std::fprintf(stderr, "pong: %s\n", err.c_str());
     return 4;
@@ -42,22 +55,26 @@ int run_pong(int domain) {
   return 0;
 }
 
-std::vector<double> run_ping(int domain, double seconds, double rate_hz) {
-  std::vector<double> out;
+PingResult run_ping(int domain, double seconds, double rate_hz, int priority) {
+  PingResult out;
   std::string err;
   auto p = dds::Participant::create(domain, "flight-bench-ping", err);
   if (!p) {
     std::fprintf(stderr, "ping: %s\n", err.c_str());
     return out;
   }
+  if (priority > 0) p->set_delivery_priority({priority, report});
   std::mutex m;
   auto w = p->writer<msg::ImuSample, msg::ImuSamplePubSubType>(kPing, dds::QosKind::sensor, err);
   auto r = p->reader<msg::ImuSample, msg::ImuSamplePubSubType>(
       kPong, dds::QosKind::sensor,
       [&](const msg::ImuSample& s) {
-        const double rtt_us = static_cast<double>(rt::monotonic_ns() - static_cast<int64_t>(s.stamp_ns())) / 1000.0;
+        const auto sent = static_cast<int64_t>(s.stamp_ns());
+        const double rtt_us = static_cast<double>(rt::monotonic_ns() - sent) / 1000.0;
+        const double one_way_us = static_cast<double>(static_cast<int64_t>(s.sample_stamp_ns()) - sent) / 1000.0;
         std::lock_guard<std::mutex> l(m);
-        out.push_back(rtt_us / 2.0);
+        out.half_rtt_us.push_back(rtt_us / 2.0);
+        out.one_way_us.push_back(one_way_us);
       },
       err);
   if (!w || !r) {
@@ -68,7 +85,16 @@ std::vector<double> run_ping(int domain, double seconds, double rate_hz) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // both directions matched
   {
     std::lock_guard<std::mutex> l(m);
-    out.clear();
+    out = PingResult{};
+  }
+  // The sender is the sensor's clock: at SCHED_FIFO it stamps and writes on time, as flight-sim's
+  // step loop does with --rt-priority. Back to SCHED_OTHER afterwards (this is the bench's thread).
+  sched_param before{};
+  int policy_before = SCHED_OTHER;
+  pthread_getschedparam(pthread_self(), &policy_before, &before);
+  if (priority > 0) {
+    const auto fifo = rt::configure_sched_fifo(priority);
+    report(fifo.ok, "ping sender: " + fifo.message);
   }
   const auto period = static_cast<int64_t>(1e9 / rate_hz);
   const int64_t t0 = rt::monotonic_ns();
@@ -79,6 +105,7 @@ std::vector<double> run_ping(int domain, double seconds, double rate_hz) {
     s.seq(s.seq() + 1);
     w->write(s);
   }
+  pthread_setschedparam(pthread_self(), policy_before, &before);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   p->close(r);
   std::lock_guard<std::mutex> l(m);

@@ -2,6 +2,7 @@
 // a script can run the two ends as separate processes under different DDS settings (security on
 // or off, see bench/net/security_cost.sh).
 //   flight-dds-ping pong --domain D          echoes until SIGTERM
+//   ... [--priority P]                       both: the DDS delivery threads (and the sender) at SCHED_FIFO P
 //   flight-dds-ping ping --domain D [--seconds S] [--rate HZ]
 //                                            prints one-way latencies: n p50 p90 p99 p999 max (us)
 #include <algorithm>
@@ -14,17 +15,22 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"flight-dds-ping: one-hop Fast DDS latency, ping and pong in separate processes"};
-  int domain = 0;
+  int domain = 0, priority = 0;
   double seconds = 5.0, rate = 500.0;
   app.require_subcommand(1);
   auto* pong = app.add_subcommand("pong", "echo every ping until SIGTERM");
   auto* ping = app.add_subcommand("ping", "send pings, print one-way latency percentiles");
-  for (auto* c : {pong, ping}) c->add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  for (auto* c : {pong, ping}) {
+    c->add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+    c->add_option("--priority", priority, "SCHED_FIFO priority of the delivery threads and the sender (0: SCHED_OTHER)")
+        ->check(CLI::Range(0, 98));
+  }
   ping->add_option("--seconds", seconds, "how long to send")->check(CLI::PositiveNumber);
   ping->add_option("--rate", rate, "pings per second")->check(CLI::Range(1.0, 10000.0));
   CLI11_PARSE(app, argc, argv);
-  if (pong->parsed()) return flight::bench::run_pong(domain);
-  std::vector<double> us = flight::bench::run_ping(domain, seconds, rate);
+  if (pong->parsed()) return flight::bench::run_pong(domain, priority);
+  // Half round trips, as bench/net/security_cost.sh has always compared them.
+  std::vector<double> us = flight::bench::run_ping(domain, seconds, rate, priority).half_rtt_us;
   if (us.empty()) {
     std::fprintf(stderr, "flight-dds-ping: no pong answered on domain %d\n", domain);
     return 1;

@@ -8,6 +8,14 @@
 // simulated latency, flight-estimator), hovering; cyclictest runs with the same priority,
 // interval and CPU, with -m. --soak S instead flies S seconds under load and reports overruns,
 // RSS growth and any process that died.
+//
+// The sensor-to-actuator latency is measured three ways per pair: the timer-driven loop, the
+// estimate-triggered loop, and the estimate-triggered loop with a real-time sensor path
+// (--sensor-priority: flight-sim's step loop and the DDS delivery threads of flight-sim,
+// flight-mocap and flight-estimator at SCHED_FIFO; flightd's stay SCHED_OTHER). Its yardstick is
+// the one-way time of a bare ping-pong hop, measured alone after the flights and also during the
+// estimate-triggered ones, at the same scheduling as their sensor path; the processes' own exit
+// lines say how old a sample was at each stage, so a missed target names the hop.
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -132,6 +140,10 @@ Distribution run_cyclictest(const fs::path& dir, int priority, int interval_us, 
 
 struct StackRun {
   Distribution wake, cycle, e2e, transport;
+  Distribution ping_during;  // the bare one-hop ping-pong, measured while this flight ran
+  // Where along the sensor path a mocap sample's age stands, from the processes' own exit lines
+  // (LatencyHistogram::summary): written by flight-sim, at flight-mocap, at flight-estimator.
+  std::map<std::string, json> path;
   uint64_t overruns = 0, trigger_timeouts = 0, cycles = 0;
   std::vector<long> rss_kb;
   std::string failure;
@@ -152,7 +164,8 @@ long rss_kb(pid_t pid) {
 
 StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& data, const fs::path& plugins, int domain,
                    int priority, int interval_us, int cpu, double seconds, double rss_every_s, double swap_every_s = 0,
-                   bool status_only = false, const std::string& trigger = "timer") {
+                   bool status_only = false, const std::string& trigger = "timer", int sensor_priority = 0,
+                   int ping_domain = -1) {
   StackRun r;
   fs::create_directories(dir);
   const fs::path cfg = dir / "flightd.yaml";
@@ -167,13 +180,20 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
                      << "swap: {shadow_s: 0.2, blend_s: 0.1, window_s: 0.5}\n";
   const std::string dom = std::to_string(domain);
   const std::string rate = std::to_string(1e6 / interval_us);
+  // The sensor path: flight-sim's step loop (the simulated hardware) and the DDS threads of the
+  // three processes a mocap sample passes before flightd. flightd's own DDS threads stay
+  // SCHED_OTHER whatever this is.
+  const std::string sensor_rt = std::to_string(sensor_priority);
   ProcessGroup g;
   std::string err;
   err += g.spawn("flight-sim", {(bin / "flight-sim").string(), "--model", (data / "models/quadrotor.yaml").string(),
-                                "--step-rate", rate, "--physics-rate", std::to_string(2e6 / interval_us), "--domain", dom},
+                                "--step-rate", rate, "--physics-rate", std::to_string(2e6 / interval_us), "--domain", dom,
+                                "--rt-priority", sensor_rt},
                  (dir / "sim.log").string());
-  err += g.spawn("flight-mocap", {(bin / "flight-mocap").string(), "--latency", "0", "--domain", dom}, (dir / "mocap.log").string());
-  err += g.spawn("flight-estimator", {(bin / "flight-estimator").string(), "--domain", dom}, (dir / "estimator.log").string());
+  err += g.spawn("flight-mocap", {(bin / "flight-mocap").string(), "--latency", "0", "--domain", dom, "--rt-priority", sensor_rt},
+                 (dir / "mocap.log").string());
+  err += g.spawn("flight-estimator", {(bin / "flight-estimator").string(), "--domain", dom, "--rt-priority", sensor_rt},
+                 (dir / "estimator.log").string());
   err += g.spawn("flightd", {(bin / "flightd").string(), "--config", cfg.string()}, (dir / "flightd.log").string());
   if (!err.empty()) {
     r.failure = err;
@@ -194,6 +214,12 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
   // The cycle counter is not reset with the histograms: the window's cycles are the difference.
   const uint64_t cycles_at_reset = at_reset.is_discarded() ? 0 : at_reset.value("cycles", 0ULL);
   const auto t0 = std::chrono::steady_clock::now();
+  // The one-hop yardstick under the same conditions as the flight's own hops: a ping-pong
+  // between this process and the pong while the stack flies, at the sensor path's scheduling.
+  flight::bench::PingResult ping;
+  std::thread pinger;
+  if (ping_domain >= 0)
+    pinger = std::thread([&] { ping = flight::bench::run_ping(ping_domain, std::max(1.0, seconds - 1.5), 500.0, sensor_priority); });
   double next_rss = 0.0, next_swap = swap_every_s;
   // Swaps back and forth between two controllers, one flightctl at a time, each started on the
   // second; flightctl's own DDS start-up runs beside the loop, as an operator's would.
@@ -227,6 +253,8 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
     if (const auto* c = g.poll()) r.failure = c->name + " " + flight::sitl::describe_exit(c->status);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
+  if (pinger.joinable()) pinger.join();
+  r.ping_during = in_flightd_buckets(from_samples(ping.one_way_us));
   if (r.failure.empty()) {
     const json s = ctl({"stats"});
     if (s.is_discarded() || !s.contains("histograms")) {
@@ -242,13 +270,41 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
     }
   }
   g.stop();
+  for (const auto& [key, log] : {std::pair<std::string, std::string>{"sim_written", "sim.log"},
+                                 {"at_mocap", "mocap.log"},
+                                 {"at_estimator", "estimator.log"}}) {
+    std::istringstream in(slurp(dir / log));
+    std::string line;
+    while (std::getline(in, line)) {
+      const auto at = line.find("sensor path: ");
+      const auto q = line.find("p50 ", at == std::string::npos ? 0 : at);
+      double p50 = 0, p99 = 0, p999 = 0, mx = 0;
+      if (at != std::string::npos && q != std::string::npos &&
+          std::sscanf(line.c_str() + q, "p50 %lf / p99 %lf / p99.9 %lf / max %lf", &p50, &p99, &p999, &mx) == 4)
+        r.path[key] = {{"p50_us", p50}, {"p99_us", p99}, {"p999_us", p999}, {"max_us", mx}};
+    }
+  }
   return r;
 }
+
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// Per-figure median over runs of the sensor path's stages (StackRun::path).
+json median_path(const std::vector<StackRun>& runs) {
+  json j;
+  for (const char* stage : {"sim_written", "at_mocap", "at_estimator"})
+    for (const char* k : {"p50_us", "p99_us", "p999_us", "max_us"}) {
+      std::vector<double> v;
+      for (const auto& r : runs)
+        if (auto it = r.path.find(stage); it != r.path.end()) v.push_back(it->second[k].get<double>());
+      if (!v.empty()) j[stage][k] = median(v);
+    }
+  return j;
 }
 
 // Per-figure median over runs.
@@ -308,7 +364,7 @@ void write_plot(const fs::path& path, const std::map<std::string, std::vector<Di
 
 int main(int argc, char** argv) {
   CLI::App app{"flight-bench-rt: flightd's loop jitter against cyclictest, idle and under load"};
-  int pairs = 5, priority = 80, interval_us = 2000, cpu = 1, pong_domain = -1;
+  int pairs = 5, priority = 80, interval_us = 2000, cpu = 1, pong_domain = -1, pong_priority = 0, sensor_priority = 70;
   double seconds = 10, soak_s = 0;
   std::string json_path, plot_path = "rt-bench.svg", run_dir;
   bool idle_only = false;
@@ -326,12 +382,19 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"timer", "both"}))
       ->capture_default_str();
   app.add_option("--soak", soak_s, "instead: fly this long under load and report overruns, RSS growth, deaths, s");
+  app.add_option("--sensor-priority", sensor_priority,
+                 "with --trigger both: each pair adds an estimate-triggered flight whose sensor path (flight-sim's step "
+                 "loop, the DDS threads of flight-sim, flight-mocap and flight-estimator) runs SCHED_FIFO at this "
+                 "priority, and a ping-pong with both ends so; 0: not")
+      ->check(CLI::Range(0, 98))
+      ->capture_default_str();
   app.add_option("--pong", pong_domain, "internal: run the DDS pong on this domain");
+  app.add_option("--pong-priority", pong_priority, "internal: the pong's delivery threads' SCHED_FIFO priority");
   double swap_every_s = 0;
   app.add_option("--swap-every", swap_every_s,
                  "instead: take turns of runs without swaps, with a flightctl status and with a controller swap every this many s, and compare");
   CLI11_PARSE(app, argc, argv);
-  if (pong_domain >= 0) return flight::bench::run_pong(pong_domain);
+  if (pong_domain >= 0) return flight::bench::run_pong(pong_domain, pong_priority);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
@@ -340,9 +403,9 @@ int main(int argc, char** argv) {
   const fs::path bin = self, data = fs::weakly_canonical(self / "../../deploy"), plugins = fs::weakly_canonical(self / "../plugins");
   if (run_dir.empty()) run_dir = "/tmp/flight-bench-rt-" + std::to_string(getpid());
   fs::create_directories(run_dir);
-  flight::dds::DomainLease lease(10, 39), pong_lease(10, 39);
+  flight::dds::DomainLease lease(10, 39), pong_lease(10, 39), pong_rt_lease(10, 39);
   const int domain = lease.domain();
-  if (domain < 0 || pong_lease.domain() < 0) {
+  if (domain < 0 || pong_lease.domain() < 0 || pong_rt_lease.domain() < 0) {
     std::cerr << "flight-bench-rt: no free DDS domain id in 10..39\n";
     return 4;
   }
@@ -442,6 +505,15 @@ int main(int argc, char** argv) {
   ProcessGroup pong;
   const int pong_dom = pong_lease.domain();
   pong.spawn("pong", {(self / "flight-bench-rt").string(), "--pong", std::to_string(pong_dom)}, (fs::path(run_dir) / "pong.log").string());
+  // The same hop with both ends' threads at the sensor path's priority: the fair yardstick for
+  // the real-time sensor path, beside the bare one the target is defined on.
+  const bool sensor_rt_runs = trigger == "both" && sensor_priority > 0;
+  const int pong_rt_dom = pong_rt_lease.domain();
+  if (sensor_rt_runs)
+    pong.spawn("pong-rt",
+               {(self / "flight-bench-rt").string(), "--pong", std::to_string(pong_rt_dom), "--pong-priority",
+                std::to_string(sensor_priority)},
+               (fs::path(run_dir) / "pong-rt.log").string());
 
   json out = {{"pairs", pairs}, {"seconds", seconds}, {"interval_us", interval_us}, {"priority", priority}, {"cpu", cpu}};
   std::map<std::string, std::vector<Distribution>> plot;
@@ -453,9 +525,11 @@ int main(int argc, char** argv) {
       if (auto e = start_load(load); !e.empty()) std::cerr << e << "\n";
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }
-    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, est_wake, est_e2e, est_cycle, est_transport;
+    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, ping_rt, est_wake, est_e2e, est_cycle, est_transport,
+        rt_e2e, rt_transport, est_ping, rt_ping, half_rtt;
+    std::vector<StackRun> est_runs, rt_runs;
     std::map<std::string, std::vector<double>> ratios;
-    uint64_t overruns = 0, est_overruns = 0, est_timeouts = 0, est_cycles = 0;
+    uint64_t overruns = 0, est_overruns = 0, est_timeouts = 0, est_cycles = 0, rt_overruns = 0, rt_timeouts = 0;
     for (int p = 0; p < pairs && !g_stop.load(); ++p) {
       std::string err;
       const fs::path dir = fs::path(run_dir) / (cond + "-" + std::to_string(p));
@@ -474,7 +548,7 @@ int main(int argc, char** argv) {
       }
       if (trigger == "both") {
         const StackRun t = run_stack(dir / "estimate", bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0, 0,
-                                     false, "estimate");
+                                     false, "estimate", 0, pong_dom);
         if (!t.failure.empty()) {
           std::cerr << "flightd run (trigger: estimate): " << t.failure << "\n";
           ++failures;
@@ -484,6 +558,8 @@ int main(int argc, char** argv) {
         est_e2e.push_back(t.e2e);
         est_cycle.push_back(t.cycle);
         est_transport.push_back(t.transport);
+        est_ping.push_back(t.ping_during);
+        est_runs.push_back(t);
         est_overruns += t.overruns;
         est_timeouts += t.trigger_timeouts;
         est_cycles += t.cycles;
@@ -491,7 +567,29 @@ int main(int argc, char** argv) {
                     cond.c_str(), p + 1, s.e2e.quantile(0.99), t.e2e.quantile(0.99),
                     static_cast<unsigned long long>(t.trigger_timeouts), static_cast<unsigned long long>(t.overruns));
       }
-      ping.push_back(in_flightd_buckets(from_samples(flight::bench::run_ping(pong_dom, 3.0, 500.0))));
+      if (sensor_rt_runs) {
+        const StackRun t = run_stack(dir / "estimate-rt", bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0,
+                                     0, false, "estimate", sensor_priority, pong_rt_dom);
+        if (!t.failure.empty()) {
+          std::cerr << "flightd run (trigger: estimate, real-time sensor path): " << t.failure << "\n";
+          ++failures;
+          continue;
+        }
+        rt_e2e.push_back(t.e2e);
+        rt_transport.push_back(t.transport);
+        rt_ping.push_back(t.ping_during);
+        rt_runs.push_back(t);
+        rt_overruns += t.overruns;
+        rt_timeouts += t.trigger_timeouts;
+        ping_rt.push_back(in_flightd_buckets(from_samples(flight::bench::run_ping(pong_rt_dom, 3.0, 500.0, sensor_priority).one_way_us)));
+        std::printf("%-4s pair %d: sensor to actuator p99 %7.0f us (estimate, sensor path SCHED_FIFO %d; mocap->flightd %0.f us)\n",
+                    cond.c_str(), p + 1, t.e2e.quantile(0.99), sensor_priority, t.transport.quantile(0.99));
+      }
+      {
+        const auto bare = flight::bench::run_ping(pong_dom, 3.0, 500.0);
+        ping.push_back(in_flightd_buckets(from_samples(bare.one_way_us)));
+        half_rtt.push_back(in_flightd_buckets(from_samples(bare.half_rtt_us)));
+      }
       cyc.push_back(c);
       fd.push_back(s.wake);
       e2e.push_back(s.e2e);
@@ -517,11 +615,22 @@ int main(int argc, char** argv) {
     out["mocap_transport"][cond] = median_figures(transport);
     out["cycle_time"][cond] = median_figures(cycle);
     out["dds_one_hop"][cond] = median_figures(ping);
+    out["dds_half_round_trip"][cond] = median_figures(half_rtt);
+    if (!rt_e2e.empty()) {
+      out["e2e_estimate_rt_sensor"][cond] = median_figures(rt_e2e);
+      out["mocap_transport_estimate_rt_sensor"][cond] = median_figures(rt_transport);
+      out["dds_one_hop_fifo"][cond] = median_figures(ping_rt);
+      out["dds_one_hop_fifo_during_estimate_rt_sensor"][cond] = median_figures(rt_ping);
+      out["sensor_path_estimate_rt_sensor"][cond] = median_path(rt_runs);
+      out["estimate_rt_sensor"][cond] = {{"overruns", rt_overruns}, {"trigger_timeouts", rt_timeouts}, {"priority", sensor_priority}};
+    }
     if (!est_e2e.empty()) {
       out["e2e_estimate"][cond] = median_figures(est_e2e);
       out["wake_estimate"][cond] = median_figures(est_wake);
       out["cycle_time_estimate"][cond] = median_figures(est_cycle);
       out["mocap_transport_estimate"][cond] = median_figures(est_transport);
+      out["dds_one_hop_during_estimate"][cond] = median_figures(est_ping);
+      out["sensor_path_estimate"][cond] = median_path(est_runs);
       out["estimate_trigger"][cond] = {{"overruns", est_overruns}, {"trigger_timeouts", est_timeouts}, {"cycles", est_cycles}};
     }
     {
@@ -529,6 +638,14 @@ int main(int argc, char** argv) {
       out["e2e_target_us"][cond] = target;
       out["e2e_target_met"][cond] = {{"timer", out["e2e"][cond]["p99_us"].get<double>() < target}};
       if (!est_e2e.empty()) out["e2e_target_met"][cond]["estimate"] = out["e2e_estimate"][cond]["p99_us"].get<double>() < target;
+      if (!rt_e2e.empty()) {
+        const double rt_p99 = out["e2e_estimate_rt_sensor"][cond]["p99_us"].get<double>();
+        out["e2e_target_met"][cond]["estimate_rt_sensor"] = rt_p99 < target;
+        // Against the hop measured with the same scheduling as the sensor path.
+        const double fifo_target = (kHops + 1) * out["dds_one_hop_fifo"][cond]["p99_us"].get<double>();
+        out["e2e_target_fifo_us"][cond] = fifo_target;
+        out["e2e_target_met"][cond]["estimate_rt_sensor_vs_fifo_hop"] = rt_p99 < fifo_target;
+      }
     }
     plot["cyclictest " + cond] = cyc;
     plot["flightd " + cond] = fd;
@@ -546,6 +663,13 @@ int main(int argc, char** argv) {
       std::printf("%-6s %-22s %9.1f%s %8.1f%s %8.1f%s %8.1f%s\n", cond.c_str(), name.c_str(), j["p50_us"].get<double>(), unit,
                   j["p99_us"].get<double>(), unit, j["p999_us"].get<double>(), unit, j["max_us"].get<double>(), unit);
     };
+    // A mocap sample's age at each stage, so that a missed target says which hop took the time.
+    auto print_path = [&](const json& path) {
+      static const std::pair<const char*, const char*> kStages[] = {
+          {"sim_written", "  age: written by sim"}, {"at_mocap", "  age: at flight-mocap"}, {"at_estimator", "  age: at estimator"}};
+      for (const auto& [k, name] : kStages)
+        if (path.contains(k)) row(name, path[k], " ");
+    };
     row("cyclictest", out["cyclictest"][cond], " ");
     row("flightd", out["flightd"][cond], " ");
     const auto& r = out["flightd"][cond]["ratio"];
@@ -555,20 +679,34 @@ int main(int argc, char** argv) {
     row("sensor to actuator", out["e2e"][cond], " ");
     row("  of it: mocap->flightd", out["mocap_transport"][cond], " ");
     row("DDS one hop", out["dds_one_hop"][cond], " ");
+    row("  (half a round trip)", out["dds_half_round_trip"][cond], " ");
     if (out.contains("e2e_estimate") && out["e2e_estimate"].contains(cond)) {
       row("trigger estimate: wake", out["wake_estimate"][cond], " ");
       row("  cycle time", out["cycle_time_estimate"][cond], " ");
       row("  sensor to actuator", out["e2e_estimate"][cond], " ");
       row("    of it: mocap->flightd", out["mocap_transport_estimate"][cond], " ");
+      row("  DDS one hop meanwhile", out["dds_one_hop_during_estimate"][cond], " ");
+      print_path(out["sensor_path_estimate"][cond]);
       const auto& t = out["estimate_trigger"][cond];
       std::printf("%-6s %-22s %llu trigger timeouts, %llu overruns in %llu cycles\n", cond.c_str(), "",
                   t["trigger_timeouts"].get<unsigned long long>(), t["overruns"].get<unsigned long long>(),
                   t["cycles"].get<unsigned long long>());
     }
+    if (out.contains("e2e_estimate_rt_sensor") && out["e2e_estimate_rt_sensor"].contains(cond)) {
+      row("+ RT sensor path: e2e", out["e2e_estimate_rt_sensor"][cond], " ");
+      row("    of it: mocap->flightd", out["mocap_transport_estimate_rt_sensor"][cond], " ");
+      row("DDS one hop, FIFO", out["dds_one_hop_fifo"][cond], " ");
+      row("  FIFO hop meanwhile", out["dds_one_hop_fifo_during_estimate_rt_sensor"][cond], " ");
+      print_path(out["sensor_path_estimate_rt_sensor"][cond]);
+    }
     const auto& met = out["e2e_target_met"][cond];
     std::printf("%-6s sensor to actuator p99 target %d x one hop p99 = %.0f us: timer %s", cond.c_str(), kHops + 1,
                 out["e2e_target_us"][cond].get<double>(), met["timer"].get<bool>() ? "met" : "missed");
     if (met.contains("estimate")) std::printf(", estimate %s", met["estimate"].get<bool>() ? "met" : "missed");
+    if (met.contains("estimate_rt_sensor"))
+      std::printf(", estimate + RT sensor path %s (against %d x the FIFO hop p99 = %.0f us: %s)",
+                  met["estimate_rt_sensor"].get<bool>() ? "met" : "missed", kHops + 1,
+                  out["e2e_target_fifo_us"][cond].get<double>(), met["estimate_rt_sensor_vs_fifo_hop"].get<bool>() ? "met" : "missed");
     std::printf("\n");
   }
   write_plot(plot_path, plot);

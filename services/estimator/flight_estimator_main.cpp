@@ -24,6 +24,7 @@
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MocapPosePubSubTypes.h"
 #include "flight/msg/StateEstimatePubSubTypes.h"
+#include "flight/rt/histogram.hpp"
 #include "flight/rt/rt_thread.hpp"
 #include "pose_filter.hpp"
 
@@ -54,6 +55,12 @@ int main(int argc, char** argv) {
   // arrived, which is what a filter without the history does.
   bool no_delay_compensation = false;
   app.add_flag("--no-delay-compensation", no_delay_compensation, "fuse poses at their arrival time, not when they were seen");
+  int rt_priority = 0;
+  app.add_option("--rt-priority", rt_priority,
+                 "real time: SCHED_FIFO priority of the DDS threads that deliver samples here, with memory locked, so "
+                 "that the sensor path keeps its latency under load (0: SCHED_OTHER)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_pattern("flight-estimator [%l] %v");
   if (!(mocap_rate > 0.0) || !(mocap_timeout_s > 0.0)) {
@@ -77,6 +84,12 @@ int main(int argc, char** argv) {
   if (!participant) {
     spdlog::error("{}", err);
     return 4;
+  }
+  if (rt_priority > 0 && !lockstep) {
+    auto report = [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); };
+    participant->set_delivery_priority({rt_priority, report});
+    const auto locked = flight::rt::lock_memory();
+    report(locked.ok, locked.message);
   }
   using flight::dds::QosKind;
   namespace topic = flight::dds::topic;
@@ -133,6 +146,9 @@ int main(int argc, char** argv) {
                  Eigen::Vector3d(m.position_m()[0], m.position_m()[1], m.position_m()[2]), q);
   };
 
+  // Real time: how old each mocap sample is when it gets here (from its capture, the simulator
+  // step's time): the sensor path's first two hops and flight-mocap's work, told at exit.
+  flight::rt::LatencyHistogram mocap_age;
   // Lockstep: a step is complete when both of its messages are in; whichever comes second runs it.
   struct StepParts {
     bool have_imu = false, have_mocap = false;
@@ -179,6 +195,7 @@ int main(int argc, char** argv) {
           p.have_mocap = true;
           try_complete();
         } else if (m.valid()) {
+          mocap_age.record(flight::rt::monotonic_ns() - static_cast<int64_t>(m.sample_stamp_ns()));
           // Publish on new information too: waiting for the next IMU sample would add up to one
           // IMU period to every mocap sample's way to the controller.
           apply_mocap(m);
@@ -235,6 +252,7 @@ int main(int argc, char** argv) {
   participant->close(imu_r);
   participant->close(mocap_r);
   std::lock_guard<std::mutex> l(filter_m);
+  if (!lockstep) spdlog::info("sensor path: mocap samples reached flight-estimator {}", mocap_age.summary());
   const auto& st = filter.stats();
   spdlog::info("imu {}, mocap used {}, dropped (old {}, out of order {})", st.imu, st.mocap_used, st.mocap_dropped_old,
                st.mocap_dropped_order);

@@ -28,6 +28,8 @@
 #include "flight/dds/topics.hpp"
 #include "flight/msg/MocapPosePubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
+#include "flight/rt/histogram.hpp"
+#include "flight/rt/rt_thread.hpp"
 
 namespace fm = flight::msg;
 
@@ -58,6 +60,12 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
   std::string link_path;
   app.add_option("--link", link_path, "link model between camera and estimator (YAML with a 'link:' mapping)");
+  int rt_priority = 0;
+  app.add_option("--rt-priority", rt_priority,
+                 "real time: SCHED_FIFO priority of the DDS threads that deliver samples here, with memory locked, so "
+                 "that the sensor path keeps its latency under load (0: SCHED_OTHER)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_pattern("flight-mocap [%l] %v");
   flight::link::LinkConfig link_cfg;
@@ -79,6 +87,12 @@ int main(int argc, char** argv) {
   if (!participant) {
     spdlog::error("{}", err);
     return 4;
+  }
+  if (rt_priority > 0 && !lockstep) {
+    auto report = [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); };
+    participant->set_delivery_priority({rt_priority, report});
+    const auto locked = flight::rt::lock_memory();
+    report(locked.ok, locked.message);
   }
   using flight::dds::QosKind;
   const QosKind stream = lockstep ? QosKind::lockstep : QosKind::sensor;
@@ -103,8 +117,12 @@ int main(int argc, char** argv) {
   bool have_step = false;
   uint64_t resent = 0;
 
+  // Real time: how old each truth sample is when it gets here (its stamp is the simulator step's
+  // scheduled time): the first hop of the sensor path, told at exit.
+  flight::rt::LatencyHistogram truth_age;
   // Runs on the DDS listener thread: one truth sample in, zero or one pose out.
   auto on_truth = [&](const fm::PlantTruth& t) {
+    if (!lockstep) truth_age.record(flight::rt::monotonic_ns() - static_cast<int64_t>(t.stamp_ns()));
     if (lockstep && have_step && t.step() <= newest_step) {
       if (t.step() == newest_step) {
         for (const auto& m : sent_for_step) writer->write(m);
@@ -170,6 +188,7 @@ int main(int argc, char** argv) {
   spdlog::info("{} Hz, latency {} ms, noise {} mm / {} mrad", rate_hz, latency_s * 1e3, pos_noise * 1e3, att_noise * 1e3);
   while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   participant->close(reader);
+  if (!lockstep) spdlog::info("sensor path: truth reached flight-mocap {}", truth_age.summary());
   if (!link_path.empty()) {
     const auto& ls = link.stats();
     spdlog::info("link: {} samples, {} delivered, lost {} (random {}, burst {}, out of range {}, outage {}), {} reordered",

@@ -60,6 +60,7 @@
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
 #include "flight/can/udp_bus.hpp"
+#include "flight/rt/histogram.hpp"
 #include "flight/rt/rt_thread.hpp"
 #include "raw_command_steps.hpp"
 #include "simulated_escs.hpp"
@@ -166,8 +167,15 @@ int main(int argc, char** argv) {
   app.add_option("--esc-status-rate", esc_status_hz,
                  "ESC Status rate of each simulated ESC, Hz (lockstep: of simulated time, at most one per step)")
       ->capture_default_str();
+  int rt_priority = 0;
+  app.add_option("--rt-priority", rt_priority,
+                 "real time: SCHED_FIFO priority of the step loop and of the DDS threads delivering commands, with "
+                 "memory locked, so that the simulated hardware keeps time under load (0: SCHED_OTHER)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_pattern("flight-sim [%l] %v");
+  auto report_rt = [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); };
 
   std::unique_ptr<flight::sim::SimPlant> plant;
   std::function<std::unique_ptr<flight::sim::SimPlant>(const Eigen::Vector3d&)> make_plant;
@@ -238,6 +246,11 @@ int main(int argc, char** argv) {
   if (!participant) {
     spdlog::error("{}", err);
     return 4;
+  }
+  if (rt_priority > 0 && !lockstep) {
+    participant->set_delivery_priority({rt_priority, report_rt});
+    const auto locked = flight::rt::lock_memory();
+    report_rt(locked.ok, locked.message);
   }
   using flight::dds::QosKind;
   namespace topic = flight::dds::topic;
@@ -385,6 +398,10 @@ int main(int argc, char** argv) {
   spdlog::info("{} at {} Hz (physics {} Hz), {} vehicle(s), {}", lockstep ? "lockstep" : "real time", step_hz, physics_hz,
                vehicles, world[0]->plant->describe());
 
+  if (rt_priority > 0 && !lockstep) {
+    const auto r = flight::rt::configure_sched_fifo(rt_priority);
+    report_rt(r.ok, "step loop: " + r.message);
+  }
   const int64_t t0_wall = flight::rt::monotonic_ns();
   uint32_t seq = 0;
   uint64_t resent_steps = 0;
@@ -393,6 +410,9 @@ int main(int argc, char** argv) {
     drop_command_of_step = std::strtoull(env, nullptr, 10);
     spdlog::warn("fault injection: the first command of step {} will be thrown away", drop_command_of_step);
   }
+  // Real time: how late after its step's time each step's messages are written (the step loop's
+  // wake-up and the physics before it): the start of the sensor path, told at exit.
+  flight::rt::LatencyHistogram write_late;
   for (uint64_t k = 0; !g_stop.load(); ++k) {
     const int64_t t_ns = lockstep ? static_cast<int64_t>(k) * step_ns : t0_wall + static_cast<int64_t>(k) * step_ns;
     if (lockstep) sim_clock = t_ns;
@@ -416,6 +436,7 @@ int main(int argc, char** argv) {
         x.imu.gyro_radps()[i] = sensed.gyro_radps[i] + gyro_n(x.rng);
         x.imu.accel_mps2()[i] = sensed.specific_force[i] + accel_n(x.rng);
       }
+      if (!lockstep) write_late.record(flight::rt::monotonic_ns() - t_ns);
       x.truth_w->write(x.truth);
       x.imu_w->write(x.imu);
       if (x.motor_w) x.motor_w->write(x.fb);
@@ -543,6 +564,7 @@ int main(int argc, char** argv) {
       spdlog::info("lockstep through CAN: {} RawCommand transfers received, each paired with its step",
                    can_steps->received());
   }
+  if (!lockstep) spdlog::info("sensor path: a step's messages were written {} after the step's time", write_late.summary());
   spdlog::info("stopped after {} steps{}", seq, resent_steps ? fmt::format(", {} sent again", resent_steps) : std::string());
   return 0;
 }

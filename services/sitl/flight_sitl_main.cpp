@@ -246,6 +246,11 @@ int main(int argc, char** argv) {
   app.add_option("--setpoint-loss", setpoint_loss, "flightd's failsafe.setpoint_loss: hover or hold_last");
   app.add_option("--trigger", trigger, "real time: flightd's trigger, timer or estimate (default: its config's)")
       ->check(CLI::IsMember({"timer", "estimate"}));
+  int sensor_priority = 0;
+  app.add_option("--sensor-priority", sensor_priority,
+                 "real time: flight-sim's step loop and the DDS delivery threads of flight-sim, flight-mocap and "
+                 "flight-estimator at this SCHED_FIFO priority (their --rt-priority; below flightd's); 0: SCHED_OTHER")
+      ->check(CLI::Range(0, 98));
   app.add_option("--duration", duration_s, "stop after this much simulated time, s (with --follow: not a failure)");
   app.add_option("--valid-without-mocap", valid_without_mocap, "the estimator keeps its IMU-only estimate valid this long without mocap, s");
   app.add_option("--record", record_path, "record every topic (PlantTruth included) to this MCAP file with flight-recorder");
@@ -559,6 +564,8 @@ int main(int argc, char** argv) {
   if (valid_without_mocap > 0) procs[2].second.insert(procs[2].second.end(), {"--valid-without-mocap", std::to_string(valid_without_mocap)});
   if (!setpoint_loss.empty()) procs[3].second.insert(procs[3].second.end(), {"--setpoint-loss", setpoint_loss});
   if (!trigger.empty()) procs[3].second.insert(procs[3].second.end(), {"--trigger", trigger});
+  if (sensor_priority > 0)
+    for (int i = 0; i < 3; ++i) procs[i].second.insert(procs[i].second.end(), {"--rt-priority", std::to_string(sensor_priority)});
   if (follow) {
     procs[3].second.push_back("--follow");
     // The stream rests where the mission leaves the vehicle until the mission is over.

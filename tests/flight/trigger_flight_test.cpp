@@ -23,7 +23,7 @@ TEST(EstimateTriggeredFlight, DefaultMissionInRealTimeMeetsTheFoundationTargets)
   const fs::path dir = fs::temp_directory_path() / ("flight-trigger-test-" + std::to_string(getpid()));
   fs::create_directories(dir);
   const pid_t pid = flight::test::spawn(
-      {FLIGHT_SITL, "--trigger", "estimate", "--quiet", "--seed", "7", "--run-dir", dir.string(), "--json", (dir / "summary.json").string(), "--timeout", "240",
+      {FLIGHT_SITL, "--trigger", "estimate", "--sensor-priority", "60", "--quiet", "--seed", "7", "--run-dir", dir.string(), "--json", (dir / "summary.json").string(), "--timeout", "240",
        "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml",
        "--model", FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml",
        "--config", FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml", "--plugin-dir", FLIGHT_PLUGIN_BUILD_DIR},
@@ -41,6 +41,20 @@ TEST(EstimateTriggeredFlight, DefaultMissionInRealTimeMeetsTheFoundationTargets)
   EXPECT_FALSE(s["crashed"].get<bool>()) << out;
   EXPECT_NE(flight::test::slurp((dir / "flightd.log").string()).find("estimate-triggered"), std::string::npos)
       << "flightd did not run with trigger: estimate";
+  // The sensor path ran real-time where the machine allows it (root here; an unprivileged run is
+  // told it was refused), and each of its processes said how old the samples were on arrival.
+  const std::string sim_log = flight::test::slurp((dir / "flight-sim.log").string());
+  const std::string mocap_log = flight::test::slurp((dir / "flight-mocap.log").string());
+  const std::string est_log = flight::test::slurp((dir / "flight-estimator.log").string());
+  const std::string granted = geteuid() == 0 ? "SCHED_FIFO priority 60" : "SCHED_FIFO priority 60 refused";
+  EXPECT_NE(sim_log.find("step loop: " + granted), std::string::npos) << sim_log;
+  for (const auto* log : {&sim_log, &mocap_log, &est_log})
+    EXPECT_NE(log->find("DDS delivery thread"), std::string::npos) << *log;
+  EXPECT_NE(mocap_log.find(granted), std::string::npos) << mocap_log;
+  EXPECT_NE(est_log.find(granted), std::string::npos) << est_log;
+  EXPECT_NE(sim_log.find("sensor path: a step's messages were written p50 "), std::string::npos) << sim_log;
+  EXPECT_NE(mocap_log.find("sensor path: truth reached flight-mocap p50 "), std::string::npos) << mocap_log;
+  EXPECT_NE(est_log.find("sensor path: mocap samples reached flight-estimator p50 "), std::string::npos) << est_log;
   // The same bounds as the timer-driven flight.
   EXPECT_LT(s["hover"]["rms_m"].get<double>(), 0.02) << out;
   EXPECT_GT(s["hover"]["samples"].get<int>(), 4000) << out;

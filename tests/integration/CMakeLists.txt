@@ -23,6 +23,10 @@ target_compile_definitions(heli_sim_test PRIVATE FLIGHT_SIM="$<TARGET_FILE:fligh
 flight_add_test(dds_transport_test LABEL integration SOURCES dds_transport_test.cpp LIBS flight::dds TIMEOUT 180)
 add_dependencies(dds_transport_test flight-sim flight-mocap flight-estimator flightd flightctl flight_plugin_pid_cascade)
 
+# The sensor path's real-time delivery: the thread delivering a reader's samples becomes SCHED_FIFO.
+flight_add_test(delivery_priority_test LABEL integration SOURCES delivery_priority_test.cpp LIBS flight::dds flight::idl TIMEOUT 60)
+add_dependencies(delivery_priority_test flight-sim)
+
 # Vehicle namespaces: stacks in two namespaces on one domain do not hear each other.
 flight_add_test(vehicle_namespace_test LABEL integration SOURCES vehicle_namespace_test.cpp LIBS flight::dds flight::idl TIMEOUT 60)
 

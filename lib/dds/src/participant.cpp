@@ -1,5 +1,7 @@
 #include "flight/dds/participant.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -8,6 +10,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include "flight/dds/security.hpp"
+#include "flight/rt/rt_thread.hpp"
 
 namespace flight::dds {
 
@@ -25,6 +28,14 @@ int domain_id(int configured) {
 std::string vehicle_namespace() {
   const char* env = std::getenv("FLIGHT_VEHICLE");
   return env ? std::string(env) : std::string();
+}
+
+void promote_delivery_thread(const DeliveryPriority& d) {
+  thread_local bool tried = false;
+  if (tried) return;
+  tried = true;
+  const auto r = rt::configure_sched_fifo(d.priority);
+  if (d.report) d.report(r.ok, "DDS delivery thread " + std::to_string(gettid()) + ": " + r.message);
 }
 
 std::string check_vehicle_name(const std::string& name) {

@@ -29,6 +29,19 @@ std::string vehicle_namespace();
 
 class Participant;
 
+// Real-time delivery for the processes on the sensor path (flight-mocap, flight-estimator): Fast
+// DDS 2.9 has no setting for the scheduling of its receive threads, and which thread delivers a
+// reader's samples (shared memory, UDP or data sharing) is its business. So the thread that
+// delivers a sample makes itself SCHED_FIFO the first time it does. Never used in flightd, whose
+// DDS threads stay SCHED_OTHER so that nothing but the control thread competes with it.
+struct DeliveryPriority {
+  int priority = 0;  // 0: leave the threads as Fast DDS made them
+  // Told once per thread promoted: whether it worked and what it got.
+  std::function<void(bool ok, const std::string& message)> report;
+};
+// Promotes the calling thread once (a thread_local flag); cheap after the first call.
+void promote_delivery_thread(const DeliveryPriority& d);
+
 template <typename T>
 class Writer {
  public:
@@ -60,6 +73,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     return st.current_count;
   }
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    if (delivery_ && delivery_->priority > 0) promote_delivery_thread(*delivery_);
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) callback_(sample_);
@@ -72,6 +86,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   Callback callback_;
   T sample_{};
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  const DeliveryPriority* delivery_ = nullptr;  // the participant's; it outlives its readers
 };
 
 class Participant {
@@ -117,6 +132,7 @@ class Participant {
     auto* t = topic_for<PubSub>(topic, err);
     if (!t) return nullptr;
     std::unique_ptr<Reader<T>> rd(new Reader<T>(std::move(cb)));
+    rd->delivery_ = &delivery_;
     rd->reader_ = subscriber_->create_datareader(t, reader_qos(kind), rd.get());
     if (!rd->reader_) {
       err = "cannot create a reader on " + topic + denied_hint("subscribe");
@@ -138,6 +154,9 @@ class Participant {
   }
 
   [[nodiscard]] int domain() const { return domain_; }
+  // SCHED_FIFO for the threads that deliver this participant's samples (DeliveryPriority, above).
+  // Set before the readers are created; a reader created before it sees it too.
+  void set_delivery_priority(DeliveryPriority d) { delivery_ = std::move(d); }
   // This process's vehicle namespace ("" : none).
   [[nodiscard]] const std::string& vehicle() const { return vehicle_; }
   // The DDS-Security identity this participant authenticated as; empty when security is off.
@@ -163,6 +182,7 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   int domain_ = 0;
+  DeliveryPriority delivery_;
   std::string vehicle_;
   std::string secure_identity_;
   std::string denied_hint(const char* what) const {

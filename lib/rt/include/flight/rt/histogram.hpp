@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 
 namespace flight::rt {
 
@@ -39,6 +41,13 @@ class LatencyHistogram {
       if (seen >= target) return b == kBuckets - 1 ? max_us_ : std::min(upper_us(b), max_us_);
     }
     return max_us_;
+  }
+  // One line for a log: "p50 56 / p99 205 / p99.9 422 / max 1746 us over 5000".
+  [[nodiscard]] std::string summary() const {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "p50 %.0f / p99 %.0f / p99.9 %.0f / max %.0f us over %llu", quantile_us(0.5),
+                  quantile_us(0.99), quantile_us(0.999), max_us_, static_cast<unsigned long long>(count_));
+    return buf;
   }
   [[nodiscard]] uint64_t count() const { return count_; }
   [[nodiscard]] double max_us() const { return max_us_; }
