@@ -11,6 +11,11 @@ add_subdirectory(can)
 add_custom_target(bench_rt
   COMMAND $<TARGET_FILE:flight-bench-rt> --json ${PROJECT_BINARY_DIR}/rt-bench.json --plot ${PROJECT_BINARY_DIR}/rt-bench.svg
   DEPENDS flight-bench-rt USES_TERMINAL COMMENT "flightd wake-up latency vs cyclictest")
+# Chains of 1..3 bare Fast DDS hops against (hops + 1) x one hop's p99: the transport's own share
+# of the sensor-to-actuator target.
+add_custom_target(bench_dds_chain
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rt/dds_chain.sh ${PROJECT_BINARY_DIR} 3 10 3
+  DEPENDS flight-dds-ping USES_TERMINAL COMMENT "chains of bare DDS hops against the sensor-to-actuator yardstick")
 
 # Seed 004's packet-loss sweep on the motion-capture link (issue: networked control).
 add_custom_target(bench_loss_sweep

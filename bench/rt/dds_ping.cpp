@@ -28,19 +28,24 @@ static void report(bool ok, const std::string& m) {
   if (!ok) std::fprintf(stderr, "ping-pong: %s\n", m.c_str());
 }
 
-int run_pong(int domain, int priority) {
+// Stage k of a chain reads bench/ping (k = 0) or bench/ping/k; the last stage stamps the arrival
+// and answers on bench/pong, the others pass the sample on unchanged to the next stage.
+int run_pong(int domain, int priority, int stage, int hops) {
+  const bool last = stage == hops - 1;
   std::string err;
-  auto p = dds::Participant::create(domain, "flight-bench-pong", err);
+  auto p = dds::Participant::create(domain, last ? "flight-bench-pong" : "flight-bench-relay", err);
   if (!p) {
     std::fprintf(stderr, "pong: %s\n", err.c_str());
     return 4;
   }
   if (priority > 0) p->set_delivery_priority({priority, report});
-  auto w = p->writer<msg::ImuSample, msg::ImuSamplePubSubType>(kPong, dds::QosKind::sensor, err);
-  auto r = p->reader<msg::ImuSample, msg::ImuSamplePubSubType>(kPing, dds::QosKind::sensor,
+  auto topic_of = [](int k) { return k == 0 ? std::string(kPing) : std::string(kPing) + "/" + std::to_string(k); };
+  auto w = p->writer<msg::ImuSample, msg::ImuSamplePubSubType>(last ? std::string(kPong) : topic_of(stage + 1),
+                                                               dds::QosKind::sensor, err);
+  auto r = p->reader<msg::ImuSample, msg::ImuSamplePubSubType>(topic_of(stage), dds::QosKind::sensor,
                                                                 [&](const msg::ImuSample& s) {
                                                                   msg::ImuSample echo = s;
-                                                                  echo.sample_stamp_ns(static_cast<uint64_t>(rt::monotonic_ns()));
+                                                                  if (last) echo.sample_stamp_ns(static_cast<uint64_t>(rt::monotonic_ns()));
                                                                   w->write(echo);
                                                                 },
                                                                 err);

@@ -11,9 +11,12 @@ namespace flight::bench {
 
 // Runs until SIGTERM. Returns a process exit code. priority > 0: the threads that deliver the
 // pings run SCHED_FIFO at it (Participant::set_delivery_priority), as the sensor path can.
-int run_pong(int domain, int priority = 0);
+// A chain of `hops` processes, stages 0 .. hops-1, makes run_ping's one-way time that of `hops`
+// bare hops in a row (the shape of the sensor path: flight-sim -> flight-mocap -> flight-estimator
+// -> flightd), with nothing but DDS in them.
+int run_pong(int domain, int priority = 0, int stage = 0, int hops = 1);
 struct PingResult {
-  std::vector<double> one_way_us;    // ping -> pong, per sample
+  std::vector<double> one_way_us;    // ping -> pong (through the whole chain), per sample
   std::vector<double> half_rtt_us;   // round trip / 2, per sample
 };
 // Sends for `seconds` at `rate_hz` (both empty if no pong answered).

@@ -141,6 +141,7 @@ Distribution run_cyclictest(const fs::path& dir, int priority, int interval_us, 
 struct StackRun {
   Distribution wake, cycle, e2e, transport;
   Distribution ping_during;  // the bare one-hop ping-pong, measured while this flight ran
+  Distribution cyclictest;   // StackOptions::cyclictest_beside
   // Where along the sensor path a mocap sample's age stands, from the processes' own exit lines
   // (LatencyHistogram::summary): written by flight-sim, at flight-mocap, at flight-estimator.
   std::map<std::string, json> path;
@@ -162,16 +163,43 @@ long rss_kb(pid_t pid) {
   return v;
 }
 
+// What a run of the whole stack measures beside flightd's own figures.
+struct StackOptions {
+  std::string trigger = "timer";
+  int sensor_priority = 0;     // flight-sim, flight-mocap, flight-estimator --rt-priority (0: SCHED_OTHER)
+  int ping_domain = -1;        // >= 0: a one-hop ping-pong against this pong during the window
+  double rss_every_s = 0;      // > 0: sample flightd's RSS this often
+  double swap_every_s = 0;     // > 0: a flightctl every this often: a swap, or a status if status_only
+  bool status_only = false;
+  // cyclictest's baseline under the same conditions: flightd's control thread moves to another
+  // CPU and cyclictest runs on the measured one while the stack flies.
+  bool cyclictest_beside = false;
+  // Every thread of the stack but flightd's control thread on the other CPUs (taskset), as on a
+  // vehicle whose RT core is kept free (systemd/examples/flightd.service.d/cpu-affinity.conf).
+  bool isolate = false;
+};
+
+// The CPUs other than `cpu`, as taskset's list ("0" on two cores with cpu 1).
+std::string other_cpus(int cpu) {
+  std::string list;
+  const int n = static_cast<int>(std::thread::hardware_concurrency());
+  for (int c = 0; c < n; ++c)
+    if (c != cpu) list += (list.empty() ? "" : ",") + std::to_string(c);
+  return list.empty() ? std::to_string(cpu) : list;
+}
+
 StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& data, const fs::path& plugins, int domain,
-                   int priority, int interval_us, int cpu, double seconds, double rss_every_s, double swap_every_s = 0,
-                   bool status_only = false, const std::string& trigger = "timer", int sensor_priority = 0,
-                   int ping_domain = -1) {
+                   int priority, int interval_us, int cpu, double seconds, const StackOptions& o = {}) {
   StackRun r;
+  const int flightd_cpu = o.cyclictest_beside ? (cpu == 0 ? 1 : 0) : cpu;
+  const std::string& trigger = o.trigger;
+  const int sensor_priority = o.sensor_priority;
+  const double rss_every_s = o.rss_every_s, swap_every_s = o.swap_every_s;
   fs::create_directories(dir);
   const fs::path cfg = dir / "flightd.yaml";
   std::ofstream(cfg) << "vehicle_model: " << (data / "models/quadrotor.yaml").string() << "\n"
                      << "loop_rate_hz: " << 1e6 / interval_us << "\n"
-                     << "time_mode: realtime\ntrigger: " << trigger << "\nrt: {priority: " << priority << ", cpu: " << cpu << ", lock_memory: true}\n"
+                     << "time_mode: realtime\ntrigger: " << trigger << "\nrt: {priority: " << priority << ", cpu: " << flightd_cpu << ", lock_memory: true}\n"
                      << "plugin: {name: pid_cascade, dir: " << plugins.string() << "}\n"
                      << "mission: {file: " << (data / "missions/hover_long.yaml").string() << ", autostart: true}\n"
                      << "dds: {domain_id: " << domain << "}\n"
@@ -186,15 +214,20 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
   const std::string sensor_rt = std::to_string(sensor_priority);
   ProcessGroup g;
   std::string err;
-  err += g.spawn("flight-sim", {(bin / "flight-sim").string(), "--model", (data / "models/quadrotor.yaml").string(),
+  // flightd's control thread pins itself to its CPU (rt.cpu) whatever mask it inherits.
+  auto placed = [&](std::vector<std::string> argv) {
+    if (o.isolate) argv.insert(argv.begin(), {"/usr/bin/taskset", "-c", other_cpus(cpu)});
+    return argv;
+  };
+  err += g.spawn("flight-sim", placed({(bin / "flight-sim").string(), "--model", (data / "models/quadrotor.yaml").string(),
                                 "--step-rate", rate, "--physics-rate", std::to_string(2e6 / interval_us), "--domain", dom,
-                                "--rt-priority", sensor_rt},
+                                "--rt-priority", sensor_rt}),
                  (dir / "sim.log").string());
-  err += g.spawn("flight-mocap", {(bin / "flight-mocap").string(), "--latency", "0", "--domain", dom, "--rt-priority", sensor_rt},
+  err += g.spawn("flight-mocap", placed({(bin / "flight-mocap").string(), "--latency", "0", "--domain", dom, "--rt-priority", sensor_rt}),
                  (dir / "mocap.log").string());
-  err += g.spawn("flight-estimator", {(bin / "flight-estimator").string(), "--domain", dom, "--rt-priority", sensor_rt},
+  err += g.spawn("flight-estimator", placed({(bin / "flight-estimator").string(), "--domain", dom, "--rt-priority", sensor_rt}),
                  (dir / "estimator.log").string());
-  err += g.spawn("flightd", {(bin / "flightd").string(), "--config", cfg.string()}, (dir / "flightd.log").string());
+  err += g.spawn("flightd", placed({(bin / "flightd").string(), "--config", cfg.string()}), (dir / "flightd.log").string());
   if (!err.empty()) {
     r.failure = err;
     return r;
@@ -218,8 +251,13 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
   // between this process and the pong while the stack flies, at the sensor path's scheduling.
   flight::bench::PingResult ping;
   std::thread pinger;
-  if (ping_domain >= 0)
-    pinger = std::thread([&] { ping = flight::bench::run_ping(ping_domain, std::max(1.0, seconds - 1.5), 500.0, sensor_priority); });
+  if (o.ping_domain >= 0)
+    pinger = std::thread([&] { ping = flight::bench::run_ping(o.ping_domain, std::max(1.0, seconds - 1.5), 500.0, sensor_priority); });
+  if (o.cyclictest_beside) {
+    std::string cerr_text;
+    r.cyclictest = run_cyclictest(dir, priority, interval_us, cpu, seconds, cerr_text);
+    if (!cerr_text.empty()) r.failure = "cyclictest beside the stack: " + cerr_text;
+  }
   double next_rss = 0.0, next_swap = swap_every_s;
   // Swaps back and forth between two controllers, one flightctl at a time, each started on the
   // second; flightctl's own DDS start-up runs beside the loop, as an operator's would.
@@ -237,7 +275,7 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
     if (swap_every_s > 0 && !swapping && t >= next_swap) {
       // The control condition starts the same flightctl, which asks for the status instead: what
       // an operator's tool costs the loop without any swap.
-      if (status_only)
+      if (o.status_only)
         swapper.spawn("flightctl", {(bin / "flightctl").string(), "--domain", dom, "status"}, (dir / "swap.log").string());
       else
         swapper.spawn("flightctl", {(bin / "flightctl").string(), "--domain", dom, "swap", r.swaps_tried % 2 ? "pid_cascade" : "lqr"},
@@ -335,7 +373,7 @@ void write_plot(const fs::path& path, const std::map<std::string, std::vector<Di
       << " us</text>\n";
   for (int e = -7; e <= 0; ++e)
     f << "<text x='" << x0 - 6 << "' y='" << py(std::pow(10, e)) + 3 << "' font-size='10' text-anchor='end'>1e" << e << "</text>\n";
-  const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"};
+  const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
   int i = 0;
   for (const auto& [name, runs] : series) {
     std::map<double, uint64_t> merged;
@@ -346,14 +384,14 @@ void write_plot(const fs::path& path, const std::map<std::string, std::vector<Di
         total += c;
       }
     if (total == 0) continue;
-    f << "<polyline fill='none' stroke='" << colors[i % 4] << "' stroke-width='1.5' points='";
+    f << "<polyline fill='none' stroke='" << colors[i % 6] << "' stroke-width='1.5' points='";
     uint64_t above = total;
     for (const auto& [edge, c] : merged) {
       above -= c;
       if (above == 0) break;
       f << px(edge) << ',' << py(static_cast<double>(above) / static_cast<double>(total)) << ' ';
     }
-    f << "'/>\n<text x='" << x0 + pw - 200 << "' y='" << y0 + 18 + 16 * i << "' font-size='12' fill='" << colors[i % 4] << "'>"
+    f << "'/>\n<text x='" << x0 + pw - 260 << "' y='" << y0 + 18 + 16 * i << "' font-size='12' fill='" << colors[i % 6] << "'>"
       << name << "</text>\n";
     ++i;
   }
@@ -388,13 +426,20 @@ int main(int argc, char** argv) {
                  "priority, and a ping-pong with both ends so; 0: not")
       ->check(CLI::Range(0, 98))
       ->capture_default_str();
+  bool share_cpu = false;
+  app.add_flag("--share-cpu", share_cpu,
+               "let the stack's other threads run on flightd's CPU too (default: all but the control thread on the other CPUs)");
   app.add_option("--pong", pong_domain, "internal: run the DDS pong on this domain");
   app.add_option("--pong-priority", pong_priority, "internal: the pong's delivery threads' SCHED_FIFO priority");
+  int pong_stage = 0, pong_hops = 1;
+  app.add_option("--pong-stage", pong_stage, "internal: this pong's place in a chain (0: first)");
+  app.add_option("--pong-hops", pong_hops, "internal: the chain's length in hops");
   double swap_every_s = 0;
   app.add_option("--swap-every", swap_every_s,
                  "instead: take turns of runs without swaps, with a flightctl status and with a controller swap every this many s, and compare");
   CLI11_PARSE(app, argc, argv);
-  if (pong_domain >= 0) return flight::bench::run_pong(pong_domain, pong_priority);
+  const bool isolate = !share_cpu;
+  if (pong_domain >= 0) return flight::bench::run_pong(pong_domain, pong_priority, pong_stage, pong_hops);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
@@ -403,9 +448,9 @@ int main(int argc, char** argv) {
   const fs::path bin = self, data = fs::weakly_canonical(self / "../../deploy"), plugins = fs::weakly_canonical(self / "../plugins");
   if (run_dir.empty()) run_dir = "/tmp/flight-bench-rt-" + std::to_string(getpid());
   fs::create_directories(run_dir);
-  flight::dds::DomainLease lease(10, 39), pong_lease(10, 39), pong_rt_lease(10, 39);
+  flight::dds::DomainLease lease(10, 39), pong_lease(10, 39), pong_rt_lease(10, 39), chain_lease(10, 39);
   const int domain = lease.domain();
-  if (domain < 0 || pong_lease.domain() < 0 || pong_rt_lease.domain() < 0) {
+  if (domain < 0 || pong_lease.domain() < 0 || pong_rt_lease.domain() < 0 || chain_lease.domain() < 0) {
     std::cerr << "flight-bench-rt: no free DDS domain id in 10..39\n";
     return 4;
   }
@@ -425,7 +470,10 @@ int main(int argc, char** argv) {
     if (auto e = start_load(load); !e.empty()) std::cerr << e << "\n";
     std::printf("soak: %.0f s under load ...\n", soak_s);
     std::fflush(stdout);
-    const auto r = run_stack(fs::path(run_dir) / "soak", bin, data, plugins, domain, priority, interval_us, cpu, soak_s, 10.0);
+    StackOptions soak;
+    soak.isolate = isolate;
+    soak.rss_every_s = 10.0;
+    const auto r = run_stack(fs::path(run_dir) / "soak", bin, data, plugins, domain, priority, interval_us, cpu, soak_s, soak);
     load.stop();
     const long warm = r.rss_kb.size() > 3 ? r.rss_kb[3] : (r.rss_kb.empty() ? 0 : r.rss_kb.front());
     const long last = r.rss_kb.empty() ? 0 : r.rss_kb.back();
@@ -448,8 +496,11 @@ int main(int argc, char** argv) {
     for (int p = 0; p < pairs && !g_stop.load(); ++p) {
       for (int with = 0; with < 3; ++with) {
         const fs::path dir = fs::path(run_dir) / (std::string(with == 0 ? "base-" : with == 1 ? "control-" : "swap-") + std::to_string(p));
-        const StackRun r = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0,
-                                     with ? swap_every_s : 0, with == 1);
+        StackOptions o;
+        o.isolate = isolate;
+        o.swap_every_s = with ? swap_every_s : 0;
+        o.status_only = with == 1;
+        const StackRun r = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, o);
         if (!r.failure.empty()) {
           std::cerr << "run failed: " << r.failure << "\n";
           return 1;
@@ -515,7 +566,17 @@ int main(int argc, char** argv) {
                 std::to_string(sensor_priority)},
                (fs::path(run_dir) / "pong-rt.log").string());
 
-  json out = {{"pairs", pairs}, {"seconds", seconds}, {"interval_us", interval_us}, {"priority", priority}, {"cpu", cpu}};
+  // A bare chain of as many hops as the sensor path, nothing but DDS in it: what any stack with
+  // these hops would get from the transport alone on this machine.
+  const int chain_dom = chain_lease.domain();
+  for (int k = 0; k < kHops; ++k)
+    pong.spawn("chain-" + std::to_string(k),
+               {(self / "flight-bench-rt").string(), "--pong", std::to_string(chain_dom), "--pong-stage", std::to_string(k),
+                "--pong-hops", std::to_string(kHops)},
+               (fs::path(run_dir) / ("chain-" + std::to_string(k) + ".log")).string());
+
+  json out = {{"pairs", pairs}, {"seconds", seconds}, {"interval_us", interval_us}, {"priority", priority}, {"cpu", cpu},
+              {"stack_off_the_rt_cpu", isolate}};
   std::map<std::string, std::vector<Distribution>> plot;
   int failures = 0;
   for (const std::string cond : {"idle", "load"}) {
@@ -526,9 +587,9 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }
     std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, ping_rt, est_wake, est_e2e, est_cycle, est_transport,
-        rt_e2e, rt_transport, est_ping, rt_ping, half_rtt;
+        rt_e2e, rt_transport, est_ping, rt_ping, half_rtt, chain, cyc_beside;
     std::vector<StackRun> est_runs, rt_runs;
-    std::map<std::string, std::vector<double>> ratios;
+    std::map<std::string, std::vector<double>> ratios, ratios_beside;
     uint64_t overruns = 0, est_overruns = 0, est_timeouts = 0, est_cycles = 0, rt_overruns = 0, rt_timeouts = 0;
     for (int p = 0; p < pairs && !g_stop.load(); ++p) {
       std::string err;
@@ -540,15 +601,27 @@ int main(int argc, char** argv) {
         ++failures;
         continue;
       }
-      const StackRun s = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0);
+      StackOptions beside, timer;
+      beside.cyclictest_beside = true;
+      beside.isolate = timer.isolate = isolate;
+      const StackRun b = run_stack(dir / "cyclictest-beside", bin, data, plugins, domain, priority, interval_us, cpu, seconds, beside);
+      if (!b.failure.empty()) {
+        std::cerr << "cyclictest beside the stack: " << b.failure << "\n";
+        ++failures;
+        continue;
+      }
+      const StackRun s = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, timer);
       if (!s.failure.empty()) {
         std::cerr << "flightd run: " << s.failure << "\n";
         ++failures;
         continue;
       }
       if (trigger == "both") {
-        const StackRun t = run_stack(dir / "estimate", bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0, 0,
-                                     false, "estimate", 0, pong_dom);
+        StackOptions o;
+        o.isolate = isolate;
+        o.trigger = "estimate";
+        o.ping_domain = pong_dom;
+        const StackRun t = run_stack(dir / "estimate", bin, data, plugins, domain, priority, interval_us, cpu, seconds, o);
         if (!t.failure.empty()) {
           std::cerr << "flightd run (trigger: estimate): " << t.failure << "\n";
           ++failures;
@@ -568,8 +641,12 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(t.trigger_timeouts), static_cast<unsigned long long>(t.overruns));
       }
       if (sensor_rt_runs) {
-        const StackRun t = run_stack(dir / "estimate-rt", bin, data, plugins, domain, priority, interval_us, cpu, seconds, 0,
-                                     0, false, "estimate", sensor_priority, pong_rt_dom);
+        StackOptions o;
+        o.isolate = isolate;
+        o.trigger = "estimate";
+        o.sensor_priority = sensor_priority;
+        o.ping_domain = pong_rt_dom;
+        const StackRun t = run_stack(dir / "estimate-rt", bin, data, plugins, domain, priority, interval_us, cpu, seconds, o);
         if (!t.failure.empty()) {
           std::cerr << "flightd run (trigger: estimate, real-time sensor path): " << t.failure << "\n";
           ++failures;
@@ -589,33 +666,43 @@ int main(int argc, char** argv) {
         const auto bare = flight::bench::run_ping(pong_dom, 3.0, 500.0);
         ping.push_back(in_flightd_buckets(from_samples(bare.one_way_us)));
         half_rtt.push_back(in_flightd_buckets(from_samples(bare.half_rtt_us)));
+        chain.push_back(in_flightd_buckets(from_samples(flight::bench::run_ping(chain_dom, 3.0, 500.0).one_way_us)));
       }
       cyc.push_back(c);
+      cyc_beside.push_back(b.cyclictest);
       fd.push_back(s.wake);
       e2e.push_back(s.e2e);
       transport.push_back(s.transport);
       cycle.push_back(s.cycle);
       overruns += s.overruns;
-      const json cf = c.figures(), ff = s.wake.figures();
-      for (const char* k : {"p50_us", "p99_us", "p999_us", "max_us"})
+      const json cf = c.figures(), bf = b.cyclictest.figures(), ff = s.wake.figures();
+      for (const char* k : {"p50_us", "p99_us", "p999_us", "max_us"}) {
         ratios[k].push_back(ff[k].get<double>() / std::max(cf[k].get<double>(), 1.0));
-      std::printf("%-4s pair %d: cyclictest p99 %7.0f us max %7.0f us | flightd p99 %7.0f us max %7.0f us, overruns %llu\n",
-                  cond.c_str(), p + 1, c.quantile(0.99), c.max_us, s.wake.quantile(0.99), s.wake.max_us,
-                  static_cast<unsigned long long>(s.overruns));
+        ratios_beside[k].push_back(ff[k].get<double>() / std::max(bf[k].get<double>(), 1.0));
+      }
+      std::printf("%-4s pair %d: cyclictest p99 %7.0f us max %7.0f us (beside the stack: %7.0f / %7.0f) | flightd p99 %7.0f us max %7.0f us, overruns %llu\n",
+                  cond.c_str(), p + 1, c.quantile(0.99), c.max_us, b.cyclictest.quantile(0.99), b.cyclictest.max_us,
+                  s.wake.quantile(0.99), s.wake.max_us, static_cast<unsigned long long>(s.overruns));
       std::fflush(stdout);
     }
     load.stop();
     json ratio;
+    json ratio_beside;
     for (auto& [k, v] : ratios) ratio[k] = median(v);
+    for (auto& [k, v] : ratios_beside) ratio_beside[k] = median(v);
     out["cyclictest"][cond] = median_figures(cyc);
+    out["cyclictest_beside_stack"][cond] = median_figures(cyc_beside);
     out["flightd"][cond] = median_figures(fd);
     out["flightd"][cond]["ratio"] = ratio;
+    out["flightd"][cond]["ratio_beside_stack"] = ratio_beside;
     out["flightd"][cond]["overruns"] = overruns;
     out["e2e"][cond] = median_figures(e2e);
     out["mocap_transport"][cond] = median_figures(transport);
     out["cycle_time"][cond] = median_figures(cycle);
     out["dds_one_hop"][cond] = median_figures(ping);
     out["dds_half_round_trip"][cond] = median_figures(half_rtt);
+    out["dds_bare_chain"][cond] = median_figures(chain);
+    out["dds_bare_chain"][cond]["hops"] = kHops;
     if (!rt_e2e.empty()) {
       out["e2e_estimate_rt_sensor"][cond] = median_figures(rt_e2e);
       out["mocap_transport_estimate_rt_sensor"][cond] = median_figures(rt_transport);
@@ -636,7 +723,8 @@ int main(int argc, char** argv) {
     {
       const double target = (kHops + 1) * out["dds_one_hop"][cond]["p99_us"].get<double>();
       out["e2e_target_us"][cond] = target;
-      out["e2e_target_met"][cond] = {{"timer", out["e2e"][cond]["p99_us"].get<double>() < target}};
+      out["e2e_target_met"][cond] = {{"timer", out["e2e"][cond]["p99_us"].get<double>() < target},
+                                     {"bare_chain", out["dds_bare_chain"][cond]["p99_us"].get<double>() < target}};
       if (!est_e2e.empty()) out["e2e_target_met"][cond]["estimate"] = out["e2e_estimate"][cond]["p99_us"].get<double>() < target;
       if (!rt_e2e.empty()) {
         const double rt_p99 = out["e2e_estimate_rt_sensor"][cond]["p99_us"].get<double>();
@@ -648,6 +736,7 @@ int main(int argc, char** argv) {
       }
     }
     plot["cyclictest " + cond] = cyc;
+    plot["cyclictest beside the stack " + cond] = cyc_beside;
     plot["flightd " + cond] = fd;
   }
   pong.stop();
@@ -671,15 +760,20 @@ int main(int argc, char** argv) {
         if (path.contains(k)) row(name, path[k], " ");
     };
     row("cyclictest", out["cyclictest"][cond], " ");
+    row("cyclictest beside stack", out["cyclictest_beside_stack"][cond], " ");
     row("flightd", out["flightd"][cond], " ");
-    const auto& r = out["flightd"][cond]["ratio"];
-    std::printf("%-6s %-22s %8.2fx %8.2fx %8.2fx %8.2fx\n", cond.c_str(), "ratio flightd/cyclictest", r["p50_us"].get<double>(),
-                r["p99_us"].get<double>(), r["p999_us"].get<double>(), r["max_us"].get<double>());
+    auto ratio_row = [&](const char* name, const json& r) {
+      std::printf("%-6s %-22s %8.2fx %8.2fx %8.2fx %8.2fx\n", cond.c_str(), name, r["p50_us"].get<double>(), r["p99_us"].get<double>(),
+                  r["p999_us"].get<double>(), r["max_us"].get<double>());
+    };
+    ratio_row("ratio flightd/cyclictest", out["flightd"][cond]["ratio"]);
+    ratio_row("  ... /cyclictest beside", out["flightd"][cond]["ratio_beside_stack"]);
     row("cycle time", out["cycle_time"][cond], " ");
     row("sensor to actuator", out["e2e"][cond], " ");
     row("  of it: mocap->flightd", out["mocap_transport"][cond], " ");
     row("DDS one hop", out["dds_one_hop"][cond], " ");
     row("  (half a round trip)", out["dds_half_round_trip"][cond], " ");
+    row(std::string("DDS bare chain, ") + std::to_string(kHops) + " hops", out["dds_bare_chain"][cond], " ");
     if (out.contains("e2e_estimate") && out["e2e_estimate"].contains(cond)) {
       row("trigger estimate: wake", out["wake_estimate"][cond], " ");
       row("  cycle time", out["cycle_time_estimate"][cond], " ");
@@ -703,6 +797,7 @@ int main(int argc, char** argv) {
     std::printf("%-6s sensor to actuator p99 target %d x one hop p99 = %.0f us: timer %s", cond.c_str(), kHops + 1,
                 out["e2e_target_us"][cond].get<double>(), met["timer"].get<bool>() ? "met" : "missed");
     if (met.contains("estimate")) std::printf(", estimate %s", met["estimate"].get<bool>() ? "met" : "missed");
+    std::printf(", the bare %d-hop chain alone %s", kHops, met["bare_chain"].get<bool>() ? "met" : "missed");
     if (met.contains("estimate_rt_sensor"))
       std::printf(", estimate + RT sensor path %s (against %d x the FIFO hop p99 = %.0f us: %s)",
                   met["estimate_rt_sensor"].get<bool>() ? "met" : "missed", kHops + 1,
