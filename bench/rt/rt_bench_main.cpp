@@ -6,7 +6,10 @@
 //
 // flightd runs in real time with the whole simulated stack (flight-sim, flight-mocap with no
 // simulated latency, flight-estimator), hovering; cyclictest runs with the same priority,
-// interval and CPU, with -m. --soak S instead flies S seconds under load and reports overruns,
+// interval and CPU, with -m, twice per pair: alone on the machine, and beside the flying stack
+// (flightd's control thread then on another CPU), which is the conditions flightd itself runs in.
+// Every thread of the stack but the control thread runs on the other CPUs (--share-cpu: not), as
+// on a vehicle whose RT core is kept free. --soak S instead flies S seconds under load and reports overruns,
 // RSS growth and any process that died.
 //
 // The sensor-to-actuator latency is measured three ways per pair: the timer-driven loop, the

@@ -88,12 +88,8 @@ int main(int argc, char** argv) {
     spdlog::error("{}", err);
     return 4;
   }
-  if (rt_priority > 0 && !lockstep) {
-    auto report = [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); };
-    participant->set_delivery_priority({rt_priority, report});
-    const auto locked = flight::rt::lock_memory();
-    report(locked.ok, locked.message);
-  }
+  if (rt_priority > 0 && !lockstep)
+    participant->deliver_in_real_time({rt_priority, [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); }});
   using flight::dds::QosKind;
   const QosKind stream = lockstep ? QosKind::lockstep : QosKind::sensor;
   auto writer = participant->writer<fm::MocapPose, fm::MocapPosePubSubType>(flight::dds::topic::mocap_pose, stream, err);

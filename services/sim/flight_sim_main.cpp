@@ -247,11 +247,7 @@ int main(int argc, char** argv) {
     spdlog::error("{}", err);
     return 4;
   }
-  if (rt_priority > 0 && !lockstep) {
-    participant->set_delivery_priority({rt_priority, report_rt});
-    const auto locked = flight::rt::lock_memory();
-    report_rt(locked.ok, locked.message);
-  }
+  if (rt_priority > 0 && !lockstep) participant->deliver_in_real_time({rt_priority, report_rt});
   using flight::dds::QosKind;
   namespace topic = flight::dds::topic;
   const QosKind stream = lockstep ? QosKind::lockstep : QosKind::sensor;

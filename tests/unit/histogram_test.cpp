@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 #include <gtest/gtest.h>
 
@@ -88,6 +90,24 @@ TEST(LatencyHistogram, OutlierShowsInMaxNotMedian) {
   EXPECT_EQ(h.quantile_us(1.0), 2.5e6);
   EXPECT_EQ(h.max_us(), 2.5e6);
   EXPECT_EQ(h.counts()[H::kBuckets - 1], 1u);
+}
+
+// The exit lines of the sensor path's processes; flight-bench-rt reads them back with this format.
+TEST(LatencyHistogram, SummaryLineCarriesThePercentilesTheBenchReads) {
+  H h;
+  for (int i = 0; i < 990; ++i) h.record(100 * kUs);
+  for (int i = 0; i < 10; ++i) h.record(3000 * kUs);
+  const std::string line = h.summary();
+  double p50 = 0, p99 = 0, p999 = 0, mx = 0;
+  unsigned long long n = 0;
+  ASSERT_EQ(std::sscanf(line.c_str(), "p50 %lf / p99 %lf / p99.9 %lf / max %lf us over %llu", &p50, &p99, &p999, &mx, &n), 5)
+      << line;
+  EXPECT_NEAR(p50, h.quantile_us(0.5), 0.5);
+  EXPECT_NEAR(p99, h.quantile_us(0.99), 0.5);
+  EXPECT_NEAR(p999, 3000.0, 0.5);  // the 10 slow ones are the top 1 %
+  EXPECT_EQ(mx, 3000.0);
+  EXPECT_EQ(n, 1000u);
+  EXPECT_LT(p99, 200.0);
 }
 
 TEST(LatencyHistogram, NonPositiveGoesToFirstBucketAndResetClears) {

@@ -38,6 +38,12 @@ void promote_delivery_thread(const DeliveryPriority& d) {
   if (d.report) d.report(r.ok, "DDS delivery thread " + std::to_string(gettid()) + ": " + r.message);
 }
 
+void Participant::deliver_in_real_time(DeliveryPriority d) {
+  const auto locked = rt::lock_memory();
+  if (d.report) d.report(locked.ok, locked.message);
+  set_delivery_priority(std::move(d));
+}
+
 std::string check_vehicle_name(const std::string& name) {
   if (name.empty() || name.size() > 32) return "a vehicle name has 1 to 32 characters";
   if (name[0] == '-') return "a vehicle name does not start with '-'";

@@ -157,6 +157,9 @@ class Participant {
   // SCHED_FIFO for the threads that deliver this participant's samples (DeliveryPriority, above).
   // Set before the readers are created; a reader created before it sees it too.
   void set_delivery_priority(DeliveryPriority d) { delivery_ = std::move(d); }
+  // What the sensor path's processes do with --rt-priority N: the delivery threads at N and the
+  // process's memory locked (mlockall), each outcome told to d.report.
+  void deliver_in_real_time(DeliveryPriority d);
   // This process's vehicle namespace ("" : none).
   [[nodiscard]] const std::string& vehicle() const { return vehicle_; }
   // The DDS-Security identity this participant authenticated as; empty when security is off.
