@@ -619,17 +619,23 @@ int main(int argc, char** argv) {
         ++failures;
         continue;
       }
-      if (trigger == "both") {
+      // One estimate-triggered flight of this pair, with the ping against ping_dom beside it;
+      // false (and counted) if it failed.
+      auto estimate_flight = [&](const char* sub, int sensor_prio, int ping_dom, StackRun& t) {
         StackOptions o;
         o.isolate = isolate;
         o.trigger = "estimate";
-        o.ping_domain = pong_dom;
-        const StackRun t = run_stack(dir / "estimate", bin, data, plugins, domain, priority, interval_us, cpu, seconds, o);
-        if (!t.failure.empty()) {
-          std::cerr << "flightd run (trigger: estimate): " << t.failure << "\n";
-          ++failures;
-          continue;
-        }
+        o.sensor_priority = sensor_prio;
+        o.ping_domain = ping_dom;
+        t = run_stack(dir / sub, bin, data, plugins, domain, priority, interval_us, cpu, seconds, o);
+        if (t.failure.empty()) return true;
+        std::cerr << "flightd run (" << sub << "): " << t.failure << "\n";
+        ++failures;
+        return false;
+      };
+      if (trigger == "both") {
+        StackRun t;
+        if (!estimate_flight("estimate", 0, pong_dom, t)) continue;
         est_wake.push_back(t.wake);
         est_e2e.push_back(t.e2e);
         est_cycle.push_back(t.cycle);
@@ -644,17 +650,8 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(t.trigger_timeouts), static_cast<unsigned long long>(t.overruns));
       }
       if (sensor_rt_runs) {
-        StackOptions o;
-        o.isolate = isolate;
-        o.trigger = "estimate";
-        o.sensor_priority = sensor_priority;
-        o.ping_domain = pong_rt_dom;
-        const StackRun t = run_stack(dir / "estimate-rt", bin, data, plugins, domain, priority, interval_us, cpu, seconds, o);
-        if (!t.failure.empty()) {
-          std::cerr << "flightd run (trigger: estimate, real-time sensor path): " << t.failure << "\n";
-          ++failures;
-          continue;
-        }
+        StackRun t;
+        if (!estimate_flight("estimate-rt", sensor_priority, pong_rt_dom, t)) continue;
         rt_e2e.push_back(t.e2e);
         rt_transport.push_back(t.transport);
         rt_ping.push_back(t.ping_during);
