@@ -5,8 +5,9 @@
 //   ... [--priority P]                       both: the DDS delivery threads (and the sender) at SCHED_FIFO P
 //   flight-dds-ping pong --stage K --hops N  stage K of a chain of N pongs: the ping's one-way
 //                                            time is then that of N bare hops in a row
-//   flight-dds-ping ping --domain D [--seconds S] [--rate HZ]
-//                                            prints one-way latencies: n p50 p90 p99 p999 max (us)
+//   flight-dds-ping ping --domain D [--seconds S] [--rate HZ] [--one-way]
+//                                            prints half round trips (--one-way: the time to the
+//                                            chain's last stage): n p50 p90 p99 p999 max (us)
 #include <algorithm>
 #include <cstdio>
 #include <vector>

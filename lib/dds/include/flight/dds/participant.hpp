@@ -155,7 +155,7 @@ class Participant {
 
   [[nodiscard]] int domain() const { return domain_; }
   // SCHED_FIFO for the threads that deliver this participant's samples (DeliveryPriority, above).
-  // Set before the readers are created; a reader created before it sees it too.
+  // Call it before creating the readers: their listener threads read it unsynchronised.
   void set_delivery_priority(DeliveryPriority d) { delivery_ = std::move(d); }
   // What the sensor path's processes do with --rt-priority N: the delivery threads at N and the
   // process's memory locked (mlockall), each outcome told to d.report.
