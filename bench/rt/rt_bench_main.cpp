@@ -335,6 +335,18 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+// One distribution, or the sum of one counter, over a condition's runs of one kind.
+std::vector<Distribution> each(const std::vector<StackRun>& runs, Distribution StackRun::*field) {
+  std::vector<Distribution> v;
+  for (const auto& r : runs) v.push_back(r.*field);
+  return v;
+}
+uint64_t total(const std::vector<StackRun>& runs, uint64_t StackRun::*field) {
+  uint64_t n = 0;
+  for (const auto& r : runs) n += r.*field;
+  return n;
+}
+
 // Per-figure median over runs of the sensor path's stages (StackRun::path).
 json median_path(const std::vector<StackRun>& runs) {
   json j;
@@ -589,11 +601,10 @@ int main(int argc, char** argv) {
       if (auto e = start_load(load); !e.empty()) std::cerr << e << "\n";
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }
-    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, ping_rt, est_wake, est_e2e, est_cycle, est_transport,
-        rt_e2e, rt_transport, est_ping, rt_ping, half_rtt, chain, cyc_beside;
-    std::vector<StackRun> est_runs, rt_runs;
+    std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, ping_rt, half_rtt, chain, cyc_beside;
+    std::vector<StackRun> est_runs, rt_runs;  // the estimate-triggered flights, without and with the RT sensor path
     std::map<std::string, std::vector<double>> ratios, ratios_beside;
-    uint64_t overruns = 0, est_overruns = 0, est_timeouts = 0, est_cycles = 0, rt_overruns = 0, rt_timeouts = 0;
+    uint64_t overruns = 0;
     for (int p = 0; p < pairs && !g_stop.load(); ++p) {
       std::string err;
       const fs::path dir = fs::path(run_dir) / (cond + "-" + std::to_string(p));
@@ -636,15 +647,7 @@ int main(int argc, char** argv) {
       if (trigger == "both") {
         StackRun t;
         if (!estimate_flight("estimate", 0, pong_dom, t)) continue;
-        est_wake.push_back(t.wake);
-        est_e2e.push_back(t.e2e);
-        est_cycle.push_back(t.cycle);
-        est_transport.push_back(t.transport);
-        est_ping.push_back(t.ping_during);
         est_runs.push_back(t);
-        est_overruns += t.overruns;
-        est_timeouts += t.trigger_timeouts;
-        est_cycles += t.cycles;
         std::printf("%-4s pair %d: sensor to actuator p99 %7.0f us (timer), %7.0f us (estimate; %llu trigger timeouts, %llu overruns)\n",
                     cond.c_str(), p + 1, s.e2e.quantile(0.99), t.e2e.quantile(0.99),
                     static_cast<unsigned long long>(t.trigger_timeouts), static_cast<unsigned long long>(t.overruns));
@@ -652,12 +655,7 @@ int main(int argc, char** argv) {
       if (sensor_rt_runs) {
         StackRun t;
         if (!estimate_flight("estimate-rt", sensor_priority, pong_rt_dom, t)) continue;
-        rt_e2e.push_back(t.e2e);
-        rt_transport.push_back(t.transport);
-        rt_ping.push_back(t.ping_during);
         rt_runs.push_back(t);
-        rt_overruns += t.overruns;
-        rt_timeouts += t.trigger_timeouts;
         ping_rt.push_back(in_flightd_buckets(from_samples(flight::bench::run_ping(pong_rt_dom, 3.0, 500.0, sensor_priority).one_way_us)));
         std::printf("%-4s pair %d: sensor to actuator p99 %7.0f us (estimate, sensor path SCHED_FIFO %d; mocap->flightd %0.f us)\n",
                     cond.c_str(), p + 1, t.e2e.quantile(0.99), sensor_priority, t.transport.quantile(0.99));
@@ -703,30 +701,34 @@ int main(int argc, char** argv) {
     out["dds_half_round_trip"][cond] = median_figures(half_rtt);
     out["dds_bare_chain"][cond] = median_figures(chain);
     out["dds_bare_chain"][cond]["hops"] = kHops;
-    if (!rt_e2e.empty()) {
-      out["e2e_estimate_rt_sensor"][cond] = median_figures(rt_e2e);
-      out["mocap_transport_estimate_rt_sensor"][cond] = median_figures(rt_transport);
+    if (!rt_runs.empty()) {
+      out["e2e_estimate_rt_sensor"][cond] = median_figures(each(rt_runs, &StackRun::e2e));
+      out["mocap_transport_estimate_rt_sensor"][cond] = median_figures(each(rt_runs, &StackRun::transport));
       out["dds_one_hop_fifo"][cond] = median_figures(ping_rt);
-      out["dds_one_hop_fifo_during_estimate_rt_sensor"][cond] = median_figures(rt_ping);
+      out["dds_one_hop_fifo_during_estimate_rt_sensor"][cond] = median_figures(each(rt_runs, &StackRun::ping_during));
       out["sensor_path_estimate_rt_sensor"][cond] = median_path(rt_runs);
-      out["estimate_rt_sensor"][cond] = {{"overruns", rt_overruns}, {"trigger_timeouts", rt_timeouts}, {"priority", sensor_priority}};
+      out["estimate_rt_sensor"][cond] = {{"overruns", total(rt_runs, &StackRun::overruns)},
+                                         {"trigger_timeouts", total(rt_runs, &StackRun::trigger_timeouts)},
+                                         {"priority", sensor_priority}};
     }
-    if (!est_e2e.empty()) {
-      out["e2e_estimate"][cond] = median_figures(est_e2e);
-      out["wake_estimate"][cond] = median_figures(est_wake);
-      out["cycle_time_estimate"][cond] = median_figures(est_cycle);
-      out["mocap_transport_estimate"][cond] = median_figures(est_transport);
-      out["dds_one_hop_during_estimate"][cond] = median_figures(est_ping);
+    if (!est_runs.empty()) {
+      out["e2e_estimate"][cond] = median_figures(each(est_runs, &StackRun::e2e));
+      out["wake_estimate"][cond] = median_figures(each(est_runs, &StackRun::wake));
+      out["cycle_time_estimate"][cond] = median_figures(each(est_runs, &StackRun::cycle));
+      out["mocap_transport_estimate"][cond] = median_figures(each(est_runs, &StackRun::transport));
+      out["dds_one_hop_during_estimate"][cond] = median_figures(each(est_runs, &StackRun::ping_during));
       out["sensor_path_estimate"][cond] = median_path(est_runs);
-      out["estimate_trigger"][cond] = {{"overruns", est_overruns}, {"trigger_timeouts", est_timeouts}, {"cycles", est_cycles}};
+      out["estimate_trigger"][cond] = {{"overruns", total(est_runs, &StackRun::overruns)},
+                                       {"trigger_timeouts", total(est_runs, &StackRun::trigger_timeouts)},
+                                       {"cycles", total(est_runs, &StackRun::cycles)}};
     }
     {
       const double target = (kHops + 1) * out["dds_one_hop"][cond]["p99_us"].get<double>();
       out["e2e_target_us"][cond] = target;
       out["e2e_target_met"][cond] = {{"timer", out["e2e"][cond]["p99_us"].get<double>() < target},
                                      {"bare_chain", out["dds_bare_chain"][cond]["p99_us"].get<double>() < target}};
-      if (!est_e2e.empty()) out["e2e_target_met"][cond]["estimate"] = out["e2e_estimate"][cond]["p99_us"].get<double>() < target;
-      if (!rt_e2e.empty()) {
+      if (!est_runs.empty()) out["e2e_target_met"][cond]["estimate"] = out["e2e_estimate"][cond]["p99_us"].get<double>() < target;
+      if (!rt_runs.empty()) {
         const double rt_p99 = out["e2e_estimate_rt_sensor"][cond]["p99_us"].get<double>();
         out["e2e_target_met"][cond]["estimate_rt_sensor"] = rt_p99 < target;
         // Against the hop measured with the same scheduling as the sensor path.
