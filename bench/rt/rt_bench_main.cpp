@@ -8,9 +8,12 @@
 // simulated latency, flight-estimator), hovering; cyclictest runs with the same priority,
 // interval and CPU, with -m, twice per pair: alone on the machine, and beside the flying stack
 // (flightd's control thread then on another CPU), which is the conditions flightd itself runs in.
-// Every thread of the stack but the control thread runs on the other CPUs (--share-cpu: not), as
-// on a vehicle whose RT core is kept free. --soak S instead flies S seconds under load and reports overruns,
-// RSS growth and any process that died.
+// Every thread of the stack but the control thread runs on the other CPUs (--placement: or
+// flightd's other threads on the control thread's CPU, or anywhere), as on a vehicle whose RT
+// core is kept free. Each pair ends with cyclictest and the bare hop run again: how far a ratio
+// moves between two runs of the same tool is the host's noise floor, printed beside flightd's.
+// --soak S instead flies S seconds under load and reports overruns, RSS growth and any process
+// that died.
 //
 // The sensor-to-actuator latency is measured three ways per pair: the timer-driven loop, the
 // estimate-triggered loop, and the estimate-triggered loop with a real-time sensor path
@@ -166,6 +169,22 @@ long rss_kb(pid_t pid) {
   return v;
 }
 
+// Where the stack's threads run, beside flightd's control thread on its CPU (taskset).
+enum class Placement {
+  shared,      // anywhere, the control thread's CPU included
+  stack_off,   // every thread but the control thread on the other CPUs, as on a vehicle whose
+               // RT core is kept free for the control thread alone
+  flightd_on,  // flightd's other threads (its DDS listeners) on the control thread's CPU, the
+               // other processes off it: the RT core is flightd's
+};
+const std::map<std::string, Placement> kPlacements{
+    {"shared", Placement::shared}, {"stack-off", Placement::stack_off}, {"flightd-on", Placement::flightd_on}};
+const char* name(Placement p) {
+  for (const auto& [k, v] : kPlacements)
+    if (v == p) return k.c_str();
+  return "?";
+}
+
 // What a run of the whole stack measures beside flightd's own figures.
 struct StackOptions {
   std::string trigger = "timer";
@@ -177,9 +196,7 @@ struct StackOptions {
   // cyclictest's baseline under the same conditions: flightd's control thread moves to another
   // CPU and cyclictest runs on the measured one while the stack flies.
   bool cyclictest_beside = false;
-  // Every thread of the stack but flightd's control thread on the other CPUs (taskset), as on a
-  // vehicle whose RT core is kept free (systemd/examples/flightd.service.d/cpu-affinity.conf).
-  bool isolate = false;
+  Placement placement = Placement::shared;
 };
 
 // The CPUs other than `cpu`, as taskset's list ("0" on two cores with cpu 1).
@@ -218,8 +235,13 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
   ProcessGroup g;
   std::string err;
   // flightd's control thread pins itself to its CPU (rt.cpu) whatever mask it inherits.
-  auto placed = [&](std::vector<std::string> argv) {
-    if (o.isolate) argv.insert(argv.begin(), {"/usr/bin/taskset", "-c", other_cpus(cpu)});
+  auto placed = [&](std::vector<std::string> argv, bool is_flightd = false) {
+    std::string cpus;
+    if (o.placement == Placement::stack_off) cpus = other_cpus(cpu);
+    // With cyclictest beside, its CPU keeps flightd's other threads and cyclictest stands in for
+    // the control thread, which has moved away.
+    if (o.placement == Placement::flightd_on) cpus = is_flightd ? std::to_string(cpu) : other_cpus(cpu);
+    if (!cpus.empty()) argv.insert(argv.begin(), {"/usr/bin/taskset", "-c", cpus});
     return argv;
   };
   err += g.spawn("flight-sim", placed({(bin / "flight-sim").string(), "--model", (data / "models/quadrotor.yaml").string(),
@@ -230,7 +252,7 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
                  (dir / "mocap.log").string());
   err += g.spawn("flight-estimator", placed({(bin / "flight-estimator").string(), "--domain", dom, "--rt-priority", sensor_rt}),
                  (dir / "estimator.log").string());
-  err += g.spawn("flightd", placed({(bin / "flightd").string(), "--config", cfg.string()}), (dir / "flightd.log").string());
+  err += g.spawn("flightd", placed({(bin / "flightd").string(), "--config", cfg.string()}, true), (dir / "flightd.log").string());
   if (!err.empty()) {
     r.failure = err;
     return r;
@@ -441,9 +463,13 @@ int main(int argc, char** argv) {
                  "priority, and a ping-pong with both ends so; 0: not")
       ->check(CLI::Range(0, 98))
       ->capture_default_str();
-  bool share_cpu = false;
-  app.add_flag("--share-cpu", share_cpu,
-               "let the stack's other threads run on flightd's CPU too (default: all but the control thread on the other CPUs)");
+  std::string placement_name = "stack-off";
+  app.add_option("--placement", placement_name,
+                 "where the stack's threads run beside flightd's control thread: stack-off (every other thread on the "
+                 "other CPUs), flightd-on (flightd's other threads on the control thread's CPU, the other processes "
+                 "off it), shared (anywhere)")
+      ->check(CLI::IsMember({"stack-off", "flightd-on", "shared"}))
+      ->capture_default_str();
   app.add_option("--pong", pong_domain, "internal: run the DDS pong on this domain");
   app.add_option("--pong-priority", pong_priority, "internal: the pong's delivery threads' SCHED_FIFO priority");
   int pong_stage = 0, pong_hops = 1;
@@ -453,7 +479,7 @@ int main(int argc, char** argv) {
   app.add_option("--swap-every", swap_every_s,
                  "instead: take turns of runs without swaps, with a flightctl status and with a controller swap every this many s, and compare");
   CLI11_PARSE(app, argc, argv);
-  const bool isolate = !share_cpu;
+  const Placement placement = kPlacements.at(placement_name);
   if (pong_domain >= 0) return flight::bench::run_pong(pong_domain, pong_priority, pong_stage, pong_hops);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -486,7 +512,7 @@ int main(int argc, char** argv) {
     std::printf("soak: %.0f s under load ...\n", soak_s);
     std::fflush(stdout);
     StackOptions soak;
-    soak.isolate = isolate;
+    soak.placement = placement;
     soak.rss_every_s = 10.0;
     const auto r = run_stack(fs::path(run_dir) / "soak", bin, data, plugins, domain, priority, interval_us, cpu, soak_s, soak);
     load.stop();
@@ -512,7 +538,7 @@ int main(int argc, char** argv) {
       for (int with = 0; with < 3; ++with) {
         const fs::path dir = fs::path(run_dir) / (std::string(with == 0 ? "base-" : with == 1 ? "control-" : "swap-") + std::to_string(p));
         StackOptions o;
-        o.isolate = isolate;
+        o.placement = placement;
         o.swap_every_s = with ? swap_every_s : 0;
         o.status_only = with == 1;
         const StackRun r = run_stack(dir, bin, data, plugins, domain, priority, interval_us, cpu, seconds, o);
@@ -591,7 +617,7 @@ int main(int argc, char** argv) {
                (fs::path(run_dir) / ("chain-" + std::to_string(k) + ".log")).string());
 
   json out = {{"pairs", pairs}, {"seconds", seconds}, {"interval_us", interval_us}, {"priority", priority}, {"cpu", cpu},
-              {"stack_off_the_rt_cpu", isolate}};
+              {"placement", name(placement)}};
   std::map<std::string, std::vector<Distribution>> plot;
   int failures = 0;
   for (const std::string cond : {"idle", "load"}) {
@@ -603,7 +629,7 @@ int main(int argc, char** argv) {
     }
     std::vector<Distribution> cyc, fd, e2e, transport, cycle, ping, ping_rt, half_rtt, chain, cyc_beside;
     std::vector<StackRun> est_runs, rt_runs;  // the estimate-triggered flights, without and with the RT sensor path
-    std::map<std::string, std::vector<double>> ratios, ratios_beside;
+    std::map<std::string, std::vector<double>> ratios, ratios_beside, ratios_again, ratios_hop_again;
     uint64_t overruns = 0;
     for (int p = 0; p < pairs && !g_stop.load(); ++p) {
       std::string err;
@@ -615,9 +641,11 @@ int main(int argc, char** argv) {
         ++failures;
         continue;
       }
+      // The pair's first bare hop, for the hop's own repeatability (its second comes at the end).
+      const Distribution first_hop = in_flightd_buckets(from_samples(flight::bench::run_ping(pong_dom, 3.0, 500.0).one_way_us));
       StackOptions beside, timer;
       beside.cyclictest_beside = true;
-      beside.isolate = timer.isolate = isolate;
+      beside.placement = timer.placement = placement;
       const StackRun b = run_stack(dir / "cyclictest-beside", bin, data, plugins, domain, priority, interval_us, cpu, seconds, beside);
       if (!b.failure.empty()) {
         std::cerr << "cyclictest beside the stack: " << b.failure << "\n";
@@ -634,7 +662,7 @@ int main(int argc, char** argv) {
       // false (and counted) if it failed.
       auto estimate_flight = [&](const char* sub, int sensor_prio, int ping_dom, StackRun& t) {
         StackOptions o;
-        o.isolate = isolate;
+        o.placement = placement;
         o.trigger = "estimate";
         o.sensor_priority = sensor_prio;
         o.ping_domain = ping_dom;
@@ -660,6 +688,15 @@ int main(int argc, char** argv) {
         std::printf("%-4s pair %d: sensor to actuator p99 %7.0f us (estimate, sensor path SCHED_FIFO %d; mocap->flightd %0.f us)\n",
                     cond.c_str(), p + 1, t.e2e.quantile(0.99), sensor_priority, t.transport.quantile(0.99));
       }
+      // The control of the comparison: the same cyclictest again and the same ping again, at the
+      // pair's end. Their ratio to the pair's first runs is what the host's drift alone makes of
+      // a ratio, the noise floor against which flightd's ratios and the targets can be read.
+      const Distribution c_again = run_cyclictest(dir, priority, interval_us, cpu, seconds, err);
+      if (!err.empty()) {
+        std::cerr << "cyclictest: " << err << "\n";
+        ++failures;
+        continue;
+      }
       {
         const auto bare = flight::bench::run_ping(pong_dom, 3.0, 500.0);
         ping.push_back(in_flightd_buckets(from_samples(bare.one_way_us)));
@@ -673,10 +710,13 @@ int main(int argc, char** argv) {
       transport.push_back(s.transport);
       cycle.push_back(s.cycle);
       overruns += s.overruns;
-      const json cf = c.figures(), bf = b.cyclictest.figures(), ff = s.wake.figures();
+      const json cf = c.figures(), bf = b.cyclictest.figures(), ff = s.wake.figures(), af = c_again.figures();
+      const json hf = ping.back().figures(), h1f = first_hop.figures();
       for (const char* k : {"p50_us", "p99_us", "p999_us", "max_us"}) {
         ratios[k].push_back(ff[k].get<double>() / std::max(cf[k].get<double>(), 1.0));
         ratios_beside[k].push_back(ff[k].get<double>() / std::max(bf[k].get<double>(), 1.0));
+        ratios_again[k].push_back(af[k].get<double>() / std::max(cf[k].get<double>(), 1.0));
+        ratios_hop_again[k].push_back(hf[k].get<double>() / std::max(h1f[k].get<double>(), 1.0));
       }
       std::printf("%-4s pair %d: cyclictest p99 %7.0f us max %7.0f us (beside the stack: %7.0f / %7.0f) | flightd p99 %7.0f us max %7.0f us, overruns %llu\n",
                   cond.c_str(), p + 1, c.quantile(0.99), c.max_us, b.cyclictest.quantile(0.99), b.cyclictest.max_us,
@@ -688,6 +728,15 @@ int main(int argc, char** argv) {
     json ratio_beside;
     for (auto& [k, v] : ratios) ratio[k] = median(v);
     for (auto& [k, v] : ratios_beside) ratio_beside[k] = median(v);
+    // The noise floor: per figure the median of the per-pair repeat ratios and their range.
+    auto spread = [](const std::map<std::string, std::vector<double>>& rs) {
+      json j;
+      for (const auto& [k, v] : rs)
+        if (!v.empty()) j[k] = {{"median", median(v)}, {"min", *std::min_element(v.begin(), v.end())}, {"max", *std::max_element(v.begin(), v.end())}};
+      return j;
+    };
+    out["noise_floor"][cond] = {{"cyclictest_again", spread(ratios_again)}, {"dds_one_hop_again", spread(ratios_hop_again)},
+                                {"flightd_per_pair", spread(ratios)}};
     out["cyclictest"][cond] = median_figures(cyc);
     out["cyclictest_beside_stack"][cond] = median_figures(cyc_beside);
     out["flightd"][cond] = median_figures(fd);
@@ -770,6 +819,17 @@ int main(int argc, char** argv) {
     };
     ratio_row("ratio flightd/cyclictest", out["flightd"][cond]["ratio"]);
     ratio_row("  ... /cyclictest beside", out["flightd"][cond]["ratio_beside_stack"]);
+    // What the host alone makes of a ratio: the same tool again at the pair's end, median of the
+    // pairs and [min..max] over pairs, beside flightd's own per-pair range.
+    auto floor_row = [&](const char* name, const json& f) {
+      std::printf("%-6s %-22s", cond.c_str(), name);
+      for (const char* k : {"p50_us", "p99_us", "p999_us", "max_us"})
+        std::printf(" %5.2fx [%.2f..%.2f]", f[k]["median"].get<double>(), f[k]["min"].get<double>(), f[k]["max"].get<double>());
+      std::printf("\n");
+    };
+    floor_row("  flightd per pair", out["noise_floor"][cond]["flightd_per_pair"]);
+    floor_row("noise: cyclictest again", out["noise_floor"][cond]["cyclictest_again"]);
+    floor_row("noise: one hop again", out["noise_floor"][cond]["dds_one_hop_again"]);
     row("cycle time", out["cycle_time"][cond], " ");
     row("sensor to actuator", out["e2e"][cond], " ");
     row("  of it: mocap->flightd", out["mocap_transport"][cond], " ");
