@@ -8,7 +8,7 @@
 // simulated latency, flight-estimator), hovering; cyclictest runs with the same priority,
 // interval and CPU, with -m, twice per pair: alone on the machine, and beside the flying stack
 // (flightd's control thread then on another CPU), which is the conditions flightd itself runs in.
-// Every thread of the stack but the control thread runs on the other CPUs (--placement: or
+// Every thread of the stack but flightd's control and publisher threads runs on the other CPUs (--placement: or
 // flightd's other threads on the control thread's CPU, or anywhere), as on a vehicle whose RT
 // core is kept free. Each pair ends with cyclictest and the bare hop run again: how far a ratio
 // moves between two runs of the same tool is the host's noise floor, printed beside flightd's.
@@ -54,6 +54,9 @@ std::atomic<bool> g_stop{false};
 // DDS hops between the mocap sample's stamp (taken by flight-sim) and flightd:
 // sim -> mocap -> estimator -> flightd.
 constexpr int kHops = 3;
+// Every controller plugin for the quadrotor; the cycle-time target holds for each.
+constexpr const char* kQuadrotorPlugins[] = {"pid_cascade", "lqr", "state_feedback_observer", "lpf_pid"};
+constexpr double kCycleTargetUs = 50.0;
 void on_signal(int) { g_stop = true; }
 
 // A latency distribution as (upper edge us, count) buckets; percentiles by walking them.
@@ -172,8 +175,8 @@ long rss_kb(pid_t pid) {
 // Where the stack's threads run, beside flightd's control thread on its CPU (taskset).
 enum class Placement {
   shared,      // anywhere, the control thread's CPU included
-  stack_off,   // every thread but the control thread on the other CPUs, as on a vehicle whose
-               // RT core is kept free for the control thread alone
+  stack_off,   // every other thread on the other CPUs, as on a vehicle whose RT core is kept
+               // for flightd's control thread and its publisher (both place themselves on rt.cpu)
   flightd_on,  // flightd's other threads (its DDS listeners) on the control thread's CPU, the
                // other processes off it: the RT core is flightd's
 };
@@ -188,6 +191,7 @@ const char* name(Placement p) {
 // What a run of the whole stack measures beside flightd's own figures.
 struct StackOptions {
   std::string trigger = "timer";
+  std::string plugin = "pid_cascade";
   int sensor_priority = 0;     // flight-sim, flight-mocap, flight-estimator --rt-priority (0: SCHED_OTHER)
   int ping_domain = -1;        // >= 0: a one-hop ping-pong against this pong during the window
   double rss_every_s = 0;      // > 0: sample flightd's RSS this often
@@ -220,7 +224,7 @@ StackRun run_stack(const fs::path& dir, const fs::path& bin, const fs::path& dat
   std::ofstream(cfg) << "vehicle_model: " << (data / "models/quadrotor.yaml").string() << "\n"
                      << "loop_rate_hz: " << 1e6 / interval_us << "\n"
                      << "time_mode: realtime\ntrigger: " << trigger << "\nrt: {priority: " << priority << ", cpu: " << flightd_cpu << ", lock_memory: true}\n"
-                     << "plugin: {name: pid_cascade, dir: " << plugins.string() << "}\n"
+                     << "plugin: {name: " << o.plugin << ", dir: " << plugins.string() << "}\n"
                      << "mission: {file: " << (data / "missions/hover_long.yaml").string() << ", autostart: true}\n"
                      << "dds: {domain_id: " << domain << "}\n"
                      // Short enough that a swap every second is possible (one swap at a time);
@@ -723,6 +727,26 @@ int main(int argc, char** argv) {
                   s.wake.quantile(0.99), s.wake.max_us, static_cast<unsigned long long>(s.overruns));
       std::fflush(stdout);
     }
+    // The cycle time with each quadrotor plugin (the target holds for every one), a flight of
+    // each, timer-driven, in the same condition.
+    for (const char* plugin : kQuadrotorPlugins) {
+      if (g_stop.load()) break;
+      StackOptions o;
+      o.placement = placement;
+      o.plugin = plugin;
+      const StackRun r = run_stack(fs::path(run_dir) / (cond + "-plugin-" + plugin), bin, data, plugins, domain, priority,
+                                   interval_us, cpu, seconds, o);
+      if (!r.failure.empty()) {
+        std::cerr << "flightd run (" << plugin << "): " << r.failure << "\n";
+        ++failures;
+        continue;
+      }
+      out["cycle_time_by_plugin"][cond][plugin] = r.cycle.figures();
+      out["cycle_time_by_plugin"][cond][plugin]["overruns"] = r.overruns;
+      std::printf("%-4s %s: cycle time p99 %5.1f us, max %6.1f us, %llu overruns\n", cond.c_str(), plugin, r.cycle.quantile(0.99),
+                  r.cycle.max_us, static_cast<unsigned long long>(r.overruns));
+      std::fflush(stdout);
+    }
     load.stop();
     json ratio;
     json ratio_beside;
@@ -831,6 +855,15 @@ int main(int argc, char** argv) {
     floor_row("noise: cyclictest again", out["noise_floor"][cond]["cyclictest_again"]);
     floor_row("noise: one hop again", out["noise_floor"][cond]["dds_one_hop_again"]);
     row("cycle time", out["cycle_time"][cond], " ");
+    if (out.contains("cycle_time_by_plugin") && out["cycle_time_by_plugin"].contains(cond)) {
+      std::string missed;
+      for (const auto& [plugin, f] : out["cycle_time_by_plugin"][cond].items()) {
+        row("  " + plugin, f, " ");
+        if (f["p99_us"].get<double>() >= kCycleTargetUs) missed += " " + plugin;
+      }
+      std::printf("%-6s cycle time p99 target %.0f us with each plugin: %s\n", cond.c_str(), kCycleTargetUs,
+                  missed.empty() ? "met by all" : ("missed by" + missed).c_str());
+    }
     row("sensor to actuator", out["e2e"][cond], " ");
     row("  of it: mocap->flightd", out["mocap_transport"][cond], " ");
     row("DDS one hop", out["dds_one_hop"][cond], " ");

@@ -1,17 +1,21 @@
 // Faults: the real flightd binary against bad configuration and bad plugins. It must stop with the
 // documented exit code (2 config, 3 plugin) and a message that says what is wrong, and with
 // --stay-up-on-plugin-error it must stay up without a controller and stop cleanly on SIGTERM.
+// Started well, in real time, only its control thread may be SCHED_FIFO.
 #include <gtest/gtest.h>
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -76,6 +80,7 @@ class Flightd {
   Flightd& operator=(const Flightd&) = delete;
 
   [[nodiscard]] bool started() const { return pid_ > 0; }
+  [[nodiscard]] pid_t pid() const { return pid_; }
   [[nodiscard]] const std::string& spawn_error() const { return spawn_error_; }
 
   // Waits up to timeout for the process to end. True if it ended (status in exit_code()).
@@ -285,6 +290,70 @@ TEST_F(FlightdProcess, StaysUpWithoutPluginWhenAskedAndStopsOnSigterm) {
   EXPECT_TRUE(contains(out, "does not exist"));
   EXPECT_TRUE(contains(out, "without a controller"));
   RecordProperty("sigterm_to_exit_s", std::to_string(took));
+}
+
+// The threads of a running process: name (comm), scheduling policy, and the CPUs it may run on.
+struct ThreadInfo {
+  std::string name;
+  int policy = -1;
+  std::vector<int> cpus;
+};
+std::map<pid_t, ThreadInfo> threads_of(pid_t pid) {
+  std::map<pid_t, ThreadInfo> out;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec)) {
+    const pid_t tid = std::stoi(entry.path().filename().string());
+    ThreadInfo t;
+    t.name = flight::faults::read_file((entry.path() / "comm").string());
+    if (!t.name.empty() && t.name.back() == '\n') t.name.pop_back();
+    t.policy = sched_getscheduler(tid);
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(tid, sizeof set, &set) == 0)
+      for (int c = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &set)) t.cpus.push_back(c);
+    out[tid] = t;
+  }
+  return out;
+}
+
+TEST_F(FlightdProcess, InRealTimeOnlyTheControlThreadIsFifoAndThePublisherSharesItsCpu) {
+  // The last CPU, as a vehicle would keep one core for the loop.
+  const int cpu = std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - 1);
+  std::string text = config(plugin_block(std::string(FLIGHT_PID_CASCADE_SO), ""));
+  const std::string any_cpu = "  cpu: -1\n";
+  text.replace(text.find(any_cpu), any_cpu.size(), "  cpu: " + std::to_string(cpu) + "\n");
+  Flightd p({"-c", write_config(text)}, dir_.file("out.txt"));
+  ASSERT_TRUE(p.started()) << p.spawn_error();
+  const auto by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!(contains(p.output(), "publisher thread:") && contains(p.output(), "control thread:")) &&
+         std::chrono::steady_clock::now() < by && p.running())
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(p.running()) << p.output();
+  ASSERT_TRUE(contains(p.output(), "publisher thread: on CPU " + std::to_string(cpu)));
+  const bool privileged = geteuid() == 0;
+  const auto threads = threads_of(p.pid());
+  ASSERT_GT(threads.size(), 3u) << "fewer threads than DDS alone starts";
+  int control = 0, publisher = 0;
+  for (const auto& [tid, t] : threads) {
+    if (t.name == "flightd-control") {
+      ++control;
+      EXPECT_EQ(t.policy, privileged ? SCHED_FIFO : SCHED_OTHER) << p.output();
+      EXPECT_EQ(t.cpus, std::vector<int>{cpu});
+    } else if (t.name == "flightd-publish") {
+      ++publisher;
+      EXPECT_EQ(t.policy, SCHED_OTHER);
+      EXPECT_EQ(t.cpus, std::vector<int>{cpu});
+    } else {
+      // DDS, logging, the service thread: never real-time.
+      EXPECT_EQ(t.policy, SCHED_OTHER) << "thread " << tid << " (" << t.name << ")";
+    }
+  }
+  EXPECT_EQ(control, 1);
+  EXPECT_EQ(publisher, 1);
+  ASSERT_TRUE(p.signal(SIGTERM));
+  ASSERT_TRUE(p.wait(std::chrono::seconds(10))) << p.output();
+  EXPECT_EQ(p.exit_code(), 0) << p.output();
 }
 
 }  // namespace
