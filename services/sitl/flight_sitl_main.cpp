@@ -307,7 +307,12 @@ int main(int argc, char** argv) {
     h.mocap_noise = mocap_noise;
     h.mocap_latency = mocap_latency;
     h.timeout_s = timeout_s;
-    for (const char* unsupported : {"--follow", "--can", "--record", "--mocap-link", "--duration", "--vehicle-netns"})
+    h.trigger = trigger;
+    h.sensor_priority = sensor_priority;
+    // Refused rather than ignored: a flight that silently drops an option is not the one asked for.
+    for (const char* unsupported : {"--follow", "--can", "--record", "--mocap-link", "--duration", "--vehicle-netns",
+                                    "--mocap-rate", "--mocap-timeout", "--no-delay-compensation", "--valid-without-mocap",
+                                    "--setpoint-loss", "--vehicles", "--motor-timeout"})
       if (app.count(unsupported)) {
         std::cerr << "flight-sitl: " << unsupported << " is not available for a heli2dof model\n";
         return 2;

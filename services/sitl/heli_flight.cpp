@@ -120,6 +120,9 @@ int fly_heli(const HeliFlightOptions& o) {
                    "--domain", dom_s}},
   };
   if (!o.params.empty()) procs[3].second.insert(procs[3].second.end(), {"--params", o.params});
+  if (!o.trigger.empty()) procs[3].second.insert(procs[3].second.end(), {"--trigger", o.trigger});
+  if (o.sensor_priority > 0)
+    for (int i = 0; i < 3; ++i) procs[i].second.insert(procs[i].second.end(), {"--rt-priority", std::to_string(o.sensor_priority)});
   if (o.lockstep) {
     for (auto& p : procs) p.second.push_back("--lockstep");
     procs[0].second.insert(procs[0].second.end(), {"--wait-truth-readers", "2"});  // mocap and us
@@ -238,11 +241,12 @@ int fly_heli(const HeliFlightOptions& o) {
   std::printf("\n%.1f s simulated in %.1f s wall: %.2fx real time\n", sim_s, wall_s, ratio);
   nlohmann::json loop = nlohmann::json::object();
   if (have_status) {
-    std::printf("flightd: %llu cycles, %llu overruns, %llu estimates rejected, %llu plugin errors\n",
+    std::printf("flightd: %llu cycles, %llu overruns, %llu trigger timeouts, %llu estimates rejected, %llu plugin errors\n",
                 static_cast<unsigned long long>(status.cycles()), static_cast<unsigned long long>(status.overruns()),
+                static_cast<unsigned long long>(status.trigger_timeouts()),
                 static_cast<unsigned long long>(status.estimate_rejected()), static_cast<unsigned long long>(status.plugin_errors()));
-    loop = {{"cycles", status.cycles()}, {"overruns", status.overruns()}, {"estimate_rejected", status.estimate_rejected()},
-            {"plugin_errors", status.plugin_errors()}};
+    loop = {{"cycles", status.cycles()}, {"overruns", status.overruns()}, {"trigger_timeouts", status.trigger_timeouts()},
+            {"estimate_rejected", status.estimate_rejected()}, {"plugin_errors", status.plugin_errors()}};
   }
   const nlohmann::json events = read_flightd_events((fs::path(o.run_dir) / "flightd.log").string(), std::max<int64_t>(0, mission_t0));
   if (!events.empty()) {

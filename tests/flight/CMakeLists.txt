@@ -40,4 +40,5 @@ flight_add_test(trigger_flight_test LABEL integration SOURCES trigger_flight_tes
   LIBS nlohmann_json::nlohmann_json TIMEOUT 300 RUN_SERIAL)
 target_compile_definitions(trigger_flight_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>"
   FLIGHT_PLUGIN_BUILD_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
-add_dependencies(trigger_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade)
+add_dependencies(trigger_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade
+  flight_plugin_heli2dof_lpf_pid)

@@ -76,3 +76,59 @@ TEST(EstimateTriggeredFlight, DefaultMissionInRealTimeMeetsTheFoundationTargets)
   // waited past its estimates would time out on most.
   EXPECT_LT(loop["trigger_timeouts"].get<double>(), 0.2 * cycles) << out;
 }
+
+// The same trigger on seed 002's 2-DOF helicopter, flown in real time. The rule does not depend on
+// the vehicle, so the helicopter's step file must fly with it as the quadrotor's mission does, at
+// the loop rate its lpf_pid was designed for. The bounds are those of the real-time
+// timer-driven flight (pitch settling in 2.0-3.0 s with 16-20 % overshoot, yaw in 3.65 s with
+// 13.5 %, where lockstep gives 1.95 s and 3.7 s), with room for a shared machine.
+TEST(EstimateTriggeredFlight, HelicopterStepFileInRealTime) {
+  const fs::path dir = fs::temp_directory_path() / ("flight-trigger-heli-test-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const pid_t pid = flight::test::spawn(
+      {FLIGHT_SITL, "--trigger", "estimate", "--sensor-priority", "60", "--quiet", "--seed", "7", "--run-dir", dir.string(),
+       "--json", (dir / "summary.json").string(), "--timeout", "240", "--model", FLIGHT_SOURCE_DIR "/deploy/models/heli2dof.yaml",
+       "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/heli2dof_steps.yaml", "--controller",
+       FLIGHT_PLUGIN_BUILD_DIR "/heli2dof_lpf_pid.so"},
+      (dir / "out.txt").string());
+  ASSERT_GT(pid, 0);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  const std::string out = flight::test::slurp((dir / "out.txt").string());
+  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
+  std::ifstream j(dir / "summary.json");
+  const auto s = nlohmann::json::parse(j, nullptr, false);
+  ASSERT_TRUE(s.is_object()) << out;
+  EXPECT_TRUE(s["ok"].get<bool>()) << out;
+  EXPECT_TRUE(s["mission_complete"].get<bool>()) << out;
+  EXPECT_EQ(s["vehicle"], "heli2dof");
+  // flight-sitl passed the trigger and the sensor path's priority on (it once dropped both for
+  // the helicopter without a word).
+  EXPECT_NE(flight::test::slurp((dir / "flightd.log").string()).find("estimate-triggered"), std::string::npos)
+      << "flightd did not run with trigger: estimate";
+  EXPECT_NE(flight::test::slurp((dir / "flight-estimator.log").string()).find("DDS delivery thread"), std::string::npos);
+  const auto& loop = s["flightd"];
+  ASSERT_TRUE(loop.contains("trigger_timeouts")) << out;
+  const double cycles = loop["cycles"].get<double>(), sim_s = s["sim_s"].get<double>();
+  EXPECT_GT(cycles, 400.0 * sim_s) << out;
+  EXPECT_LT(cycles, 550.0 * sim_s) << out;
+  EXPECT_LT(loop["trigger_timeouts"].get<double>(), 0.2 * cycles) << out;
+  EXPECT_EQ(loop["plugin_errors"].get<int>(), 0) << out;
+
+  const auto& p = s["pitch"];
+  ASSERT_TRUE(p.is_object()) << out;
+  EXPECT_TRUE(p["settled"].get<bool>()) << out;
+  // Either about 2.0 or about 2.95 s: a late, small swing either stays inside the 2 % band or
+  // just leaves it (five flights in a row here: 2.96, 2.97, 2.97, 2.06, 2.97 s).
+  EXPECT_LT(p["settling_s"].get<double>(), 3.6) << out;
+  EXPECT_LT(p["overshoot_pct"].get<double>(), 45.0) << out;
+  EXPECT_NEAR(p["final_rad"].get<double>(), 0.2, 0.03) << out;
+  const auto& y = s["yaw"];
+  ASSERT_TRUE(y.is_object()) << out;
+  EXPECT_TRUE(y["settled"].get<bool>()) << out;
+  EXPECT_NEAR(y["settling_s"].get<double>(), 3.65, 0.8) << out;
+  EXPECT_NEAR(y["overshoot_pct"].get<double>(), 13.5, 5.0) << out;
+  EXPECT_NEAR(y["final_rad"].get<double>(), 0.5, 0.01) << out;
+  ASSERT_EQ(s["pulses"].size(), 1u) << out;
+  EXPECT_LT(s["pulses"][0]["recovery_s"].get<double>(), 2.0) << out;
+}
