@@ -17,24 +17,49 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// One real-time flight through flight-sitl with `--trigger estimate --sensor-priority 60` and the
+// given mission arguments, in a run directory of its own: how it ended, what it printed, its summary.
+struct Flight {
+  fs::path dir;
+  pid_t pid = -1;
+  bool exited_ok = false;
+  std::string out;
+  nlohmann::json summary;
+};
+
+Flight fly_estimate_triggered(const std::string& tag, const std::vector<std::string>& args) {
+  Flight f;
+  f.dir = fs::temp_directory_path() / ("flight-trigger-" + tag + "-test-" + std::to_string(getpid()));
+  fs::create_directories(f.dir);
+  std::vector<std::string> argv = {FLIGHT_SITL, "--trigger", "estimate", "--sensor-priority", "60", "--quiet", "--seed", "7",
+                                   "--run-dir", f.dir.string(), "--json", (f.dir / "summary.json").string(), "--timeout", "240"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  f.pid = flight::test::spawn(argv, (f.dir / "out.txt").string());
+  if (f.pid <= 0) return f;
+  int st = 0;
+  waitpid(f.pid, &st, 0);
+  f.exited_ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  f.out = flight::test::slurp((f.dir / "out.txt").string());
+  std::ifstream j(f.dir / "summary.json");
+  f.summary = nlohmann::json::parse(j, nullptr, false);
+  return f;
+}
+
+}  // namespace
+
 TEST(EstimateTriggeredFlight, DefaultMissionInRealTimeMeetsTheFoundationTargets) {
   // The domain: flight-sitl leases a free one (10..39), as for the neighbouring flight tests.
   // (233..240 cannot be used: Fast DDS's port mapping stops at domain 232.)
-  const fs::path dir = fs::temp_directory_path() / ("flight-trigger-test-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  const pid_t pid = flight::test::spawn(
-      {FLIGHT_SITL, "--trigger", "estimate", "--sensor-priority", "60", "--quiet", "--seed", "7", "--run-dir", dir.string(), "--json", (dir / "summary.json").string(), "--timeout", "240",
-       "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml",
-       "--model", FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml",
-       "--config", FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml", "--plugin-dir", FLIGHT_PLUGIN_BUILD_DIR},
-      (dir / "out.txt").string());
-  ASSERT_GT(pid, 0);
-  int st = 0;
-  waitpid(pid, &st, 0);
-  const std::string out = flight::test::slurp((dir / "out.txt").string());
-  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
-  std::ifstream j(dir / "summary.json");
-  const auto s = nlohmann::json::parse(j, nullptr, false);
+  const Flight f = fly_estimate_triggered(
+      "quad", {"--mission", FLIGHT_SOURCE_DIR "/deploy/missions/default.yaml", "--model", FLIGHT_SOURCE_DIR "/deploy/models/quadrotor.yaml",
+               "--config", FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml", "--plugin-dir", FLIGHT_PLUGIN_BUILD_DIR});
+  ASSERT_GT(f.pid, 0);
+  const std::string& out = f.out;
+  const fs::path& dir = f.dir;
+  ASSERT_TRUE(f.exited_ok) << out;
+  const auto& s = f.summary;
   ASSERT_TRUE(s.is_object()) << out;
   EXPECT_TRUE(s["ok"].get<bool>()) << out;
   EXPECT_TRUE(s["mission_complete"].get<bool>()) << out;
@@ -83,21 +108,14 @@ TEST(EstimateTriggeredFlight, DefaultMissionInRealTimeMeetsTheFoundationTargets)
 // timer-driven flight (pitch settling in 2.0-3.0 s with 16-20 % overshoot, yaw in 3.65 s with
 // 13.5 %, where lockstep gives 1.95 s and 3.7 s), with room for a shared machine.
 TEST(EstimateTriggeredFlight, HelicopterStepFileInRealTime) {
-  const fs::path dir = fs::temp_directory_path() / ("flight-trigger-heli-test-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  const pid_t pid = flight::test::spawn(
-      {FLIGHT_SITL, "--trigger", "estimate", "--sensor-priority", "60", "--quiet", "--seed", "7", "--run-dir", dir.string(),
-       "--json", (dir / "summary.json").string(), "--timeout", "240", "--model", FLIGHT_SOURCE_DIR "/deploy/models/heli2dof.yaml",
-       "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/heli2dof_steps.yaml", "--controller",
-       FLIGHT_PLUGIN_BUILD_DIR "/heli2dof_lpf_pid.so"},
-      (dir / "out.txt").string());
-  ASSERT_GT(pid, 0);
-  int st = 0;
-  waitpid(pid, &st, 0);
-  const std::string out = flight::test::slurp((dir / "out.txt").string());
-  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
-  std::ifstream j(dir / "summary.json");
-  const auto s = nlohmann::json::parse(j, nullptr, false);
+  const Flight f = fly_estimate_triggered(
+      "heli", {"--model", FLIGHT_SOURCE_DIR "/deploy/models/heli2dof.yaml", "--mission", FLIGHT_SOURCE_DIR "/deploy/missions/heli2dof_steps.yaml",
+               "--controller", FLIGHT_PLUGIN_BUILD_DIR "/heli2dof_lpf_pid.so"});
+  ASSERT_GT(f.pid, 0);
+  const std::string& out = f.out;
+  const fs::path& dir = f.dir;
+  ASSERT_TRUE(f.exited_ok) << out;
+  const auto& s = f.summary;
   ASSERT_TRUE(s.is_object()) << out;
   EXPECT_TRUE(s["ok"].get<bool>()) << out;
   EXPECT_TRUE(s["mission_complete"].get<bool>()) << out;
