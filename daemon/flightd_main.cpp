@@ -21,6 +21,7 @@
 #include "config.hpp"
 #include "control_loop.hpp"
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
 #include "flight/msg/ControlReplyPubSubTypes.h"
@@ -42,7 +43,6 @@ static_assert(fm::ESTIMATE_VALID == kEstimateValid, "flight_core.hpp mirrors the
 namespace {
 
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 // Exit codes, so that systemd and scripts can tell a bad config from a bad plugin.
 constexpr int kExitConfig = 2;
@@ -223,6 +223,7 @@ int main(int argc, char** argv) {
 
   std::string err;
   const int dom = flight::dds::domain_id(cfg.domain_id);
+  flight::dds::stop_on_signals(g_stop);
   auto participant = flight::dds::Participant::create(dom, "flightd", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -383,8 +384,6 @@ int main(int argc, char** argv) {
     return kExitDds;
   }
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   if (cfg.autostart && heli) {
     if (cfg.mission.empty()) {
       spdlog::error("--autostart needs a step file (--mission) for a heli2dof vehicle");

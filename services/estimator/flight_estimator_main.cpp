@@ -20,6 +20,7 @@
 
 #include "flight/dds/lockstep.hpp"
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MocapPosePubSubTypes.h"
@@ -33,7 +34,6 @@ using flight::estimator::PoseFilter;
 
 namespace {
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
   std::mutex filter_m;  // IMU and mocap callbacks may run on different DDS threads
 
   std::string err;
+  flight::dds::stop_on_signals(g_stop);
   auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-estimator", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -203,8 +204,6 @@ int main(int argc, char** argv) {
     spdlog::error("{}", err);
     return 4;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   spdlog::info("{} mode, mocap timeout {} s", lockstep ? "lockstep" : "real-time", mocap_timeout_s);
   // A dead or unmatched motion-capture source must be visible in the log, not only as estimates
   // flightd refuses: say when poses stop (or never start) and when they come back.

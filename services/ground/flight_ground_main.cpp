@@ -32,6 +32,7 @@
 #include <spdlog/spdlog.h>
 
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/link/link_model.hpp"
 #include "flight/mission/mission.hpp"
@@ -44,7 +45,6 @@ namespace fm = flight::msg;
 
 namespace {
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 struct InFlight {
   uint64_t deliver_ns;
@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
   const flight::ground::GroundPattern source(pc, mission_path.empty() ? nullptr : &mission);
 
   std::string err;
+  flight::dds::stop_on_signals(g_stop);
   auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-ground", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -274,8 +275,6 @@ int main(int argc, char** argv) {
     spdlog::error("{}", err);
     return 4;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   if (relay)
     spdlog::info("{} Hz, relaying {}'s position plus {} {} {} m", rate_hz, relay_from, relay_offset[0], relay_offset[1],
                  relay_offset[2]);

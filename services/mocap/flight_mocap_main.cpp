@@ -25,6 +25,7 @@
 #include "flight/dds/lockstep.hpp"
 #include "flight/link/link_model.hpp"
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/msg/MocapPosePubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
@@ -35,7 +36,6 @@ namespace fm = flight::msg;
 
 namespace {
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 struct Pending {
   uint64_t sample_ns;
@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   }
 
   std::string err;
+  flight::dds::stop_on_signals(g_stop);
   auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-mocap", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -179,8 +180,6 @@ int main(int argc, char** argv) {
     spdlog::error("{}", err);
     return 4;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   spdlog::info("{} Hz, latency {} ms, noise {} mm / {} mrad", rate_hz, latency_s * 1e3, pos_noise * 1e3, att_noise * 1e3);
   while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   participant->close(reader);

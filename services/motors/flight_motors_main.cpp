@@ -28,6 +28,7 @@
 
 #include "flight/can/udp_bus.hpp"
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/model/vehicle_model.hpp"
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
@@ -40,7 +41,6 @@ using flight::motors::MotorDriver;
 
 namespace {
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 // calibration: [[rotor speed rad/s, raw], ...] in a YAML file.
 std::string load_calibration(const std::string& path, flight::can::EscCalibration& out) {
@@ -135,6 +135,7 @@ int main(int argc, char** argv) {
     spdlog::error("{}", err);
     return 5;
   }
+  flight::dds::stop_on_signals(g_stop);
   auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-motors", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -170,8 +171,6 @@ int main(int argc, char** argv) {
     spdlog::error("{}", err);
     return 4;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   spdlog::info("{} ESC(s) on {} as node {}, raw 8191 = {:.0f} rad/s, command timeout {:.0f} ms{}", cfg.esc_count,
                interface, node_id, cfg.calibration.max_speed(), command_timeout_s * 1e3,
                lockstep ? " of simulated time (lockstep: one RawCommand per step)" : "");

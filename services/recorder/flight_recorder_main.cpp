@@ -21,6 +21,7 @@
 #include <spdlog/spdlog.h>
 
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/rec/mcap_writer.hpp"
 #include "idl_texts.hpp"
 #include "recording_tools.hpp"
@@ -32,7 +33,6 @@ using namespace flight::recorder;
 
 namespace {
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 bool read_text(const std::string& path, std::string& out) {
   std::ifstream f(path, std::ios::binary);
@@ -83,6 +83,7 @@ bool subscribe_all(flight::dds::Participant& p, const std::vector<Stream>& strea
 // runs both on the same flight).
 int discard(const RecordArgs& a, const std::vector<Stream>& streams) {
   std::string err;
+  flight::dds::stop_on_signals(g_stop);
   auto participant = flight::dds::Participant::create(flight::dds::domain_id(a.domain), "flight-recorder", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -93,8 +94,6 @@ int discard(const RecordArgs& a, const std::vector<Stream>& streams) {
     spdlog::error("{}", err);
     return 4;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   spdlog::info("discarding {} topics (baseline: nothing is written)", streams.size());
   const auto wall0 = std::chrono::steady_clock::now();
   while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -210,6 +209,7 @@ int record(const RecordArgs& a) {
   }
 
   std::string err;
+  flight::dds::stop_on_signals(g_stop);
   auto participant = flight::dds::Participant::create(domain, "flight-recorder", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -229,8 +229,6 @@ int record(const RecordArgs& a) {
     return 4;
   }
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   std::atomic<bool> writer_done{false}, disk_failed{false};
   std::string disk_error;
   uint64_t repeats = 0;        // the writer thread's until it is joined

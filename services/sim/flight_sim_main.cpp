@@ -29,7 +29,9 @@
 // Fault injection for tests: FLIGHT_SIM_DROP_COMMAND_OF_STEP=K (lockstep) throws away the first
 // command that answers step K, as if Fast DDS had lost it, so that step K is sent again.
 // FLIGHT_SIM_DROP_RAW_COMMAND=K (lockstep, --esc-can) throws away the RawCommand answering step
-// K, as if its frame had been lost on the bus.
+// K, as if its frame had been lost on the bus. FLIGHT_SIM_STALL_FIRST_START=MARKER and
+// FLIGHT_SIM_HANG_FIRST_START=MARKER spoil the first start (the one that finds no MARKER file):
+// the first reports it as stalled, the second hangs silently before its participant.
 //
 // Exit codes: 0 done, 2 bad arguments, 4 DDS, 5 CAN bus; lockstep: 6 a step mid-flight went
 // unanswered (the message names what was missing), 7 (kExitStartStalled) the flight never got
@@ -46,11 +48,14 @@
 #include <random>
 #include <thread>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include "flight/dds/lockstep.hpp"
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/dds/wait.hpp"
 #include "flight/model/rigid_body.hpp"
@@ -73,7 +78,6 @@ namespace {
 // Lockstep: how long a step's command may take before the step is sent again.
 constexpr std::chrono::milliseconds kResendAfter{500};
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 // Lockstep through CAN: the pairing of RawCommands with steps broke.
 constexpr int kExitCanPairingBroken = 8;
@@ -242,6 +246,14 @@ int main(int argc, char** argv) {
   const auto step_ns = static_cast<int64_t>(std::llround(1e9 / step_hz));
 
   std::string err;
+  flight::dds::stop_on_signals(g_stop);
+  // Fault injection: the first start (the one that finds no MARKER file, and leaves it) hangs
+  // where its participant would be made, without a word and deaf to SIGTERM, as a process stuck
+  // inside Fast DDS's creation is. Only SIGKILL ends it.
+  if (const char* marker = std::getenv("FLIGHT_SIM_HANG_FIRST_START"); marker && !std::filesystem::exists(marker)) {
+    std::ofstream(marker) << "hung\n";
+    while (true) pause();
+  }
   auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-sim", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -286,8 +298,6 @@ int main(int argc, char** argv) {
     }
     world.push_back(std::move(sv));
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
 
   // The simulated ESCs: a receiver thread feeds them frames, the step loop asks them for the
   // rotor commands and gives them the rotor speeds to report.

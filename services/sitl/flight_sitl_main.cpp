@@ -52,6 +52,7 @@
 #include "flight/dds/lockstep.hpp"
 #include "flight/dds/wait.hpp"
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/link/link_model.hpp"
 #include "flight/mission/mission.hpp"
@@ -75,7 +76,6 @@ using namespace flight::sitl;
 namespace {
 
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 fs::path self_dir() {
   std::error_code ec;
@@ -417,6 +417,7 @@ int main(int argc, char** argv) {
   }
 
   std::string err;
+  flight::dds::stop_on_signals(g_stop);
   auto participant = flight::dds::Participant::create(domain, "flight-sitl", err);
   if (!participant) {
     std::cerr << "flight-sitl: " << err << "\n";
@@ -597,8 +598,6 @@ int main(int argc, char** argv) {
                            {"--wait-truth-readers", std::to_string(2 + (record_path.empty() ? 0 : 1) + (follow ? 1 : 0))});
   }
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   if (vehicles > 1)
     procs[0].second.insert(procs[0].second.end(), {"--vehicles", std::to_string(vehicles), "--spacing", std::to_string(spacing_m)});
   ProcessGroup recorder, group;
@@ -690,10 +689,53 @@ int main(int argc, char** argv) {
   constexpr int kMaxStarts = 3;
   int starts = 1;
   const auto wall_start = std::chrono::steady_clock::now();
+  auto start_wall = wall_start;  // of the current start
+  // flight-sim waits this long for its neighbours before it reports a stalled start itself.
+  const double sim_discovery_s = 30.0 + 5.0 * (vehicles - 1);
   const double sim_limit_s = duration_s > 0 ? duration_s : mission.duration_s() + 30.0;
   bool was_armed = false, duration_reached = false;
   double next_progress_s = 0.0;
   bool complete = false;
+  // A lockstep start that stalled is made again from nothing (new processes, new participants):
+  // nothing has been simulated before step 0 is answered, so the flight is the same one. 0, or
+  // flight-sitl's exit code if the processes cannot be started again.
+  auto start_again = [&]() -> int {
+    group.stop();
+    recorder.stop();
+    keep_logs_of_stalled_start(group, starts);
+    keep_logs_of_stalled_start(recorder, starts);
+    group.forget();
+    recorder.forget();
+    // The new processes take the old ones' participant ids, hence their ports. Started at
+    // once, a stream to this process stopped mid-flight in 3 of 8 tries (a repair request
+    // sent to the old port, we think); after every old writer has left and 2 s more (the
+    // shared-memory transport checks its ports once a second) it did not in 20.
+    flight::dds::wait_until(
+        [&] {
+          int n = truth_r->matched() + sp_r->matched() + status_r->matched() + est_r->matched();
+          for (const auto& w : followers) n += w->truth_r->matched() + w->sp_r->matched() + w->est_r->matched() + w->status_r->matched();
+          return n == 0;
+        },
+        std::chrono::seconds(5), &g_stop);
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    {
+      std::lock_guard<std::mutex> l(m);
+      truth.clear();
+      refs.clear();
+      estimates.clear();
+      have_status = false;
+      first_truth_wall = last_truth_wall = 0;
+      for (auto& w : followers) {
+        w->truth.clear();
+        w->refs.clear();
+        w->estimates.clear();
+        w->have_status = false;
+      }
+    }
+    ++starts;
+    start_wall = std::chrono::steady_clock::now();
+    return start_processes();
+  };
   while (true) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     if (g_stop.load()) {
@@ -703,47 +745,13 @@ int main(int argc, char** argv) {
     if (const Child* c = group.poll()) {
       // Fast DDS 2.9 with DDS-Security now and then leaves one pair of participants unmatched for
       // good on a loaded machine (a handshake that never completes; about one secured start in
-      // ten under full CPU load). In lockstep nothing has been simulated before step 0 is
-      // answered, so such a start is made again from nothing: new processes, new participants.
+      // ten under full CPU load); flight-sim then gives up waiting and says so.
       if (lockstep && c->name == "flight-sim" && WIFEXITED(c->status) &&
           WEXITSTATUS(c->status) == flight::dds::kExitStartStalled && starts < kMaxStarts) {
         std::printf("flight-sitl: the flight did not get going (start %d of %d); starting every process again:\n%s",
                     starts, kMaxStarts, failure_report(group, *c, 3).c_str());
         std::fflush(stdout);
-        group.stop();
-        recorder.stop();
-        keep_logs_of_stalled_start(group, starts);
-        keep_logs_of_stalled_start(recorder, starts);
-        group.forget();
-        recorder.forget();
-        // The new processes take the old ones' participant ids, hence their ports. Started at
-        // once, a stream to this process stopped mid-flight in 3 of 8 tries (a repair request
-        // sent to the old port, we think); after every old writer has left and 2 s more (the
-        // shared-memory transport checks its ports once a second) it did not in 20.
-        flight::dds::wait_until(
-            [&] {
-              int n = truth_r->matched() + sp_r->matched() + status_r->matched() + est_r->matched();
-              for (const auto& w : followers) n += w->truth_r->matched() + w->sp_r->matched() + w->est_r->matched() + w->status_r->matched();
-              return n == 0;
-            },
-            std::chrono::seconds(5), &g_stop);
-        std::this_thread::sleep_for(std::chrono::seconds(2));
-        {
-          std::lock_guard<std::mutex> l(m);
-          truth.clear();
-          refs.clear();
-          estimates.clear();
-          have_status = false;
-          first_truth_wall = last_truth_wall = 0;
-          for (auto& w : followers) {
-            w->truth.clear();
-            w->refs.clear();
-            w->estimates.clear();
-            w->have_status = false;
-          }
-        }
-        ++starts;
-        if (const int rc = start_processes(); rc != 0) return rc;
+        if (const int rc = start_again(); rc != 0) return rc;
         continue;
       }
       failure = failure_report(group, *c);
@@ -752,6 +760,27 @@ int main(int argc, char** argv) {
     if (const Child* c = recorder.poll()) {
       failure = c->name + " " + describe_exit(c->status) + "; its log ends:\n" + tail_of(c->log_path, 8);
       break;
+    }
+    // A start can also stall where no process notices: one that never gets past creating its
+    // participant cannot report anything, and flight-sim, if it is that one, never starts the
+    // wait it would give up on. Seen in a full test run: three flights with every process
+    // running and not one step simulated until the wall-clock timeout. When flight-sim should
+    // long since have either stepped or given up, the start is made again.
+    if (lockstep && starts < kMaxStarts &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count() > sim_discovery_s + 15.0) {
+      bool stepped = false;
+      {
+        std::lock_guard<std::mutex> l(m);
+        stepped = !truth.empty();
+      }
+      if (!stepped) {
+        std::printf("flight-sitl: no step simulated %.0f s after start %d of %d, and nobody said why; starting every "
+                    "process again:\n%s",
+                    sim_discovery_s + 15.0, starts, kMaxStarts, running_report(group).c_str());
+        std::fflush(stdout);
+        if (const int rc = start_again(); rc != 0) return rc;
+        continue;
+      }
     }
     double sim_t = 0.0, z = 0.0;
     int phase = -1;
@@ -805,7 +834,7 @@ int main(int argc, char** argv) {
       break;
     }
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() > timeout_s) {
-      failure = "wall-clock timeout";
+      failure = "wall-clock timeout; the processes still running:\n" + running_report(group);
       break;
     }
   }

@@ -183,7 +183,7 @@ int fly_heli(const HeliFlightOptions& o) {
       break;
     }
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() > o.timeout_s) {
-      failure = "wall-clock timeout";
+      failure = "wall-clock timeout; the processes still running:\n" + running_report(group);
       break;
     }
   }

@@ -8,9 +8,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 extern char** environ;
@@ -99,6 +101,37 @@ std::string failure_report(const ProcessGroup& group, const Child& failed, int l
   for (const Child& c : group.children()) {
     if (&c == &failed) continue;
     out += "  " + c.name + "'s log ends:\n" + tail_of(c.log_path, 3);
+  }
+  return out;
+}
+
+std::string running_report(const ProcessGroup& group, int lines) {
+  std::string out;
+  const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
+  for (const Child& c : group.children()) {
+    if (c.exited) continue;
+    const std::string proc = "/proc/" + std::to_string(c.pid);
+    std::string stat, wchan;
+    std::getline(std::ifstream(proc + "/stat"), stat);
+    std::getline(std::ifstream(proc + "/wchan"), wchan);
+    // /proc/PID/stat: "pid (comm) state ..."; utime and stime are the 12th and 13th fields
+    // after the state. comm may hold spaces, so the fields are counted from its ')'.
+    char state = '?';
+    double cpu_s = -1.0;
+    if (const auto close = stat.rfind(')'); close != std::string::npos && close + 2 < stat.size()) {
+      std::istringstream rest(stat.substr(close + 2));
+      std::string field;
+      for (int i = 0; i < 13 && rest >> field; ++i) {
+        if (i == 0) state = field[0];
+        if (i == 11) cpu_s = std::strtod(field.c_str(), nullptr) / tick;
+        if (i == 12) cpu_s += std::strtod(field.c_str(), nullptr) / tick;
+      }
+    }
+    char head[256];
+    std::snprintf(head, sizeof head, "  %s (pid %d) is still running: state %c, %.1f s of CPU, waiting in %s; ", c.name.c_str(),
+                  static_cast<int>(c.pid), state, cpu_s, wchan.empty() || wchan == "0" ? "-" : wchan.c_str());
+    const std::string tail = tail_of(c.log_path, lines);
+    out += head + (tail.empty() ? std::string("its log is empty\n") : "its log ends:\n" + tail);
   }
   return out;
 }

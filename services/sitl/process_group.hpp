@@ -34,10 +34,15 @@ class ProcessGroup {
 
 std::string describe_exit(int status);
 std::string tail_of(const std::string& path, int lines);
-// Why `failed` stopped, and how every other process's log ends: a stalled neighbour is as often
-// the cause as the process that gave up waiting for it.
 // Renames each child's log to LOG.stalled-N, so that a new start does not overwrite it.
 void keep_logs_of_stalled_start(const ProcessGroup& group, int n);
+// Why `failed` stopped, and how every other process's log ends: a stalled neighbour is as often
+// the cause as the process that gave up waiting for it.
 std::string failure_report(const ProcessGroup& group, const Child& failed, int lines = 8);
+// For a flight that stopped making progress with nobody exiting: each process still running,
+// what the kernel says it is doing (run state, CPU time, where it sleeps) and how its log ends.
+// A process that spins shows as R with its CPU time growing; one blocked on a lock as S in
+// futex_wait; one whose log is empty never got past creating its participant.
+std::string running_report(const ProcessGroup& group, int lines = 3);
 
 }  // namespace flight::sitl

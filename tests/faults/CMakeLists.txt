@@ -13,6 +13,7 @@ flight_add_test(fault_flight_core_test LABEL faults
 
 flight_add_test(fault_flightd_process_test LABEL faults
   SOURCES flightd_process_test.cpp
+  LIBS flight::dds
   TIMEOUT 120)
 
 foreach(t fault_plugin_loader_test fault_flight_core_test fault_flightd_process_test)

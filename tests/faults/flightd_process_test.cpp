@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "fault_util.hpp"
+#include "test_domain.hpp"
 
 extern char** environ;
 
@@ -36,7 +37,7 @@ const std::string kModel = std::string(FLIGHT_SOURCE_DIR) + "/deploy/models/quad
 const std::string kFaultDir = FLIGHT_FAULT_PLUGIN_DIR;
 
 // A DDS domain no other test on this machine uses at the same time.
-int test_domain() { return 90 + static_cast<int>(getpid() % 60); }
+int test_domain() { return flight::test::leased_domain(90, 149); }
 
 // One flightd process; killed (SIGKILL) if still running when the test ends.
 class Flightd {

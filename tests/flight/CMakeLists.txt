@@ -5,7 +5,7 @@ flight_add_test(sitl_flight_test LABEL integration SOURCES sitl_flight_test.cpp
 target_compile_definitions(sitl_flight_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>")
 add_dependencies(sitl_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade)
 
-flight_add_test(flightctl_test LABEL integration SOURCES flightctl_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 120
+flight_add_test(flightctl_test LABEL integration SOURCES flightctl_test.cpp LIBS flight::dds nlohmann_json::nlohmann_json TIMEOUT 120
   RUN_SERIAL)
 target_compile_definitions(flightctl_test PRIVATE FLIGHT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   FLIGHT_PLUGIN_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
@@ -21,7 +21,7 @@ add_dependencies(swap_flight_test flight-sitl flight-sim flight-mocap flight-est
 
 # Hot-swap with hostile plugins and 200 swaps in a row, against a real-time stack.
 flight_add_test(swap_faults_test LABEL faults SOURCES swap_faults_test.cpp
-  LIBS nlohmann_json::nlohmann_json TIMEOUT 600 RUN_SERIAL)
+  LIBS flight::dds nlohmann_json::nlohmann_json TIMEOUT 600 RUN_SERIAL)
 target_compile_definitions(swap_faults_test PRIVATE FLIGHT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   FLIGHT_PLUGIN_DIR="${FLIGHT_PLUGIN_BUILD_DIR}" FLIGHT_FAULT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/faults/plugins")
 add_dependencies(swap_faults_test flightctl flight-sim flight-mocap flight-estimator flightd flight-plugin-vet

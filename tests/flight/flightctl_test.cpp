@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
+#include "test_domain.hpp"
 
 namespace fs = std::filesystem;
 
@@ -31,7 +32,7 @@ class FlightctlAgainstStack : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("flightctl-test-" + std::to_string(getpid()));
     fs::create_directories(dir_);
-    setenv("FLIGHT_DOMAIN_ID", std::to_string(40 + getpid() % 50).c_str(), 1);
+    setenv("FLIGHT_DOMAIN_ID", std::to_string(flight::test::leased_domain(40, 89)).c_str(), 1);
     const std::string bin = FLIGHT_BIN_DIR, src = FLIGHT_SOURCE_DIR;
     const std::string model = src + "/deploy/models/quadrotor.yaml";
     start({bin + "/flight-sim", "--model", model}, "sim");
@@ -144,7 +145,7 @@ TEST_F(FlightctlAgainstStack, FollowThenTheGroundStationStops) {
 }
 
 TEST(Flightctl, NoDaemonIsAClearError) {
-  setenv("FLIGHT_DOMAIN_ID", std::to_string(210 + getpid() % 20).c_str(), 1);  // a range no test runs a flightd in
+  setenv("FLIGHT_DOMAIN_ID", std::to_string(flight::test::leased_domain(210, 229)).c_str(), 1);  // a domain with no flightd in it
   const std::string out = (fs::temp_directory_path() / ("flightctl-none-" + std::to_string(getpid()))).string();
   const pid_t p = spawn({FLIGHT_BIN_DIR "/flightctl", "--timeout", "1", "status"}, out);
   int st = 0;

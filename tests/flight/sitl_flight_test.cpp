@@ -1,7 +1,8 @@
 // The whole loop in lockstep, as separate processes over Fast DDS (flight-sitl starts flight-sim,
 // flight-mocap, flight-estimator and flightd): take off to 1 m, hover 10 s, a 1 m step, a square
 // of waypoints, land, with 1 mm mocap noise. Checks the foundation's figures, that the result is
-// the same on a loaded machine as on an idle one, and that a process that dies fails the flight.
+// the same on a loaded machine as on an idle one, that a start where a process hangs without a
+// word is made again, and that a process that dies fails the flight.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -101,6 +102,36 @@ TEST_F(LockstepFlight, SameResultOnALoadedMachine) {
     EXPECT_EQ(loaded.summary[phase]["samples"], idle_->summary[phase]["samples"]) << phase;
   }
   EXPECT_EQ(loaded.summary["step"]["overshoot_pct"], idle_->summary["step"]["overshoot_pct"]);
+}
+
+TEST_F(LockstepFlight, AStartThatHangsWithoutAWordIsMadeAgainAndFliesTheSame) {
+  // flight-sim's first start hangs where its participant would be made, says nothing and does
+  // not heed SIGTERM, as a process stuck inside Fast DDS's creation does. No process reports a
+  // stall, so flight-sitl must notice on its own that no step was simulated, say what each
+  // process was doing, and start them all again; the flight is then the one an undisturbed
+  // start flies.
+  const std::string marker = (fs::temp_directory_path() / ("flight-sitl-hang-" + std::to_string(getpid()))).string();
+  fs::remove(marker);
+  setenv("FLIGHT_SIM_HANG_FIRST_START", marker.c_str(), 1);
+  const FlightRun r = fly("hang", {});
+  unsetenv("FLIGHT_SIM_HANG_FIRST_START");
+  fs::remove(marker);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("no step simulated 45 s after start 1 of 3"), std::string::npos) << r.output;
+  // The report of the hung start: flight-sim asleep with an empty log, the others waiting.
+  EXPECT_NE(r.output.find("flight-sim (pid"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("is still running: state S"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("its log is empty"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("flightd (pid"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("start 2 of 3"), std::string::npos) << r.output;
+  ASSERT_TRUE(r.summary.is_object());
+  ASSERT_TRUE(idle_->summary.is_object());
+  EXPECT_TRUE(r.summary["ok"].get<bool>());
+  for (const char* phase : {"takeoff", "hover", "step", "square", "return", "land"}) {
+    EXPECT_EQ(r.summary[phase]["rms_m"], idle_->summary[phase]["rms_m"]) << phase;
+    EXPECT_EQ(r.summary[phase]["max_m"], idle_->summary[phase]["max_m"]) << phase;
+    EXPECT_EQ(r.summary[phase]["samples"], idle_->summary[phase]["samples"]) << phase;
+  }
 }
 
 TEST(LockstepFlightFaults, AProcessThatDiesFailsTheFlight) {

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
+#include "test_domain.hpp"
 
 namespace fs = std::filesystem;
 
@@ -52,7 +53,7 @@ class SwapAgainstStack : public ::testing::Test {
                                          // tests/link have them).
                                          << "failsafe:\n  estimate_timeout_s: 0.5\n  mocap_timeout_s: 0.5\n"
                                          << swap_yaml;
-    setenv("FLIGHT_DOMAIN_ID", std::to_string(90 + getpid() % 20).c_str(), 1);
+    setenv("FLIGHT_DOMAIN_ID", std::to_string(flight::test::leased_domain(90, 109)).c_str(), 1);
     const std::string bin = FLIGHT_BIN_DIR;
     start({bin + "/flight-sim", "--model", src + "/deploy/models/quadrotor.yaml"}, "sim");
     start({bin + "/flight-mocap"}, "mocap");

@@ -43,6 +43,7 @@
 #include "flight/msg/PlantTruthPubSubTypes.h"
 #include "flight/msg/SetpointPubSubTypes.h"
 #include "flight/msg/StateEstimatePubSubTypes.h"
+#include "test_domain.hpp"
 
 #ifndef FLIGHT_DDS_ECHO_PATH
 #error "FLIGHT_DDS_ECHO_PATH (path of flight-test-dds-echo) must be defined by the build"
@@ -276,7 +277,7 @@ class DdsRoundtrip : public ::testing::Test {
  protected:
   void SetUp() override {
     // One domain per test process so that tests run side by side (ctest -j) do not hear each other.
-    domain_ = 150 + static_cast<int>(getpid() % 60);
+    domain_ = flight::test::leased_domain(150, 209);
     const std::string domain_arg = std::to_string(domain_);
     char* args[] = {const_cast<char*>(FLIGHT_DDS_ECHO_PATH), const_cast<char*>(domain_arg.c_str()),
                     nullptr};

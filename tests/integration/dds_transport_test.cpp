@@ -15,6 +15,7 @@
 
 #include "child_process.hpp"
 #include "flight/dds/participant.hpp"
+#include "test_domain.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,7 +36,7 @@ bool arms_within(const fs::path& dir, int seconds) {
 TEST(DdsTransport, AnUnknownTransportIsAClearError) {
   setenv("FLIGHT_DDS_TRANSPORT", "carrier-pigeon", 1);
   std::string err;
-  auto p = flight::dds::Participant::create(110 + static_cast<int>(getpid() % 10), "flight-test", err);
+  auto p = flight::dds::Participant::create(flight::test::leased_domain(110, 119), "flight-test", err);
   unsetenv("FLIGHT_DDS_TRANSPORT");
   EXPECT_FALSE(p);
   EXPECT_NE(err.find("FLIGHT_DDS_TRANSPORT is 'carrier-pigeon'"), std::string::npos) << err;
@@ -45,7 +46,7 @@ TEST(DdsTransport, OverUdpAFlightdThatReplacesAStoppedOneHearsTheEstimator) {
   const fs::path dir = fs::temp_directory_path() / ("flight-dds-transport-" + std::to_string(getpid()));
   fs::create_directories(dir);
   setenv("FLIGHT_DDS_TRANSPORT", "udp", 1);
-  setenv("FLIGHT_DOMAIN_ID", std::to_string(110 + getpid() % 10).c_str(), 1);
+  setenv("FLIGHT_DOMAIN_ID", std::to_string(flight::test::leased_domain(110, 119)).c_str(), 1);
   std::vector<pid_t> stack;
   stack.push_back(flight::test::spawn({kBin + "flight-sim", "--model", kDeploy + "/models/quadrotor.yaml", "--step-rate",
                                        "100", "--physics-rate", "200"},

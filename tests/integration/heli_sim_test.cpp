@@ -25,6 +25,7 @@
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
+#include "test_domain.hpp"
 
 namespace fm = flight::msg;
 using flight::dds::QosKind;
@@ -39,7 +40,7 @@ struct Seen {
 };
 
 TEST(HeliSim, LockstepTrimHoldsAndPitchVoltsLiftTheNose) {
-  const int domain = 150 + static_cast<int>(getpid() % 70);
+  const int domain = flight::test::leased_domain(150, 219);
   const auto dir = std::filesystem::temp_directory_path() / ("flight-heli-sim-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const pid_t sim = flight::test::spawn(

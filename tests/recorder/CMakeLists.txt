@@ -6,7 +6,7 @@ flight_add_test(mcap_test LABEL unit
 
 flight_add_test(recorder_flight_test LABEL integration TIMEOUT 300
   SOURCES recorder_flight_test.cpp
-  LIBS flight_recorder_core nlohmann_json::nlohmann_json)
+  LIBS flight_recorder_core flight::dds nlohmann_json::nlohmann_json)
 add_dependencies(recorder_flight_test flight-recorder flight-sitl flight-sim flight-mocap flight-estimator flightd flight-fit
   flight_plugin_pid_cascade)
 

@@ -25,6 +25,7 @@
 #include "flight/rec/mcap_reader.hpp"
 #include "recording_tools.hpp"
 #include "topic_table.hpp"
+#include "test_domain.hpp"
 
 namespace fs = std::filesystem;
 using flight::rec::McapReader;
@@ -295,7 +296,7 @@ TEST(RecorderFlight, DiskFullMidFlightIsAClearErrorTheFlightGoesOnAndTheFileReco
 TEST(RecorderFlight, SigkillMidFlightThenRecoverKeepsEveryCompleteChunk) {
   const auto dir = work_dir("sigkill");
   const auto file = dir + "/cut.mcap";
-  const std::string domain = std::to_string(150 + getpid() % 50);
+  const std::string domain = std::to_string(flight::test::leased_domain(150, 199));
   setenv("FLIGHT_DOMAIN_ID", domain.c_str(), 1);
   const pid_t rec = flight::test::spawn({kBin + "flight-recorder", "record", "--out", file, "--lockstep", "--chunk-seconds", "0.25",
                                          "--domain", domain},

@@ -24,6 +24,7 @@
 #include "flight/dds/wait.hpp"
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
+#include "test_domain.hpp"
 
 namespace fs = std::filesystem;
 namespace fm = flight::msg;
@@ -74,7 +75,7 @@ class DdsSecurity : public ::testing::Test {
   static void TearDownTestSuite() { fs::remove_all(dir_); }
 
   static std::string keys() { return (dir_ / "keys").string(); }
-  static int domain() { return 120 + static_cast<int>(getpid() % 25); }
+  static int domain() { return flight::test::leased_domain(120, 144); }
 
   // flight-motors, secured, on a loopback bus for `seconds` while `publish` runs; its counters.
   nlohmann::json motors_while(const std::function<void()>& publish) {

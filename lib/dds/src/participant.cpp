@@ -2,9 +2,11 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -106,6 +108,19 @@ std::unique_ptr<Participant> Participant::create(int domain, const std::string& 
 
 Participant::~Participant() {
   if (participant_) {
+    // A reliable writer deleted with samples its readers have not acknowledged takes them with
+    // it: the recorder, a step behind the simulator when the flight ends, lost the last 0.14 s
+    // of PlantTruth that way. So each writer first waits for its live readers, all of them
+    // within one bound, so that a reader that died or hangs cannot hold up a shutdown.
+    std::vector<DataWriter*> writers;
+    if (publisher_) publisher_->get_datawriters(writers);
+    const auto deadline = std::chrono::steady_clock::now() + kDrainLimit;
+    for (DataWriter* w : writers) {
+      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) break;
+      w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(left.count() / 1000000000),
+                                                                 static_cast<uint32_t>(left.count() % 1000000000)));
+    }
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }

@@ -2,6 +2,7 @@
 // One Fast DDS participant per process and typed writers/readers on it, after the shape of Fast
 // DDS's own examples (participant -> type -> topic -> writer/reader, each checked) but with
 // factories that return an error text instead of throwing, and one owner that tears down.
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -94,7 +95,10 @@ class Participant {
   // name appears in discovery (e.g. "flightd"). Returns nullptr and fills err on failure, also
   // when FLIGHT_VEHICLE is set to something that is not a vehicle name.
   static std::unique_ptr<Participant> create(int domain, const std::string& name, std::string& err);
+  // Waits up to kDrainLimit, all writers together, for the readers to acknowledge what was
+  // written, then deletes every entity.
   ~Participant();
+  static constexpr std::chrono::milliseconds kDrainLimit{1500};
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
