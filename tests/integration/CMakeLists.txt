@@ -35,3 +35,6 @@ flight_add_test(vehicle_namespace_test LABEL integration SOURCES vehicle_namespa
 flight_add_test(discovery_server_test LABEL integration SOURCES discovery_server_test.cpp
   LIBS flight::dds flight::idl nlohmann_json::nlohmann_json TIMEOUT 240)
 add_dependencies(discovery_server_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade)
+
+# A writer's last samples reach a slow reader although its process ends right after writing them.
+flight_add_test(dds_shutdown_test LABEL integration SOURCES dds_shutdown_test.cpp LIBS flight::dds flight::idl TIMEOUT 60)

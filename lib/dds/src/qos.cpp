@@ -49,6 +49,11 @@ DataWriterQos writer_qos(QosKind k) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   apply(q, k);
   if (k == QosKind::lockstep) q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
+  // A sample a reader missed (its shared-memory port full while it was busy) is sent again when
+  // the reader answers a heartbeat. Fast DDS's default period, 3 s, made a writer at the end of
+  // its process wait up to 6 s for the last acknowledgments (~Participant); at 100 ms the repair
+  // takes a tenth of a second, for one small message per writer and period.
+  if (k != QosKind::sensor) q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
   return q;
 }
 
