@@ -696,9 +696,9 @@ int main(int argc, char** argv) {
   bool was_armed = false, duration_reached = false;
   double next_progress_s = 0.0;
   bool complete = false;
-  // A lockstep start that stalled is made again from nothing (new processes, new participants):
-  // nothing has been simulated before step 0 is answered, so the flight is the same one. 0, or
-  // flight-sitl's exit code if the processes cannot be started again.
+  // A start that stalled is made again from nothing (new processes, new participants). In
+  // lockstep nothing has been simulated before step 0 is answered, so the flight is the same
+  // one. 0, or flight-sitl's exit code if the processes cannot be started again.
   auto start_again = [&]() -> int {
     group.stop();
     recorder.stop();
@@ -765,8 +765,10 @@ int main(int argc, char** argv) {
     // participant cannot report anything, and flight-sim, if it is that one, never starts the
     // wait it would give up on. Seen in a full test run: three flights with every process
     // running and not one step simulated until the wall-clock timeout. When flight-sim should
-    // long since have either stepped or given up, the start is made again.
-    if (lockstep && starts < kMaxStarts &&
+    // long since have either stepped or given up, the start is made again. In real time too:
+    // flight-sim publishes PlantTruth from its first step on and waits for nobody, so none in
+    // 45 s means it is the one stuck, and nothing has flown yet (seen once, through CAN).
+    if (starts < kMaxStarts &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count() > sim_discovery_s + 15.0) {
       bool stepped = false;
       {

@@ -114,7 +114,7 @@ std::string running_report(const ProcessGroup& group, int lines) {
     std::string stat, wchan;
     std::getline(std::ifstream(proc + "/stat"), stat);
     std::getline(std::ifstream(proc + "/wchan"), wchan);
-    // /proc/PID/stat: "pid (comm) state ..."; utime and stime are the 12th and 13th fields
+    // /proc/PID/stat: "pid (comm) state ..."; utime and stime are the 11th and 12th fields
     // after the state. comm may hold spaces, so the fields are counted from its ')'.
     char state = '?';
     double cpu_s = -1.0;
