@@ -278,6 +278,8 @@ int main(int argc, char** argv) {
   app.add_option("--safety-distance", safety_m, "with --vehicles: the separation under which the summary reports a violation, m")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  // Everything started from here stops when this process dies, however it dies.
+  setenv(flight::dds::kStopWithParentEnv, std::to_string(getpid()).c_str(), 1);
   if (vehicles > 1) {
     if (!can_if.empty()) {
       std::cerr << "flight-sitl: --vehicles does not go with --can yet\n";
@@ -321,6 +323,7 @@ int main(int argc, char** argv) {
     fs::create_directories(h.run_dir);
     h.plot_path = plot_path.empty() ? (fs::path(h.run_dir) / "flight.svg").string() : plot_path;
     flight::dds::DomainLease lease(10, 39);
+    h.own_domain = domain < 0 && std::getenv("FLIGHT_DOMAIN_ID") == nullptr;
     h.domain = domain >= 0 ? domain : flight::dds::domain_id(lease.domain());
     if (h.domain < 0) {
       std::cerr << "flight-sitl: every DDS domain id of 10..39 is in use on this host; pass --domain\n";
@@ -354,8 +357,10 @@ int main(int argc, char** argv) {
   if (plot_path.empty()) plot_path = (fs::path(run_dir) / "flight.svg").string();
   // A domain of its own, so that two launchers (or tests) side by side never see each other:
   // FLIGHT_DOMAIN_ID if set, else the first free id of 10..39 on this host.
-  flight::dds::DomainLease lease(10, 39);
-  if (domain < 0) domain = flight::dds::domain_id(lease.domain());
+  // A stalled start may move the flight to a fresh domain, but only a domain this process chose.
+  const bool own_domain = domain < 0 && std::getenv("FLIGHT_DOMAIN_ID") == nullptr;
+  auto lease = std::make_unique<flight::dds::DomainLease>(10, 39);
+  if (domain < 0) domain = flight::dds::domain_id(lease->domain());
   if (domain < 0) {
     std::cerr << "flight-sitl: every DDS domain id of 10..39 is in use on this host; pass --domain\n";
     return 4;
@@ -441,114 +446,136 @@ int main(int argc, char** argv) {
   // Vehicle 0: this process's own namespace when alone (FLIGHT_VEHICLE, usually none), "v0" in
   // a formation.
   const std::string ns0 = vehicles > 1 ? flight::dds::formation_vehicle(0) : participant->vehicle();
-  auto truth_r = participant->reader_in<fm::PlantTruth, fm::PlantTruthPubSubType>(
-      ns0, topic::plant_truth, stream,
-      [&](const fm::PlantTruth& t) {
-        std::lock_guard<std::mutex> l(m);
-        // A step sent again (lockstep's answer to a lost sample) is counted once.
-        if (!truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= truth.back().stamp_ns) return;
-        truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]},
-                         effort_radps(t, hover_radps)});
-        crashed = crashed || t.crashed();
-        last_truth_wall = wall_ns();
-        if (!first_truth_wall) first_truth_wall = last_truth_wall;
-      },
-      err);
-  auto sp_r = participant->reader_in<fm::Setpoint, fm::SetpointPubSubType>(
-      ns0, topic::setpoint, stream,
-      [&](const fm::Setpoint& s) {
-        std::lock_guard<std::mutex> l(m);
-        if (!refs.empty() && static_cast<int64_t>(s.stamp_ns()) <= refs.back().stamp_ns) return;
-        refs.push_back({static_cast<int64_t>(s.stamp_ns()), {s.position_m()[0], s.position_m()[1], s.position_m()[2]}, s.phase()});
-      },
-      err);
   std::map<int64_t, std::array<double, 3>> estimates;  // by stamp: what flightd believed
-  auto est_r = participant->reader_in<fm::StateEstimate, fm::StateEstimatePubSubType>(
-      ns0, topic::state_estimate, stream,
-      [&](const fm::StateEstimate& e) {
-        std::lock_guard<std::mutex> l(m);
-        estimates[static_cast<int64_t>(e.stamp_ns())] = {e.position_m()[0], e.position_m()[1], e.position_m()[2]};
-      },
-      err);
-  auto status_r = participant->reader_in<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
-      ns0, topic::controller_status, QosKind::command,
-      [&](const fm::ControllerStatus& s) {
-        std::lock_guard<std::mutex> l(m);
-        status = s;
-        have_status = true;
-        if (s.swap_seq() > last_swap_seq) {
-          last_swap_seq = s.swap_seq();
-          if (s.swap_final()) swap_reports.push_back(s);
-        }
-      },
-      err);
   // Through CAN, MotorFeedback is flight-motors' account of what the ESCs said.
   uint64_t fb_count = 0;
   uint32_t fb_online_all = 0xFFFFFFFFu, fb_faults = 0, fb_last_online = 0;
   double fb_speed_sum = 0;
+  std::vector<std::unique_ptr<FollowerWatch>> followers;
+  for (int v = 1; v < vehicles; ++v) {
+    followers.push_back(std::make_unique<FollowerWatch>());
+    followers.back()->ns = flight::dds::formation_vehicle(v);
+  }
+  std::unique_ptr<flight::dds::Reader<fm::PlantTruth>> truth_r;
+  std::unique_ptr<flight::dds::Reader<fm::Setpoint>> sp_r;
+  std::unique_ptr<flight::dds::Reader<fm::StateEstimate>> est_r;
+  std::unique_ptr<flight::dds::Reader<fm::ControllerStatus>> status_r;
   std::unique_ptr<flight::dds::Reader<fm::MotorFeedback>> fb_r;
-  if (!can_if.empty()) fb_r = participant->reader<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(
-      topic::motor_feedback, QosKind::sensor,
-      [&](const fm::MotorFeedback& f) {
-        std::lock_guard<std::mutex> l(m);
-        ++fb_count;
-        fb_faults |= f.fault_flags();
-        fb_last_online = f.online_mask();
-        if (fb_count > 50) fb_online_all &= f.online_mask();  // after the ESCs have all reported once
-        for (uint32_t i = 0; i < f.count() && i < 8; ++i) fb_speed_sum += f.rotor_speed_radps()[i] / f.count();
-      },
-      err);
-  if (!truth_r || !sp_r || !status_r || !est_r || (!can_if.empty() && !fb_r)) {
+  // What this process hears of the flight, on `participant`; made again with it when a stalled
+  // start moves the flight to another domain. False (err filled) if a reader cannot be made.
+  auto open_readers = [&]() -> bool {
+    truth_r = participant->reader_in<fm::PlantTruth, fm::PlantTruthPubSubType>(
+        ns0, topic::plant_truth, stream,
+        [&](const fm::PlantTruth& t) {
+          std::lock_guard<std::mutex> l(m);
+          // A step sent again (lockstep's answer to a lost sample) is counted once.
+          if (!truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= truth.back().stamp_ns) return;
+          truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]},
+                           effort_radps(t, hover_radps)});
+          crashed = crashed || t.crashed();
+          last_truth_wall = wall_ns();
+          if (!first_truth_wall) first_truth_wall = last_truth_wall;
+        },
+        err);
+    sp_r = participant->reader_in<fm::Setpoint, fm::SetpointPubSubType>(
+        ns0, topic::setpoint, stream,
+        [&](const fm::Setpoint& s) {
+          std::lock_guard<std::mutex> l(m);
+          if (!refs.empty() && static_cast<int64_t>(s.stamp_ns()) <= refs.back().stamp_ns) return;
+          refs.push_back({static_cast<int64_t>(s.stamp_ns()), {s.position_m()[0], s.position_m()[1], s.position_m()[2]}, s.phase()});
+        },
+        err);
+    est_r = participant->reader_in<fm::StateEstimate, fm::StateEstimatePubSubType>(
+        ns0, topic::state_estimate, stream,
+        [&](const fm::StateEstimate& e) {
+          std::lock_guard<std::mutex> l(m);
+          estimates[static_cast<int64_t>(e.stamp_ns())] = {e.position_m()[0], e.position_m()[1], e.position_m()[2]};
+        },
+        err);
+    status_r = participant->reader_in<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
+        ns0, topic::controller_status, QosKind::command,
+        [&](const fm::ControllerStatus& s) {
+          std::lock_guard<std::mutex> l(m);
+          status = s;
+          have_status = true;
+          if (s.swap_seq() > last_swap_seq) {
+            last_swap_seq = s.swap_seq();
+            if (s.swap_final()) swap_reports.push_back(s);
+          }
+        },
+        err);
+    if (!can_if.empty()) fb_r = participant->reader<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(
+        topic::motor_feedback, QosKind::sensor,
+        [&](const fm::MotorFeedback& f) {
+          std::lock_guard<std::mutex> l(m);
+          ++fb_count;
+          fb_faults |= f.fault_flags();
+          fb_last_online = f.online_mask();
+          if (fb_count > 50) fb_online_all &= f.online_mask();  // after the ESCs have all reported once
+          for (uint32_t i = 0; i < f.count() && i < 8; ++i) fb_speed_sum += f.rotor_speed_radps()[i] / f.count();
+        },
+        err);
+    if (!truth_r || !sp_r || !status_r || !est_r || (!can_if.empty() && !fb_r)) return false;
+    for (auto& fw : followers) {
+      FollowerWatch& w = *fw;
+      w.truth_r = participant->reader_in<fm::PlantTruth, fm::PlantTruthPubSubType>(
+          w.ns, topic::plant_truth, stream,
+          [&m, &w, hover_radps](const fm::PlantTruth& t) {
+            std::lock_guard<std::mutex> l(m);
+            if (!w.truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= w.truth.back().stamp_ns) return;
+            w.truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]},
+                               effort_radps(t, hover_radps)});
+            w.crashed = w.crashed || t.crashed();
+          },
+          err);
+      w.sp_r = participant->reader_in<fm::Setpoint, fm::SetpointPubSubType>(
+          w.ns, topic::setpoint, stream,
+          [&m, &w](const fm::Setpoint& sp) {
+            std::lock_guard<std::mutex> l(m);
+            if (!w.refs.empty() && static_cast<int64_t>(sp.stamp_ns()) <= w.refs.back().stamp_ns) return;
+            w.refs.push_back({static_cast<int64_t>(sp.stamp_ns()), {sp.position_m()[0], sp.position_m()[1], sp.position_m()[2]}, sp.phase()});
+          },
+          err);
+      w.est_r = participant->reader_in<fm::StateEstimate, fm::StateEstimatePubSubType>(
+          w.ns, topic::state_estimate, stream,
+          [&m, &w](const fm::StateEstimate& e) {
+            std::lock_guard<std::mutex> l(m);
+            w.estimates[static_cast<int64_t>(e.stamp_ns())] = {e.position_m()[0], e.position_m()[1], e.position_m()[2]};
+          },
+          err);
+      w.status_r = participant->reader_in<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
+          w.ns, topic::controller_status, QosKind::command,
+          [&m, &w](const fm::ControllerStatus& st) {
+            std::lock_guard<std::mutex> l(m);
+            w.status = st;
+            w.have_status = true;
+          },
+          err);
+      if (!w.truth_r || !w.sp_r || !w.est_r || !w.status_r) return false;
+    }
+    return true;
+  };
+  auto close_readers = [&] {
+    participant->close(truth_r);
+    participant->close(sp_r);
+    participant->close(status_r);
+    participant->close(est_r);
+    if (fb_r) participant->close(fb_r);
+    for (auto& w : followers) {
+      participant->close(w->truth_r);
+      participant->close(w->sp_r);
+      participant->close(w->est_r);
+      participant->close(w->status_r);
+    }
+  };
+  if (!open_readers()) {
     std::cerr << "flight-sitl: " << err << "\n";
     return 4;
   }
-  std::vector<std::unique_ptr<FollowerWatch>> followers;
-  for (int v = 1; v < vehicles; ++v) {
-    auto fw = std::make_unique<FollowerWatch>();
-    FollowerWatch& w = *fw;
-    w.ns = flight::dds::formation_vehicle(v);
-    w.truth_r = participant->reader_in<fm::PlantTruth, fm::PlantTruthPubSubType>(
-        w.ns, topic::plant_truth, stream,
-        [&m, &w, hover_radps](const fm::PlantTruth& t) {
-          std::lock_guard<std::mutex> l(m);
-          if (!w.truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= w.truth.back().stamp_ns) return;
-          w.truth.push_back({static_cast<int64_t>(t.stamp_ns()), {t.position_m()[0], t.position_m()[1], t.position_m()[2]},
-                             effort_radps(t, hover_radps)});
-          w.crashed = w.crashed || t.crashed();
-        },
-        err);
-    w.sp_r = participant->reader_in<fm::Setpoint, fm::SetpointPubSubType>(
-        w.ns, topic::setpoint, stream,
-        [&m, &w](const fm::Setpoint& sp) {
-          std::lock_guard<std::mutex> l(m);
-          if (!w.refs.empty() && static_cast<int64_t>(sp.stamp_ns()) <= w.refs.back().stamp_ns) return;
-          w.refs.push_back({static_cast<int64_t>(sp.stamp_ns()), {sp.position_m()[0], sp.position_m()[1], sp.position_m()[2]}, sp.phase()});
-        },
-        err);
-    w.est_r = participant->reader_in<fm::StateEstimate, fm::StateEstimatePubSubType>(
-        w.ns, topic::state_estimate, stream,
-        [&m, &w](const fm::StateEstimate& e) {
-          std::lock_guard<std::mutex> l(m);
-          w.estimates[static_cast<int64_t>(e.stamp_ns())] = {e.position_m()[0], e.position_m()[1], e.position_m()[2]};
-        },
-        err);
-    w.status_r = participant->reader_in<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
-        w.ns, topic::controller_status, QosKind::command,
-        [&m, &w](const fm::ControllerStatus& st) {
-          std::lock_guard<std::mutex> l(m);
-          w.status = st;
-          w.have_status = true;
-        },
-        err);
-    if (!w.truth_r || !w.sp_r || !w.est_r || !w.status_r) {
-      std::cerr << "flight-sitl: " << err << "\n";
-      return 4;
-    }
-    followers.push_back(std::move(fw));
-  }
 
   const fs::path bin = self_dir();
-  const std::string seed_s = std::to_string(seed), dom_s = std::to_string(domain);
+  const std::string seed_s = std::to_string(seed);
+  std::string dom_s = std::to_string(domain);
   std::vector<std::pair<std::string, std::vector<std::string>>> procs = {
       {"flight-sim", {(bin / "flight-sim").string(), "--model", model, "--seed", seed_s, "--step-rate", std::to_string(rate),
                       "--physics-rate", std::to_string(2 * rate), "--domain", dom_s}},
@@ -700,24 +727,36 @@ int main(int argc, char** argv) {
   // lockstep nothing has been simulated before step 0 is answered, so the flight is the same
   // one. 0, or flight-sitl's exit code if the processes cannot be started again.
   auto start_again = [&]() -> int {
-    group.stop();
-    recorder.stop();
-    keep_logs_of_stalled_start(group, starts);
-    keep_logs_of_stalled_start(recorder, starts);
-    group.forget();
-    recorder.forget();
-    // The new processes take the old ones' participant ids, hence their ports. Started at
-    // once, a stream to this process stopped mid-flight in 3 of 8 tries (a repair request
-    // sent to the old port, we think); after every old writer has left and 2 s more (the
-    // shared-memory transport checks its ports once a second) it did not in 20.
-    flight::dds::wait_until(
+    end_stalled_start(
+        {&group, &recorder}, starts,
         [&] {
           int n = truth_r->matched() + sp_r->matched() + status_r->matched() + est_r->matched();
           for (const auto& w : followers) n += w->truth_r->matched() + w->sp_r->matched() + w->est_r->matched() + w->status_r->matched();
-          return n == 0;
+          return n;
         },
-        std::chrono::seconds(5), &g_stop);
-    std::this_thread::sleep_for(std::chrono::seconds(2));
+        g_stop);
+    // The new start on a domain of its own, so that nothing of the stalled one (its ports, what
+    // this process's participant knew of it) can reach into it: a start made again on the same
+    // domain once lost its truth stream to this process mid-flight. Not with a discovery
+    // server, whose port goes with the domain, nor on a domain the caller chose.
+    if (own_domain && !discovery_server) {
+      if (auto next = std::make_unique<flight::dds::DomainLease>(10, 39); next->domain() >= 0) {
+        close_readers();
+        participant.reset();
+        lease = std::move(next);
+        domain = lease->domain();
+        dom_s = std::to_string(domain);
+        setenv("FLIGHT_DOMAIN_ID", dom_s.c_str(), 1);
+        for (auto& p : procs) set_arg(p.second, "--domain", dom_s);
+        participant = flight::dds::Participant::create(domain, "flight-sitl", err);
+        if (!participant || !open_readers()) {
+          std::cerr << "flight-sitl: " << err << "\n";
+          return 4;
+        }
+      }
+    }
+    std::printf("flight-sitl: start %d of %d, on DDS domain %d\n", starts + 1, kMaxStarts, domain);
+    std::fflush(stdout);
     {
       std::lock_guard<std::mutex> l(m);
       truth.clear();
@@ -859,17 +898,7 @@ int main(int argc, char** argv) {
       if (c.exited && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) && failure.empty())
         failure = "flight-recorder " + describe_exit(c.status) + "; its log ends:\n" + tail_of(c.log_path, 8);
   }
-  participant->close(truth_r);
-  participant->close(sp_r);
-  participant->close(status_r);
-  participant->close(est_r);
-  if (fb_r) participant->close(fb_r);
-  for (auto& w : followers) {
-    participant->close(w->truth_r);
-    participant->close(w->sp_r);
-    participant->close(w->est_r);
-    participant->close(w->status_r);
-  }
+  close_readers();
   for (const auto& k : killed) std::fprintf(stderr, "flight-sitl: %s did not stop on SIGTERM and was killed\n", k.c_str());
 
   int64_t mission_t0 = 0;

@@ -1,9 +1,10 @@
 #include "heli_flight.hpp"
 
+#include <sys/wait.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,7 +15,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/dds/domain_lease.hpp"
+#include "flight/dds/lockstep.hpp"
 #include "flight/dds/participant.hpp"
+#include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/mission/attitude_steps.hpp"
 #include "flight/msg/ControllerStatusPubSubTypes.h"
@@ -32,7 +36,6 @@ namespace flight::sitl {
 namespace {
 
 std::atomic<bool> g_heli_stop{false};
-void on_heli_signal(int) { g_heli_stop = true; }
 
 struct TruthAttitude {
   int64_t stamp_ns;
@@ -48,6 +51,12 @@ TruthAttitude attitude_of(const fm::PlantTruth& t) {
   return {static_cast<int64_t>(t.stamp_ns()), pitch, yaw};
 }
 
+// Points a process's --domain at `domain`.
+void set_domain(std::vector<std::string>& args, int domain) {
+  for (size_t i = 0; i + 1 < args.size(); ++i)
+    if (args[i] == "--domain") args[i + 1] = std::to_string(domain);
+}
+
 }  // namespace
 
 int fly_heli(const HeliFlightOptions& o) {
@@ -57,6 +66,7 @@ int fly_heli(const HeliFlightOptions& o) {
     return 2;
   }
   std::string err;
+  dds::stop_on_signals(g_heli_stop);
   auto participant = dds::Participant::create(o.domain, "flight-sitl", err);
   if (!participant) {
     std::cerr << "flight-sitl: " << err << "\n";
@@ -74,50 +84,65 @@ int fly_heli(const HeliFlightOptions& o) {
   auto wall_ns = [] {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
   };
-  auto truth_r = participant->reader<fm::PlantTruth, fm::PlantTruthPubSubType>(
-      topic::plant_truth, stream,
-      [&](const fm::PlantTruth& t) {
-        std::lock_guard<std::mutex> l(m);
-        if (!truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= truth.back().stamp_ns) return;  // a step sent again
-        truth.push_back(attitude_of(t));
-        last_truth_wall = wall_ns();
-        if (!first_truth_wall) first_truth_wall = last_truth_wall;
-      },
-      err);
-  // The step file's time 0 is the cycle flightd started it in: its first Setpoint with a phase.
-  auto sp_r = participant->reader<fm::Setpoint, fm::SetpointPubSubType>(
-      topic::setpoint, stream,
-      [&](const fm::Setpoint& s) {
-        std::lock_guard<std::mutex> l(m);
-        if (s.phase() >= 0 && (mission_t0 < 0 || static_cast<int64_t>(s.stamp_ns()) < mission_t0))
-          mission_t0 = static_cast<int64_t>(s.stamp_ns());
-      },
-      err);
-  auto status_r = participant->reader<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
-      topic::controller_status, QosKind::command,
-      [&](const fm::ControllerStatus& s) {
-        std::lock_guard<std::mutex> l(m);
-        status = s;
-        have_status = true;
-      },
-      err);
-  if (!truth_r || !sp_r || !status_r) {
+  std::unique_ptr<dds::Reader<fm::PlantTruth>> truth_r;
+  std::unique_ptr<dds::Reader<fm::Setpoint>> sp_r;
+  std::unique_ptr<dds::Reader<fm::ControllerStatus>> status_r;
+  // What this process hears of the flight; made again with the participant when a stalled start
+  // moves the flight to another domain.
+  auto open_readers = [&]() -> bool {
+    truth_r = participant->reader<fm::PlantTruth, fm::PlantTruthPubSubType>(
+        topic::plant_truth, stream,
+        [&](const fm::PlantTruth& t) {
+          std::lock_guard<std::mutex> l(m);
+          if (!truth.empty() && static_cast<int64_t>(t.stamp_ns()) <= truth.back().stamp_ns) return;  // a step sent again
+          truth.push_back(attitude_of(t));
+          last_truth_wall = wall_ns();
+          if (!first_truth_wall) first_truth_wall = last_truth_wall;
+        },
+        err);
+    // The step file's time 0 is the cycle flightd started it in: its first Setpoint with a phase.
+    sp_r = participant->reader<fm::Setpoint, fm::SetpointPubSubType>(
+        topic::setpoint, stream,
+        [&](const fm::Setpoint& s) {
+          std::lock_guard<std::mutex> l(m);
+          if (s.phase() >= 0 && (mission_t0 < 0 || static_cast<int64_t>(s.stamp_ns()) < mission_t0))
+            mission_t0 = static_cast<int64_t>(s.stamp_ns());
+        },
+        err);
+    status_r = participant->reader<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
+        topic::controller_status, QosKind::command,
+        [&](const fm::ControllerStatus& s) {
+          std::lock_guard<std::mutex> l(m);
+          status = s;
+          have_status = true;
+        },
+        err);
+    return truth_r && sp_r && status_r;
+  };
+  auto close_readers = [&] {
+    participant->close(truth_r);
+    participant->close(sp_r);
+    participant->close(status_r);
+  };
+  if (!open_readers()) {
     std::cerr << "flight-sitl: " << err << "\n";
     return 4;
   }
 
   const fs::path bin(o.bin_dir);
-  const std::string seed_s = std::to_string(o.seed), dom_s = std::to_string(o.domain);
+  const std::string seed_s = std::to_string(o.seed);
+  int domain = o.domain;
+  std::unique_ptr<dds::DomainLease> lease;  // of a domain a stalled start moved to
   std::vector<std::pair<std::string, std::vector<std::string>>> procs = {
       {"flight-sim", {(bin / "flight-sim").string(), "--plant", "heli2dof", "--model", o.model, "--disturbance", o.steps_path,
                       "--seed", seed_s, "--step-rate", std::to_string(o.rate), "--physics-rate", std::to_string(4 * o.rate),
-                      "--domain", dom_s}},
+                      "--domain", std::to_string(domain)}},
       {"flight-mocap", {(bin / "flight-mocap").string(), "--seed", std::to_string(o.seed + 1000), "--position-noise",
-                        std::to_string(o.mocap_noise), "--latency", std::to_string(o.mocap_latency), "--domain", dom_s}},
-      {"flight-estimator", {(bin / "flight-estimator").string(), "--domain", dom_s}},
+                        std::to_string(o.mocap_noise), "--latency", std::to_string(o.mocap_latency), "--domain", std::to_string(domain)}},
+      {"flight-estimator", {(bin / "flight-estimator").string(), "--domain", std::to_string(domain)}},
       {"flightd", {(bin / "flightd").string(), "--config", o.config, "--model", o.model, "--controller", o.controller,
                    "--plugin-dir", o.plugin_dir, "--mission", o.steps_path, "--autostart", "--rate", std::to_string(o.rate),
-                   "--domain", dom_s}},
+                   "--domain", std::to_string(domain)}},
   };
   if (!o.params.empty()) procs[3].second.insert(procs[3].second.end(), {"--params", o.params});
   if (!o.trigger.empty()) procs[3].second.insert(procs[3].second.end(), {"--trigger", o.trigger});
@@ -127,15 +152,17 @@ int fly_heli(const HeliFlightOptions& o) {
     for (auto& p : procs) p.second.push_back("--lockstep");
     procs[0].second.insert(procs[0].second.end(), {"--wait-truth-readers", "2"});  // mocap and us
   }
-  std::signal(SIGINT, on_heli_signal);
-  std::signal(SIGTERM, on_heli_signal);
   ProcessGroup group;
-  for (const auto& [name, args] : procs) {
-    if (auto e = group.spawn(name, args, (fs::path(o.run_dir) / (name + ".log")).string()); !e.empty()) {
-      std::cerr << "flight-sitl: " << e << "\n";
-      return 3;
+  auto start_processes = [&]() -> int {
+    for (const auto& [name, args] : procs) {
+      if (auto e = group.spawn(name, args, (fs::path(o.run_dir) / (name + ".log")).string()); !e.empty()) {
+        std::cerr << "flight-sitl: " << e << "\n";
+        return 3;
+      }
     }
-  }
+    return 0;
+  };
+  if (const int rc = start_processes(); rc != 0) return rc;
   std::printf("flight-sitl: 2-DOF helicopter, step file '%s' (%.0f s) with %s, %s, seed %llu, DDS domain %d, logs in %s\n",
               steps.name().c_str(), steps.duration_s(), o.controller.c_str(), o.lockstep ? "lockstep" : "real time",
               static_cast<unsigned long long>(o.seed), o.domain, o.run_dir.c_str());
@@ -145,6 +172,46 @@ int fly_heli(const HeliFlightOptions& o) {
   bool complete = false, was_armed = false;
   double next_progress_s = 0.0;
   const auto wall_start = std::chrono::steady_clock::now();
+  // A start that stalls is made again from nothing, as the multirotor's flights do
+  // (flight_sitl_main.cpp): when flight-sim says so, or when no step was simulated 45 s after
+  // the start (its 30 s wait for its neighbours and 15 s more) and nobody said why.
+  constexpr int kMaxStarts = 3;
+  constexpr double kSilentStallS = 45.0;
+  int starts = 1;
+  auto start_wall = wall_start;
+  auto start_again = [&]() -> int {
+    end_stalled_start({&group}, starts, [&] { return truth_r->matched() + sp_r->matched() + status_r->matched(); }, g_heli_stop);
+    // On a domain of its own, with this process's participant made anew, as flight_sitl_main.cpp
+    // does: restarted on the same domain, the new start's streams reached this process
+    // incompletely (200 truth samples and every event missing from one).
+    if (o.own_domain) {
+      if (auto next = std::make_unique<dds::DomainLease>(10, 39); next->domain() >= 0) {
+        close_readers();
+        participant.reset();
+        lease = std::move(next);
+        domain = lease->domain();
+        setenv("FLIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+        for (auto& p : procs) set_domain(p.second, domain);
+        participant = dds::Participant::create(domain, "flight-sitl", err);
+        if (!participant || !open_readers()) {
+          std::cerr << "flight-sitl: " << err << "\n";
+          return 4;
+        }
+      }
+    }
+    std::printf("flight-sitl: start %d of %d, on DDS domain %d\n", starts + 1, kMaxStarts, domain);
+    std::fflush(stdout);
+    {
+      std::lock_guard<std::mutex> l(m);
+      truth.clear();
+      mission_t0 = -1;
+      have_status = false;
+      first_truth_wall = last_truth_wall = 0;
+    }
+    ++starts;
+    start_wall = std::chrono::steady_clock::now();
+    return start_processes();
+  };
   while (true) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     if (g_heli_stop.load()) {
@@ -152,8 +219,30 @@ int fly_heli(const HeliFlightOptions& o) {
       break;
     }
     if (const Child* c = group.poll()) {
+      if (o.lockstep && c->name == "flight-sim" && WIFEXITED(c->status) && WEXITSTATUS(c->status) == dds::kExitStartStalled &&
+          starts < kMaxStarts) {
+        std::printf("flight-sitl: the flight did not get going (start %d of %d); starting every process again:\n%s", starts,
+                    kMaxStarts, failure_report(group, *c, 3).c_str());
+        std::fflush(stdout);
+        if (const int rc = start_again(); rc != 0) return rc;
+        continue;
+      }
       failure = failure_report(group, *c);
       break;
+    }
+    bool stepped = false;
+    {
+      std::lock_guard<std::mutex> l(m);
+      stepped = !truth.empty();
+    }
+    if (!stepped && starts < kMaxStarts &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count() > kSilentStallS) {
+      std::printf("flight-sitl: no step simulated %.0f s after start %d of %d, and nobody said why; starting every process "
+                  "again:\n%s",
+                  kSilentStallS, starts, kMaxStarts, running_report(group).c_str());
+      std::fflush(stdout);
+      if (const int rc = start_again(); rc != 0) return rc;
+      continue;
     }
     double sim_t = 0.0, pitch = 0.0, yaw = 0.0;
     {

@@ -17,6 +17,9 @@ struct HeliFlightOptions {
   bool lockstep = false, quiet = false;
   uint64_t seed = 1;
   int domain = 0;
+  // The domain came from flight-sitl's lease, not from the caller: a stalled start may move the
+  // flight to another one.
+  bool own_domain = false;
   double rate = 500, mocap_noise = 0.001, mocap_latency = 0.005, timeout_s = 600;
 };
 

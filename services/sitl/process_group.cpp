@@ -15,6 +15,8 @@
 #include <sstream>
 #include <thread>
 
+#include "flight/dds/wait.hpp"
+
 extern char** environ;
 
 namespace flight::sitl {
@@ -94,6 +96,17 @@ std::string tail_of(const std::string& path, int lines) {
 
 void keep_logs_of_stalled_start(const ProcessGroup& group, int n) {
   for (const Child& c : group.children()) std::rename(c.log_path.c_str(), (c.log_path + ".stalled-" + std::to_string(n)).c_str());
+}
+
+void end_stalled_start(std::initializer_list<ProcessGroup*> groups, int n, const std::function<int()>& matched,
+                       const std::atomic<bool>& stop) {
+  for (ProcessGroup* g : groups) g->stop();
+  for (ProcessGroup* g : groups) {
+    keep_logs_of_stalled_start(*g, n);
+    g->forget();
+  }
+  flight::dds::wait_until([&] { return matched() == 0; }, std::chrono::seconds(5), &stop);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
 }
 
 std::string failure_report(const ProcessGroup& group, const Child& failed, int lines) {

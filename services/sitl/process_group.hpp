@@ -1,6 +1,9 @@
 #pragma once
 // The processes of one simulated vehicle: started with posix_spawn (each with its output in a
 // log file), watched, and stopped together: SIGTERM, then SIGKILL after a grace period.
+#include <atomic>
+#include <functional>
+#include <initializer_list>
 #include <string>
 #include <sys/types.h>
 #include <vector>
@@ -36,6 +39,15 @@ std::string describe_exit(int status);
 std::string tail_of(const std::string& path, int lines);
 // Renames each child's log to LOG.stalled-N, so that a new start does not overwrite it.
 void keep_logs_of_stalled_start(const ProcessGroup& group, int n);
+// Ends start n of a flight that stalled, so that it can be made again from nothing: stops every
+// group, keeps their logs (LOG.stalled-n), empties the groups, then waits until `matched` (the
+// launcher's own readers' matches) is 0, at most 5 s, and 2 s more. The new processes take the
+// old ones' participant ids, hence their ports: started at once, a stream to the launcher
+// stopped mid-flight in 3 of 8 tries (a repair request sent to the old port, we think); after
+// every old writer had left and 2 s more (the shared-memory transport checks its ports once a
+// second) it did not in 20.
+void end_stalled_start(std::initializer_list<ProcessGroup*> groups, int n, const std::function<int()>& matched,
+                       const std::atomic<bool>& stop);
 // Why `failed` stopped, and how every other process's log ends: a stalled neighbour is as often
 // the cause as the process that gave up waiting for it.
 std::string failure_report(const ProcessGroup& group, const Child& failed, int lines = 8);

@@ -47,21 +47,12 @@ FlightRun fly(const std::string& tag, const std::vector<std::string>& extra) {
   return r;
 }
 
-// Lockstep makes the figures independent of the machine's load, but not the start: on a heavily
-// loaded host Fast DDS discovery has been seen to take longer than flight-sim's 30 s wait. A
-// flight that never started (not one step simulated) is flown once more; one that started is
-// judged as it flew.
-FlightRun fly_steps() {
-  const std::vector<std::string> args = {"--mission", FLIGHT_SOURCE_DIR "/deploy/missions/heli2dof_steps.yaml", "--controller",
-                                         FLIGHT_PLUGIN_BUILD_DIR "/heli2dof_lpf_pid.so"};
-  FlightRun r = fly("steps", args);
-  const bool never_started = r.summary.is_object() && r.summary.value("sim_s", 0.0) == 0.0;
-  if (r.exit_code != 0 && never_started) {
-    std::printf("the flight never started (%s); flying again\n", r.summary.value("failure", std::string()).c_str());
-    r = fly("steps-again", args);
-  }
-  return r;
-}
+const std::vector<std::string> kStepFlight = {"--mission", FLIGHT_SOURCE_DIR "/deploy/missions/heli2dof_steps.yaml",
+                                              "--controller", FLIGHT_PLUGIN_BUILD_DIR "/heli2dof_lpf_pid.so"};
+
+// A start that never gets going (on a heavily loaded host Fast DDS discovery has been seen to
+// take longer than flight-sim's 30 s wait) is made again by flight-sitl itself.
+FlightRun fly_steps() { return fly("steps", kStepFlight); }
 
 class HeliFlight : public ::testing::Test {
  protected:
@@ -121,6 +112,29 @@ TEST_F(HeliFlight, StepFileThroughEveryProcessCloseToTheInProcessLoop) {
   EXPECT_GT(pulses[0]["peak_rad"].get<double>(), 1e-3);   // it did push (in process: 16 mrad)
   EXPECT_LT(pulses[0]["peak_rad"].get<double>(), 0.05);
   EXPECT_LT(pulses[0]["recovery_s"].get<double>(), 2.0);  // back within 2 % before the yaw step
+}
+
+TEST_F(HeliFlight, AStartThatHangsWithoutAWordIsMadeAgainAndFliesTheSame) {
+  // As for the multirotor (sitl_flight_test.cpp): flight-sim's first start hangs silently, deaf
+  // to SIGTERM; flight-sitl notices that no step was simulated, reports, and starts again.
+  const std::string marker = (fs::temp_directory_path() / ("flight-heli-hang-" + std::to_string(getpid()))).string();
+  fs::remove(marker);
+  setenv("FLIGHT_SIM_HANG_FIRST_START", marker.c_str(), 1);
+  const FlightRun r = fly("hang", kStepFlight);
+  unsetenv("FLIGHT_SIM_HANG_FIRST_START");
+  fs::remove(marker);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("no step simulated 45 s after start 1 of 3"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("flight-sim (pid"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("its log is empty"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(r.dir / "flight-sim.log.stalled-1"));
+  EXPECT_NE(r.output.find("flight-sitl: start 2 of 3, on DDS domain "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("after start 2 of 3"), std::string::npos) << r.output;
+  ASSERT_EQ(run_->exit_code, 0) << run_->output;
+  for (const char* axis : {"pitch", "yaw"})
+    for (const char* figure : {"overshoot_pct", "settling_s", "final_rad", "iae"})
+      EXPECT_EQ(r.summary[axis][figure], run_->summary[axis][figure]) << axis << " " << figure;
+  EXPECT_EQ(r.summary["truth_samples"], run_->summary["truth_samples"]);
 }
 
 TEST(HeliFlightRefusal, QuadrotorPluginOnTheHeliModelFailsWithAClearMessage) {

@@ -9,6 +9,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -123,7 +124,9 @@ TEST_F(LockstepFlight, AStartThatHangsWithoutAWordIsMadeAgainAndFliesTheSame) {
   EXPECT_NE(r.output.find("is still running: state S"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("its log is empty"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("flightd (pid"), std::string::npos) << r.output;
-  EXPECT_EQ(r.output.find("start 2 of 3"), std::string::npos) << r.output;
+  // Once: the new start, on a domain of its own, got going.
+  EXPECT_NE(r.output.find("flight-sitl: start 2 of 3, on DDS domain "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("after start 2 of 3"), std::string::npos) << r.output;
   ASSERT_TRUE(r.summary.is_object());
   ASSERT_TRUE(idle_->summary.is_object());
   EXPECT_TRUE(r.summary["ok"].get<bool>());
@@ -132,6 +135,57 @@ TEST_F(LockstepFlight, AStartThatHangsWithoutAWordIsMadeAgainAndFliesTheSame) {
     EXPECT_EQ(r.summary[phase]["max_m"], idle_->summary[phase]["max_m"]) << phase;
     EXPECT_EQ(r.summary[phase]["samples"], idle_->summary[phase]["samples"]) << phase;
   }
+}
+
+// The processes whose parent is `parent`, from /proc: "pid (comm) state ppid ...".
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string stat = slurp((e.path() / "stat").string());
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    char state = 0;
+    int ppid = 0;
+    if (std::sscanf(stat.c_str() + close + 1, " %c %d", &state, &ppid) == 2 && ppid == parent) out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+// Running, not a zombie or gone.
+bool running(pid_t pid) {
+  const std::string stat = slurp("/proc/" + std::to_string(pid) + "/stat");
+  const auto close = stat.rfind(')');
+  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z' && stat[close + 2] != 'X';
+}
+
+TEST(LockstepFlightFaults, ALauncherKilledMidFlightLeavesNothingRunning) {
+  // SIGKILL gives flight-sitl no chance to stop what it started (a test's timeout does this).
+  // Its processes must end anyway: each gets SIGTERM when its parent dies.
+  const fs::path dir = fs::temp_directory_path() / ("flight-sitl-test-" + std::to_string(getpid()) + "-orphans");
+  fs::create_directories(dir);
+  const pid_t sitl = spawn({FLIGHT_SITL, "--lockstep", "--quiet", "--run-dir", dir.string(), "--timeout", "300"},
+                           (dir / "out.txt").string());
+  ASSERT_GT(sitl, 0);
+  std::vector<pid_t> kids;
+  for (int i = 0; i < 200 && kids.size() < 4; ++i) {
+    usleep(50 * 1000);
+    kids = children_of(sitl);
+  }
+  ASSERT_EQ(kids.size(), 4u) << "flight-sim, flight-mocap, flight-estimator, flightd";
+  // Flying, so that the processes are past their start.
+  for (int i = 0; i < 300 && slurp((dir / "flightd.log").string()).find("armed") == std::string::npos; ++i) usleep(100 * 1000);
+  kill(sitl, SIGKILL);
+  int st = 0;
+  waitpid(sitl, &st, 0);
+  std::vector<pid_t> left = kids;
+  for (int i = 0; i < 100 && !left.empty(); ++i) {
+    usleep(100 * 1000);
+    std::erase_if(left, [](pid_t p) { return !running(p); });
+  }
+  for (pid_t p : left) kill(p, SIGKILL);  // not to leave them to the next test
+  EXPECT_TRUE(left.empty()) << left.size() << " of flight-sitl's 4 processes still running 10 s after it was killed";
 }
 
 TEST(LockstepFlightFaults, AProcessThatDiesFailsTheFlight) {

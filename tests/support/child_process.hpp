@@ -5,8 +5,10 @@
 #include <spawn.h>
 #include <sys/types.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <thread>
 #include <iterator>
@@ -17,8 +19,11 @@ extern char** environ;
 
 namespace flight::test {
 
-// Returns the child's pid, or -1 when it could not be started.
+// Returns the child's pid, or -1 when it could not be started. A project program started so
+// stops when the test process dies (FLIGHT_STOP_WITH_PARENT, flight/dds/stop_signals.hpp): a test
+// that crashes or is killed at its timeout leaves nothing running.
 inline pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
+  setenv("FLIGHT_STOP_WITH_PARENT", std::to_string(getpid()).c_str(), 1);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
