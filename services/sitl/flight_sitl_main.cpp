@@ -735,25 +735,15 @@ int main(int argc, char** argv) {
           return n;
         },
         g_stop);
-    // The new start on a domain of its own, so that nothing of the stalled one (its ports, what
-    // this process's participant knew of it) can reach into it: a start made again on the same
-    // domain once lost its truth stream to this process mid-flight. Not with a discovery
-    // server, whose port goes with the domain, nor on a domain the caller chose.
+    // On a domain of its own (a start made again on the same domain once lost its truth stream
+    // to this process mid-flight); not with a discovery server, whose port goes with the
+    // domain, nor on a domain the caller chose.
     if (own_domain && !discovery_server) {
-      if (auto next = std::make_unique<flight::dds::DomainLease>(10, 39); next->domain() >= 0) {
-        close_readers();
-        participant.reset();
-        lease = std::move(next);
-        domain = lease->domain();
-        dom_s = std::to_string(domain);
-        setenv("FLIGHT_DOMAIN_ID", dom_s.c_str(), 1);
-        for (auto& p : procs) set_arg(p.second, "--domain", dom_s);
-        participant = flight::dds::Participant::create(domain, "flight-sitl", err);
-        if (!participant || !open_readers()) {
-          std::cerr << "flight-sitl: " << err << "\n";
-          return 4;
-        }
+      if (!move_to_fresh_domain(participant, "flight-sitl", lease, domain, procs, close_readers, open_readers, err)) {
+        std::cerr << "flight-sitl: " << err << "\n";
+        return 4;
       }
+      dom_s = std::to_string(domain);
     }
     std::printf("flight-sitl: start %d of %d, on DDS domain %d\n", starts + 1, kMaxStarts, domain);
     std::fflush(stdout);

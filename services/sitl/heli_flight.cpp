@@ -51,12 +51,6 @@ TruthAttitude attitude_of(const fm::PlantTruth& t) {
   return {static_cast<int64_t>(t.stamp_ns()), pitch, yaw};
 }
 
-// Points a process's --domain at `domain`.
-void set_domain(std::vector<std::string>& args, int domain) {
-  for (size_t i = 0; i + 1 < args.size(); ++i)
-    if (args[i] == "--domain") args[i + 1] = std::to_string(domain);
-}
-
 }  // namespace
 
 int fly_heli(const HeliFlightOptions& o) {
@@ -181,23 +175,11 @@ int fly_heli(const HeliFlightOptions& o) {
   auto start_wall = wall_start;
   auto start_again = [&]() -> int {
     end_stalled_start({&group}, starts, [&] { return truth_r->matched() + sp_r->matched() + status_r->matched(); }, g_heli_stop);
-    // On a domain of its own, with this process's participant made anew, as flight_sitl_main.cpp
-    // does: restarted on the same domain, the new start's streams reached this process
-    // incompletely (200 truth samples and every event missing from one).
-    if (o.own_domain) {
-      if (auto next = std::make_unique<dds::DomainLease>(10, 39); next->domain() >= 0) {
-        close_readers();
-        participant.reset();
-        lease = std::move(next);
-        domain = lease->domain();
-        setenv("FLIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-        for (auto& p : procs) set_domain(p.second, domain);
-        participant = dds::Participant::create(domain, "flight-sitl", err);
-        if (!participant || !open_readers()) {
-          std::cerr << "flight-sitl: " << err << "\n";
-          return 4;
-        }
-      }
+    // On a domain of its own: restarted on the same domain, the new start's streams reached
+    // this process incompletely (200 truth samples and every event missing from one).
+    if (o.own_domain && !move_to_fresh_domain(participant, "flight-sitl", lease, domain, procs, close_readers, open_readers, err)) {
+      std::cerr << "flight-sitl: " << err << "\n";
+      return 4;
     }
     std::printf("flight-sitl: start %d of %d, on DDS domain %d\n", starts + 1, kMaxStarts, domain);
     std::fflush(stdout);

@@ -109,6 +109,25 @@ void end_stalled_start(std::initializer_list<ProcessGroup*> groups, int n, const
   std::this_thread::sleep_for(std::chrono::seconds(2));
 }
 
+bool move_to_fresh_domain(std::unique_ptr<dds::Participant>& participant, const std::string& name,
+                          std::unique_ptr<dds::DomainLease>& lease, int& domain, ProcessList& procs,
+                          const std::function<void()>& close_readers, const std::function<bool()>& open_readers,
+                          std::string& err) {
+  auto next = std::make_unique<dds::DomainLease>(10, 39);
+  if (next->domain() < 0) return true;
+  close_readers();
+  participant.reset();
+  lease = std::move(next);
+  domain = lease->domain();
+  const std::string d = std::to_string(domain);
+  setenv("FLIGHT_DOMAIN_ID", d.c_str(), 1);
+  for (auto& [proc, args] : procs)
+    for (size_t i = 0; i + 1 < args.size(); ++i)
+      if (args[i] == "--domain") args[i + 1] = d;
+  participant = dds::Participant::create(domain, name, err);
+  return participant && open_readers();
+}
+
 std::string failure_report(const ProcessGroup& group, const Child& failed, int lines) {
   std::string out = failed.name + " " + describe_exit(failed.status) + "; its log ends:\n" + tail_of(failed.log_path, lines);
   for (const Child& c : group.children()) {

@@ -4,9 +4,14 @@
 #include <atomic>
 #include <functional>
 #include <initializer_list>
+#include <memory>
 #include <string>
 #include <sys/types.h>
+#include <utility>
 #include <vector>
+
+#include "flight/dds/domain_lease.hpp"
+#include "flight/dds/participant.hpp"
 
 namespace flight::sitl {
 
@@ -51,6 +56,17 @@ void end_stalled_start(std::initializer_list<ProcessGroup*> groups, int n, const
 // Why `failed` stopped, and how every other process's log ends: a stalled neighbour is as often
 // the cause as the process that gave up waiting for it.
 std::string failure_report(const ProcessGroup& group, const Child& failed, int lines = 8);
+// For a new start on a domain of its own, so that nothing of a stalled start (its ports, what the
+// launcher's participant knew of it) can reach into it: restarted on the same domain, a new
+// start's streams reached flight-sitl incompletely. Takes the next free lease of 10..39, closes
+// the launcher's readers, makes its participant `name` anew there and opens the readers on it,
+// points every process's --domain and FLIGHT_DOMAIN_ID at it. With no free domain nothing
+// changes. False (err filled) if the new participant or a reader cannot be made.
+using ProcessList = std::vector<std::pair<std::string, std::vector<std::string>>>;
+bool move_to_fresh_domain(std::unique_ptr<dds::Participant>& participant, const std::string& name,
+                          std::unique_ptr<dds::DomainLease>& lease, int& domain, ProcessList& procs,
+                          const std::function<void()>& close_readers, const std::function<bool()>& open_readers,
+                          std::string& err);
 // For a flight that stopped making progress with nobody exiting: each process still running,
 // what the kernel says it is doing (run state, CPU time, where it sleeps) and how its log ends.
 // A process that spins shows as R with its CPU time growing; one blocked on a lock as S in
