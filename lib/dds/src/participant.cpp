@@ -108,6 +108,11 @@ std::unique_ptr<Participant> Participant::create(int domain, const std::string& 
 
 Participant::~Participant() {
   if (participant_) {
+    // The readers go first. A process's Reader objects (the listeners) usually die before its
+    // participant does, and whatever arrives in the meantime would be handed to a freed
+    // listener: with the wait below, flight-sim crashed that way on a command that flightd kept
+    // sending again.
+    if (subscriber_) subscriber_->delete_contained_entities();
     // A reliable writer deleted with samples its readers have not acknowledged takes them with
     // it: the recorder, a step behind the simulator when the flight ends, lost the last 0.14 s
     // of PlantTruth that way. So each writer first waits for its live readers, all of them
