@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "safety_envelope.hpp"
 #include "setpoint_loss.hpp"
 
 namespace flight::daemon {
@@ -48,6 +49,9 @@ struct DaemonConfig {
   double swap_max_error_growth_m = 0.5;
   double swap_step_budget = 0.25;      // step() may take this share of the loop period
   double swap_vet_timeout_s = 5.0;     // wall time for the out-of-process vetting
+
+  SafetyEnvelope envelope;             // geofence, tilt, speed, output limits (safety_envelope.hpp)
+  Watchdog watchdog;                   // the active controller's timing, real time only
 };
 
 // Reads the file. Returns an empty string on success, otherwise a message naming the key.

@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "flight/rt/rt_thread.hpp"
+#include "plugin_guard.hpp"
 #include "plugin_loader.hpp"
 
 namespace flight::daemon {
@@ -23,6 +24,9 @@ CoreConfig core_config(const DaemonConfig& c) {
   k.setpoint_land_after_s = c.setpoint_land_after_s;
   k.setpoint_loss = c.setpoint_loss;
   k.follow_after_mission = c.follow_after_mission;
+  k.envelope = c.envelope;
+  k.watchdog = c.watchdog;
+  k.watchdog_on = c.time_mode == TimeMode::realtime;
   return k;
 }
 
@@ -50,6 +54,7 @@ ControlLoop::ControlLoop(const DaemonConfig& cfg, const model::VehicleModel& veh
   sem_init(&estimate_ready_, 0, 0);
   sem_init(&outbox_ready_, 0, 0);
   core_.set_plugin(plugin_.get());
+  core_.set_step_clock(&rt::monotonic_ns);
   // A status asked for before the first cycle names the controller too.
   stats_.active = latest_snapshot_.active = plugin_.get();
 }
@@ -157,6 +162,7 @@ void ControlLoop::stop() {
 void ControlLoop::rt_main() {
   // Named for `ps -L`, `top -H` and the tests that check which thread runs where.
   pthread_setname_np(pthread_self(), "flightd-control");
+  PluginGuard::prepare_thread();  // before mlockall, so its stack is locked with the rest
   if (cfg_.time_mode == TimeMode::realtime) {
     // Only this thread becomes SCHED_FIFO; DDS, logging and the service thread stay SCHED_OTHER.
     std::string msg;
@@ -229,7 +235,8 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   stats_.cycle_time.record(t1 - t0);
   // A candidate's shadow step runs now, in the slack before the next deadline; were it to
   // overrun, the deadline count would show it.
-  sw.shadow_step();
+  if (!core_.plugins_dead() && !PluginGuard::run([&] { sw.shadow_step(); }))
+    core_.plugin_crashed(now_ns, "a swap candidate's shadow step()", PluginGuard::last_cause());
   const LoadedPlugin* gone = nullptr;
   while (sw.pop_released(gone)) {
     // The manager drains this every few ms; should it ever be full, keep the instance alive
@@ -291,6 +298,10 @@ void ControlLoop::run_realtime() {
     cycle(woke, fresh ? &e : nullptr);
     next += period_ns_;
     const int64_t after = rt::monotonic_ns();
+    // Late cycles in a row, each once however many deadlines it skipped: one long stall of the
+    // host is one late cycle, a controller that is always too slow is many.
+    late_in_a_row_ = after > next ? late_in_a_row_ + 1 : 0;
+    core_.set_overruns_in_a_row(late_in_a_row_);
     if (after > next) {
       // Missed: count every deadline we slept past, and restart from now rather than run a burst
       // of late cycles back to back.
@@ -337,6 +348,8 @@ void ControlLoop::run_on_estimates() {
     // The command is late once the next cycle would have been due: a period after this one was.
     const int64_t late = rt::monotonic_ns() - (due.at_ns + period_ns_);
     if (late > 0) stats_.overruns += static_cast<uint64_t>(late / period_ns_ + 1);
+    late_in_a_row_ = late > 0 ? late_in_a_row_ + 1 : 0;
+    core_.set_overruns_in_a_row(late_in_a_row_);
   }
 }
 

@@ -166,6 +166,7 @@ class ControlLoop {
   LoopSnapshot latest_snapshot_;
 
   int64_t last_mocap_stamp_ns_ = 0;  // RT thread: count each mocap sample once
+  int late_in_a_row_ = 0;            // RT thread: cycles that ended past their deadline, in a row
   uint64_t published_event_seq_ = 0;
   Mode published_mode_ = Mode::disarmed;
 

@@ -56,6 +56,7 @@ bool ControllerSwitch::offer(const LoadedPlugin* c, const SwapPolicy& policy, ui
   policy_ = policy;
   candidate_ = c;
   swap_id_ = id;
+  watch_on_flight_ = false;
   phase_ = Phase::shadow;
   cycles_in_phase_ = 0;
   shadow_started_ = false;
@@ -132,6 +133,21 @@ void ControllerSwitch::take_over(const LoadedPlugin* next, const flight_plugin_i
 int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugin_output& applied,
                                flight_plugin_output& out, int64_t now_ns) {
   switched_now_ = false;
+  if (watch_on_flight_ && phase_ == Phase::idle && previous_) {
+    // Swapped in on the ground, flying now: the controller that flew before takes the first
+    // shadow_cycles while the new one runs in its shadow, then the switch and its window, as for
+    // a swap in flight. Nothing a swap on the ground skips is skipped.
+    watch_on_flight_ = false;
+    candidate_ = active_;
+    active_ = previous_;
+    previous_ = nullptr;
+    phase_ = Phase::shadow;
+    cycles_in_phase_ = 0;
+    shadow_started_ = false;
+    watch_ = Watch{};
+    err_before_max_ = 0.0;
+    missed_at_offer_ = missed_total_;
+  }
   const double err = tracking_error(in, policy_.motor_voltage);
   if (phase_ == Phase::shadow) {
     err_before_max_ = std::max(err_before_max_, err);
@@ -236,7 +252,11 @@ void ControllerSwitch::idle(int64_t now_ns) {
     current_.switch_ns = now_ns;
     current_.missed_cycles = missed_total_ - missed_at_offer_;
     phase_ = Phase::idle;
-    report(SwapResult::switched, true, "switched while not flying");
+    // With a controller to go back to, the shadow run and the window happen once it flies
+    // (step()): the report is not final until then.
+    watch_on_flight_ = previous_ != nullptr;
+    report(SwapResult::switched, !watch_on_flight_,
+           watch_on_flight_ ? "switched while not flying; shadow run and window when it flies" : "switched while not flying");
   } else if (phase_ == Phase::window) {
     // Landed or disarmed inside the window: nothing more to judge it by.
     phase_ = Phase::idle;

@@ -92,7 +92,9 @@ class ControllerSwitch {
   // cycle's slack, never its output's latency. Does nothing outside a shadow run.
   void shadow_step();
   // [rt] A cycle in which no controller is stepped (disarmed, on the ground, failsafe): a pending
-  // candidate takes over at once, there being no output to keep continuous.
+  // candidate takes over at once, there being no output to keep continuous; once it flies, the
+  // controller before it flies the shadow run and the new one is watched in its window, as for
+  // a swap in flight.
   void idle(int64_t now_ns);
   // [rt] The loop's count of missed deadlines, for the reports.
   void set_missed_total(uint64_t missed) { missed_total_ = missed; }
@@ -129,6 +131,7 @@ class ControllerSwitch {
   int cycles_in_phase_ = 0;
   bool shadow_started_ = false;
   bool shadow_due_ = false;  // step() kept an input that shadow_step() has not run yet
+  bool watch_on_flight_ = false;  // swapped on the ground: shadow run and window when it flies
   flight_plugin_input shadow_in_{};
   flight_plugin_output shadow_applied_{};
   bool switched_now_ = false;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "plugin_guard.hpp"
 #include "plugin_loader.hpp"
 
 namespace flight::daemon {
@@ -16,7 +17,7 @@ constexpr double kGroundBand_m = 0.05;    // estimate this close to the arming h
 constexpr double kTouchdownSpeed_mps = 0.2;
 constexpr double kTouchdownHold_s = 0.5;  // on the ground this long while landing: disarm
 constexpr double kFailsafeThrustRatio = 0.85;  // of hover thrust, for the blind descent
-constexpr int kMaxPluginErrors = 5;             // consecutive unusable outputs: failsafe
+constexpr int kMaxPluginErrors = 5;             // consecutive unusable outputs: fallback
 constexpr double kMaxGroundSpeed_mps = 20.0;    // a ground reference faster than this is refused
 }  // namespace
 
@@ -45,11 +46,14 @@ const char* mode_name(Mode m) {
     case Mode::setpoint_hover: return "setpoint_lost_hover";
     case Mode::setpoint_extrapolate: return "setpoint_lost_extrapolate";
     case Mode::failsafe_land: return "failsafe_land";
+    case Mode::fallback: return "fallback";
   }
   return "?";
 }
 
-bool is_failsafe(Mode m) { return m == Mode::failsafe || m == Mode::mocap_hold || m == Mode::failsafe_land; }
+bool is_failsafe(Mode m) {
+  return m == Mode::failsafe || m == Mode::mocap_hold || m == Mode::failsafe_land || m == Mode::fallback;
+}
 
 FlightCore::FlightCore(const model::VehicleModel& vehicle, const CoreConfig& cfg)
     : vehicle_(vehicle),
@@ -57,7 +61,10 @@ FlightCore::FlightCore(const model::VehicleModel& vehicle, const CoreConfig& cfg
       // stands in so that the member is valid, and is never used).
       mixer_(vehicle.kind == model::VehicleKind::heli2dof ? model::VehicleModel{} : vehicle),
       cfg_(cfg),
-      heli_(vehicle.kind == model::VehicleKind::heli2dof) {}
+      heli_(vehicle.kind == model::VehicleKind::heli2dof),
+      fallback_(vehicle) {
+  if (!heli_) reach_ = wrench_reach(vehicle);
+}
 
 void FlightCore::set_plugin(const LoadedPlugin* plugin) {
   switch_.set_initial(plugin);
@@ -109,7 +116,9 @@ bool FlightCore::ground_ok(int64_t now_ns) const {
 }
 
 void FlightCore::take_ground(int64_t now_ns, const GroundSetpoint& g) {
-  bool ok = setpoint_acceptable(g.position_m, g.yaw_rad) && seconds(g.stamp_ns - now_ns) <= cfg_.setpoint_timeout_s;
+  char buf[96];
+  bool ok = setpoint_acceptable(g.position_m, g.yaw_rad) && seconds(g.stamp_ns - now_ns) <= cfg_.setpoint_timeout_s &&
+            !fence_breach(cfg_.envelope, g.position_m, buf, sizeof buf);
   for (double v : g.velocity_mps) ok = ok && std::isfinite(v) && std::abs(v) <= kMaxGroundSpeed_mps;
   if (!ok) {
     ++counters_.ground_rejected;
@@ -221,6 +230,132 @@ void FlightCore::enter_failsafe(int64_t now_ns, const char* why) {
   hold_ = est_.position_m;
 }
 
+void FlightCore::enter_fallback(int64_t now_ns, const char* why) {
+  if (mode_ == Mode::fallback || mode_ == Mode::failsafe || mode_ == Mode::disarmed) return;
+  // Back inside the fence (half a metre in from its walls), at rest, heading held; then down.
+  hold_ = clamp_into_fence(cfg_.envelope, est_.position_m, 0.5);
+  hold_yaw_ = control_yaw();
+  landing_ = false;
+  touchdown_since_ns_ = -1;
+  fallback_start_ns_ = now_ns;
+  last_fallback_step_ns_ = 0;
+  fallback_.reset();
+  mode_ = Mode::fallback;
+  ++counters_.fallbacks;
+  event("fallback: %s; holding at %.1f %.1f %.1f, then landing", why, hold_[0], hold_[1], hold_[2]);
+}
+
+double FlightCore::control_yaw() const {
+  const auto& q = est_.attitude_q;  // w x y z
+  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+}
+
+bool FlightCore::supervise_envelope(int64_t now_ns) {
+  const auto& env = cfg_.envelope;
+  char buf[80], why[96];
+  if (const char* breach = fence_breach(env, est_.position_m, buf, sizeof buf)) {
+    std::snprintf(why, sizeof why, "geofence breached (%s)", breach);
+    enter_fallback(now_ns, why);
+    return true;
+  }
+  const auto& q = est_.attitude_q;
+  const double cos_tilt = std::clamp(1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]), -1.0, 1.0);
+  const double tilt = std::acos(cos_tilt);
+  if (tilt > env.max_tilt_rad) {
+    std::snprintf(why, sizeof why, "tilt %.0f deg over the envelope's %.0f", tilt * 180 / M_PI, env.max_tilt_rad * 180 / M_PI);
+    enter_fallback(now_ns, why);
+    return true;
+  }
+  const auto& v = est_.velocity_mps;
+  const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (speed > env.max_speed_mps) {
+    std::snprintf(why, sizeof why, "speed %.1f m/s over the envelope's %.1f", speed, env.max_speed_mps);
+    enter_fallback(now_ns, why);
+    return true;
+  }
+  if (cfg_.watchdog_on && overruns_in_a_row_ >= cfg_.watchdog.max_overruns) {
+    std::snprintf(why, sizeof why, "watchdog: %d loop deadlines missed in a row", overruns_in_a_row_);
+    enter_fallback(now_ns, why);
+    return true;
+  }
+  return false;
+}
+
+bool FlightCore::judge_output(int64_t now_ns, const flight_plugin_output& out, const CycleOutput& o) {
+  const auto& env = cfg_.envelope;
+  // How far past the rotors' reach the plugin asked, in its own output kind.
+  double ratio = 0.0;
+  if (output_kind_ == FLIGHT_OUTPUT_THRUST_TORQUE) {
+    ratio = std::max(0.0, -out.values[0]) / reach_[0];  // a negative thrust is no less absurd
+    for (size_t i = 0; i < 4; ++i) ratio = std::max(ratio, std::abs(out.values[i]) / reach_[i]);
+  } else {
+    const double top = vehicle_.rotor_speed_max_radps;
+    const double full = output_kind_ == FLIGHT_OUTPUT_ROTOR_SPEED_SQUARED ? top * top : top;
+    for (uint32_t i = 0; i < out.count; ++i) ratio = std::max(ratio, std::abs(out.values[i]) / full);
+  }
+  unreachable_cycles_ = ratio > env.max_output_ratio ? unreachable_cycles_ + 1 : 0;
+  char why[96];
+  if (unreachable_cycles_ >= env.max_unreachable_cycles) {
+    std::snprintf(why, sizeof why, "controller asks %.3g times what the rotors can give, %d cycles in a row", ratio,
+                  unreachable_cycles_);
+    enter_fallback(now_ns, why);
+    return true;
+  }
+  const double lo = vehicle_.rotor_speed_min_radps, hi = vehicle_.rotor_speed_max_radps;
+  double w_min = hi, w_max = lo;
+  for (int i = 0; i < o.count; ++i) {
+    w_min = std::min(w_min, o.rotor_speed_radps[i]);
+    w_max = std::max(w_max, o.rotor_speed_radps[i]);
+  }
+  const double spread = hi > lo ? (w_max - w_min) / (hi - lo) : 0.0;
+  if (spread <= env.max_rotor_spread) {
+    spread_since_ns_ = -1;
+    return false;
+  }
+  if (spread_since_ns_ < 0) spread_since_ns_ = now_ns;
+  if (seconds(now_ns - spread_since_ns_) >= env.rotor_spread_s) {
+    std::snprintf(why, sizeof why, "rotor speeds %.0f%% of their range apart for %.2f s", 100 * spread,
+                  seconds(now_ns - spread_since_ns_));
+    enter_fallback(now_ns, why);
+    return true;
+  }
+  return false;
+}
+
+void FlightCore::fallback_output(int64_t now_ns, const mission::Reference& ref, CycleOutput& o) {
+  const double dt = last_fallback_step_ns_ > 0 ? std::clamp(seconds(now_ns - last_fallback_step_ns_), 0.2 * cfg_.period_s, 5.0 * cfg_.period_s)
+                                              : cfg_.period_s;
+  last_fallback_step_ns_ = now_ns;
+  const auto& q = est_.attitude_q;
+  const auto w = fallback_.step(Eigen::Vector3d(est_.position_m.data()), Eigen::Vector3d(est_.velocity_mps.data()),
+                                Eigen::Quaterniond(q[0], q[1], q[2], q[3]), Eigen::Vector3d(est_.angular_velocity_radps.data()),
+                                Eigen::Vector3d(ref.position_m.data()), Eigen::Vector3d(ref.velocity_mps.data()), ref.yaw_rad, dt);
+  flight_plugin_output out{};
+  out.count = 4;
+  for (size_t i = 0; i < 4; ++i) out.values[i] = w[i];
+  to_rotors(out, FLIGHT_OUTPUT_THRUST_TORQUE, o);
+}
+
+void FlightCore::plugin_crashed(int64_t now_ns, const char* where, int cause) {
+  ++counters_.plugin_crashes;
+  char why[96];
+  std::snprintf(why, sizeof why, "controller crashed in %s (%s)", where, PluginGuard::cause_name(cause));
+  if (heli_) {
+    heli_ramp_down(now_ns, Mode::failsafe, why);
+    return;
+  }
+  if (mode_ == Mode::disarmed) {
+    event("%s while disarmed; arming is refused until flightd restarts", why);
+    return;
+  }
+  if (mode_ == Mode::failsafe) return;  // already descending blind: no estimate to fly on
+  if (mode_ == Mode::fallback) {
+    event("%s; the fallback flies on", why);
+    return;
+  }
+  enter_fallback(now_ns, why);
+}
+
 void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
   in_apply_ = true;
   apply_command(ev, now_ns);
@@ -236,6 +371,10 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
         event("arming refused: no controller loaded");
         return;
       }
+      if (plugins_dead()) {
+        event("arming refused: a controller crashed in this flightd; restart it");
+        return;
+      }
       if (!estimate_ok(now_ns)) {
         event("arming refused: no valid estimate");
         return;
@@ -248,13 +387,32 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
         landing_ = false;
         touchdown_since_ns_ = -1;
         consecutive_plugin_errors_ = 0;
-        if (const LoadedPlugin* p = switch_.active()) p->entry().reset(p->instance());
+        unreachable_cycles_ = 0;
+        spread_since_ns_ = -1;
+        slow_steps_ = 0;
+        // A swap made on the ground flies its shadow run on the controller before it: both fresh.
+        const bool ok = PluginGuard::run([&] {
+          if (const LoadedPlugin* p = switch_.active()) p->entry().reset(p->instance());
+          if (const LoadedPlugin* p = switch_.previous()) p->entry().reset(p->instance());
+        });
+        if (!ok) {
+          ++counters_.plugin_crashes;
+          event("arming refused: the controller crashed in reset() (%s); restart flightd",
+                PluginGuard::cause_name(PluginGuard::last_cause()));
+          return;
+        }
         mode_ = Mode::armed_idle;
         event("armed");
       } else if (ev.kind == CommandEvent::arm) {
         event("already armed (%s)", mode_name(mode_));  // so a repeated request still gets an answer
       }
       if (ev.kind == CommandEvent::start_mission && ev.mission && !is_failsafe(mode_)) {
+        // Its absolute points were checked when it was loaded; the whole path is checked here,
+        // from where the vehicle really is (a takeoff climbs from it, a circle passes through it).
+        if (char buf[192]; !heli_ && mission_outside_fence(*ev.mission, cfg_.envelope, origin_, buf, sizeof buf)) {
+          event("mission refused: it leaves the geofence %s", buf);
+          return;
+        }
         mission_ = ev.mission;
         mission_start_ns_ = now_ns;
         last_phase_ = -1;
@@ -266,6 +424,10 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
     case CommandEvent::disarm: disarm("requested"); break;
     case CommandEvent::setpoint:
       if (mode_ == Mode::disarmed || is_failsafe(mode_)) return;
+      if (char buf[96]; fence_breach(cfg_.envelope, ev.position_m, buf, sizeof buf)) {
+        event("setpoint refused: outside the geofence (%s)", buf);
+        return;
+      }
       hold_ = ev.position_m;
       hold_yaw_ = ev.yaw_rad;
       landing_ = false;
@@ -405,6 +567,23 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
     supervise_setpoint_link(now_ns);
   }
 
+  if (mode_ == Mode::fallback && !landing_) {
+    // Down once it holds: near the hold point and slow, after at least fallback_hold_s. A breach
+    // at speed may need longer to come back inside; four times the hold bounds that.
+    const double held_s = seconds(now_ns - fallback_start_ns_);
+    double off = 0.0, speed = 0.0;
+    for (size_t i = 0; i < 3; ++i) {
+      off += (est_.position_m[i] - hold_[i]) * (est_.position_m[i] - hold_[i]);
+      speed += est_.velocity_mps[i] * est_.velocity_mps[i];
+    }
+    const bool settled = off < 0.3 * 0.3 && speed < 0.3 * 0.3;
+    if (held_s >= cfg_.envelope.fallback_hold_s && (settled || held_s >= 4.0 * cfg_.envelope.fallback_hold_s)) {
+      landing_ = true;
+      landing_start_ns_ = now_ns;
+      hold_[2] = est_.position_m[2];  // the descent starts from its height, with no jump
+      event("fallback: held %.1f s, landing", held_s);
+    }
+  }
   o.reference = reference(now_ns);
   if (mode_ == Mode::mission && o.reference.phase != last_phase_) {
     // A mission item that swaps the controller: its instance was prepared before the mission.
@@ -449,7 +628,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
   const bool ref_on_ground = o.reference.position_m[2] - origin_[2] < kGroundBand_m;
   const bool on_ground = near_ground && ref_on_ground;
 
-  if (mode_ == Mode::failsafe_land) {
+  if (mode_ == Mode::failsafe_land || (mode_ == Mode::fallback && landing_)) {
     // Without mocap the estimate's height drifts, and touch-down may never be seen in it: the
     // landing is bounded in time like the blind descent (the time the reference takes to reach
     // the ground, plus descent_s).
@@ -468,7 +647,9 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
     if (touchdown_since_ns_ < 0) touchdown_since_ns_ = now_ns;
     if (seconds(now_ns - touchdown_since_ns_) >= kTouchdownHold_s) {
       if (mode_ == Mode::mission) mission_complete_ = true;
-      disarm(mode_ == Mode::failsafe || mode_ == Mode::failsafe_land ? "landed after failsafe" : "landed");
+      disarm(mode_ == Mode::fallback                                     ? "landed after fallback"
+             : mode_ == Mode::failsafe || mode_ == Mode::failsafe_land ? "landed after failsafe"
+                                                                       : "landed");
       o.armed = false;
       return o;
     }
@@ -483,6 +664,23 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
     if (cfg_.follow_after_mission && enter_follow(now_ns)) o.reference = reference(now_ns);
   }
 
+  // The envelope holds in the air whoever flies; on the ground there is nothing to breach.
+  if (mode_ != Mode::fallback && mode_ != Mode::failsafe && !on_ground) (void)supervise_envelope(now_ns);
+  if (mode_ == Mode::fallback) {
+    if (!plugins_dead()) switch_.idle(now_ns);
+    if (on_ground) idle(o);
+    else fallback_output(now_ns, o.reference, o);
+    prev_rotor_radps_ = o.rotor_speed_radps;
+    return o;
+  }
+
+  if (plugins_dead()) {
+    // A plugin crashed earlier (in a blind descent, say, that an estimate came back to): none
+    // is called again in this process.
+    if (on_ground) idle(o);
+    else fallback_output(now_ns, o.reference, o);
+    return o;
+  }
   if (!switch_.active()) {
     switch_.idle(now_ns);
     idle(o);
@@ -491,7 +689,25 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
   const flight_plugin_input in = make_input(now_ns, o.reference, on_ground);
   flight_plugin_output out{};
   out.struct_size = sizeof(out);
-  const int32_t rc = switch_.step(in, last_output_, out, now_ns);
+  const int64_t step_start = step_clock_ ? step_clock_() : 0;
+  int32_t rc = FLIGHT_PLUGIN_ERROR;
+  if (!PluginGuard::run([&] { rc = switch_.step(in, last_output_, out, now_ns); })) {
+    plugin_crashed(now_ns, "step()", PluginGuard::last_cause());
+    o.reference = reference(now_ns);
+    if (on_ground) idle(o);
+    else fallback_output(now_ns, o.reference, o);
+    return o;
+  }
+  if (step_clock_ && cfg_.watchdog_on) {
+    const int64_t took = step_clock_() - step_start;
+    slow_steps_ = static_cast<double>(took) > cfg_.watchdog.step_budget * cfg_.period_s * 1e9 ? slow_steps_ + 1 : 0;
+    if (slow_steps_ >= cfg_.watchdog.max_slow_steps) {
+      char why[96];
+      std::snprintf(why, sizeof why, "watchdog: step() took %.2f ms, over its %.2f ms budget %d times in a row",
+                    static_cast<double>(took) * 1e-6, cfg_.watchdog.step_budget * cfg_.period_s * 1e3, slow_steps_);
+      enter_fallback(now_ns, why);
+    }
+  }
   last_input_ = in;
   stepped_ = true;
   last_step_ns_ = now_ns;
@@ -501,9 +717,9 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
   for (uint32_t i = 0; finite && i < out.count; ++i) finite = std::isfinite(out.values[i]);
   if (rc == FLIGHT_PLUGIN_ERROR || !finite) {
     ++counters_.plugin_errors;
-    if (++consecutive_plugin_errors_ >= kMaxPluginErrors) {
-      enter_failsafe(now_ns, "controller output unusable");
-    }
+    // The estimate is good (else this would be the blind failsafe): flightd's own controller can
+    // land the vehicle better than a blind descent.
+    if (++consecutive_plugin_errors_ >= kMaxPluginErrors) enter_fallback(now_ns, "controller output unusable");
     out = last_output_;  // hold the last good output for at most a few cycles
   } else {
     consecutive_plugin_errors_ = 0;
@@ -515,7 +731,18 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
     idle(o);
     return o;
   }
-  to_rotors(out, output_kind_, o);
+  bool taken_over = mode_ == Mode::fallback;
+  if (!taken_over) {
+    to_rotors(out, output_kind_, o);
+    taken_over = judge_output(now_ns, out, o);
+  }
+  if (taken_over) {
+    // Taken over in this cycle: the fallback flies it already, toward its hold.
+    o.reference = reference(now_ns);
+    fallback_output(now_ns, o.reference, o);
+    prev_rotor_radps_ = o.rotor_speed_radps;
+    return o;
+  }
   if (switch_.switched_this_cycle()) {
     // The bump a switch puts on the actuators: the largest change of one rotor's thrust from
     // the cycle before, as a fraction of a rotor's share of the hover thrust.

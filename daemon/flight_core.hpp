@@ -11,6 +11,8 @@
 #include "flight/model/mixer.hpp"
 #include "flight/model/vehicle_model.hpp"
 #include "controller_switch.hpp"
+#include "fallback_controller.hpp"
+#include "safety_envelope.hpp"
 #include "setpoint_loss.hpp"
 #include "flight/plugin_api.h"
 
@@ -65,8 +67,11 @@ bool setpoint_acceptable(const std::array<double, 3>& position_m, double yaw_rad
 // failsafe: blind descent (no usable estimate). mocap_hold: the estimate runs on the IMU alone,
 // position held for a bounded time. setpoint_hover / setpoint_extrapolate: follow mode's link is
 // quiet (SetpointLoss). failsafe_land: a controlled landing after a hold or a hover ran out.
+// fallback: the plugin is no longer trusted (an envelope breach, output no flight justifies, a
+// step too slow): flightd's own controller holds, then lands.
 enum class Mode : uint8_t {
-  disarmed, armed_idle, position, mission, failsafe, follow, mocap_hold, setpoint_hover, setpoint_extrapolate, failsafe_land
+  disarmed, armed_idle, position, mission, failsafe, follow, mocap_hold, setpoint_hover, setpoint_extrapolate, failsafe_land,
+  fallback
 };
 const char* mode_name(Mode m);
 // Modes an operator's setpoint, land or mission request may not override (disarm always works).
@@ -87,6 +92,8 @@ struct CoreCounters {
   uint64_t plugin_errors = 0;
   uint64_t saturated = 0;
   uint64_t ground_rejected = 0;  // ground setpoints refused: non-finite, outside the volume, from the future
+  uint64_t fallbacks = 0;        // times the fallback controller took over
+  uint64_t plugin_crashes = 0;   // a plugin call crashed or called exit(): plugins are not called again
 };
 
 // A short description of the newest event, fixed-size so that the RT thread can write it.
@@ -109,6 +116,9 @@ struct CoreConfig {
   double setpoint_land_after_s = 5.0;  // hover this long without the link, then land
   SetpointLoss setpoint_loss = SetpointLoss::hover;
   bool follow_after_mission = false;   // a mission that ends without landing hands over to follow
+  SafetyEnvelope envelope;
+  Watchdog watchdog;
+  bool watchdog_on = false;            // real time only (config.hpp)
 };
 
 class FlightCore {
@@ -129,6 +139,10 @@ class FlightCore {
   // The same for a 2-DOF helicopter's pitch/yaw step file.
   void set_autostart(const mission::AttitudeSteps* s) { autostart_steps_ = s; }
   [[nodiscard]] bool is_heli() const { return heli_; }
+  // The watchdog's clock for timing step() (CLOCK_MONOTONIC ns); none: steps are not timed.
+  void set_step_clock(int64_t (*clock)()) { step_clock_ = clock; }
+  // [rt] Deadlines the loop missed in a row up to this cycle (real time; the watchdog reads it).
+  void set_overruns_in_a_row(int n) { overruns_in_a_row_ = n; }
   // One cycle at time now_ns. fresh is the newest estimate if one arrived since the last cycle,
   // ground the newest ground-station setpoint likewise.
   CycleOutput cycle(int64_t now_ns, const Estimate* fresh, const GroundSetpoint* ground = nullptr);
@@ -152,12 +166,25 @@ class FlightCore {
   [[nodiscard]] const flight_plugin_input& last_input() const { return last_input_; }
   [[nodiscard]] const flight_plugin_output& last_output() const { return last_output_; }
   [[nodiscard]] bool stepped() const { return stepped_; }
+  // [rt] A plugin call outside the cycle (the loop's shadow step) crashed or called exit():
+  // plugins are not called again, and the vehicle lands on the fallback (see plugin_guard.hpp).
+  void plugin_crashed(int64_t now_ns, const char* where, int cause);
+  [[nodiscard]] bool plugins_dead() const { return counters_.plugin_crashes > 0; }
 
  private:
   static bool plausible(const Estimate& e);
   void event(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
   void apply_command(const CommandEvent& ev, int64_t now_ns);
   void enter_failsafe(int64_t now_ns, const char* why);
+  // The fallback controller takes over from the plugin; why is the event text.
+  void enter_fallback(int64_t now_ns, const char* why);
+  // Envelope and watchdog on this cycle's estimate and timing: true when the fallback took over.
+  bool supervise_envelope(int64_t now_ns);
+  // The plugin's output judged against what the rotors can give, and the rotor speeds it mixed
+  // to: true when the fallback took over.
+  bool judge_output(int64_t now_ns, const flight_plugin_output& out, const CycleOutput& o);
+  void fallback_output(int64_t now_ns, const mission::Reference& ref, CycleOutput& o);
+  [[nodiscard]] double control_yaw() const;  // the estimate's heading
   void take_ground(int64_t now_ns, const GroundSetpoint& g);
   [[nodiscard]] bool mocap_stale(int64_t now_ns) const;
   void supervise_mocap(int64_t now_ns);
@@ -226,6 +253,15 @@ class FlightCore {
   int64_t mocap_lost_ns_ = 0;
   int64_t setpoint_lost_ns_ = 0;
   int consecutive_plugin_errors_ = 0;
+  FallbackController fallback_;
+  std::array<double, 4> reach_{};          // thrust and torques the rotors can give
+  int64_t fallback_start_ns_ = 0;
+  int64_t last_fallback_step_ns_ = 0;
+  int unreachable_cycles_ = 0;
+  int64_t spread_since_ns_ = -1;
+  int slow_steps_ = 0;
+  int overruns_in_a_row_ = 0;
+  int64_t (*step_clock_)() = nullptr;
   flight_plugin_output last_output_{};
   flight_plugin_input last_input_{};
   bool stepped_ = false;

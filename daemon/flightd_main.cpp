@@ -5,7 +5,11 @@
 //                flight/ground_setpoint (GroundSetpoint: followed in follow mode)
 // Publications:  flight/actuator_command (ActuatorCommand), flight/setpoint (Setpoint),
 //                flight/controller_status (ControllerStatus), flight/control_reply (ControlReply)
+#include <unistd.h>
+
 #include <atomic>
+#include <cstdio>
+#include <cstdlib>
 #include <csignal>
 #include <cmath>
 #include <condition_variable>
@@ -13,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <random>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -31,6 +36,7 @@
 #include "flight/msg/SetpointPubSubTypes.h"
 #include "flight/msg/StateEstimatePubSubTypes.h"
 #include "flight/rt/rt_thread.hpp"
+#include "plugin_guard.hpp"
 #include "plugin_loader.hpp"
 #include "plugin_manager.hpp"
 #include "service_notify.hpp"
@@ -48,6 +54,33 @@ std::atomic<bool> g_stop{false};
 constexpr int kExitConfig = 2;
 constexpr int kExitPlugin = 3;
 constexpr int kExitDds = 4;
+// exit() called by someone else (a plugin) while flightd runs: see on_foreign_exit.
+constexpr int kExitForeign = 70;
+// Another flightd controls this vehicle (it started first): this one stood down.
+constexpr int kExitRival = 5;
+// A plugin crashed or called exit() in flight; the fallback landed the vehicle and flightd exits
+// so that its unit restarts it clean (plugin_guard.hpp).
+constexpr int kExitPluginCrash = 71;
+
+// Set once main's own work is done: an exit() before that was not flightd's.
+std::atomic<bool> g_main_returned{false};
+
+// A plugin (or a library it pulls in) that calls exit() would end flightd with whatever status it
+// chose, often 0, which a service manager takes for a clean stop and does not restart
+// (Restart=on-failure). Registered with atexit twice: first thing in main, so that an exit() in
+// create() is caught, and again once the loop runs, so that it comes before every handler the
+// DDS library registered meanwhile (handlers run last registered first, and tearing DDS down
+// under running threads could hang instead of exiting).
+void on_foreign_exit() {
+  if (g_main_returned.load()) return;
+  // From a plugin call on the control thread: back into the loop, which lands the vehicle.
+  PluginGuard::on_exit_inside();
+  static const char msg[] =
+      "flightd [critical] exit() was called from inside flightd (a plugin?), not by flightd: exiting with status 70 "
+      "so that the service manager restarts it\n";
+  (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
+  _exit(kExitForeign);
+}
 
 // The directory of this executable: flight-plugin-vet is installed beside flightd.
 std::string self_dir() {
@@ -74,6 +107,7 @@ fm::FlightMode to_msg(Mode m) {
     case Mode::setpoint_hover: return fm::MODE_SETPOINT_LOST_HOVER;
     case Mode::setpoint_extrapolate: return fm::MODE_SETPOINT_LOST_EXTRAPOLATE;
     case Mode::failsafe_land: return fm::MODE_FAILSAFE_LAND;
+    case Mode::fallback: return fm::MODE_FALLBACK;
   }
   return fm::MODE_DISARMED;
 }
@@ -125,7 +159,7 @@ class RequestQueue {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{"flightd: real-time multirotor controller daemon"};
   std::string config_path = "/etc/flight/flightd.yaml";
   std::string model, controller, plugin_dir, params_file, mission;
@@ -145,11 +179,21 @@ int main(int argc, char** argv) {
   app.add_option("--setpoint-loss", setpoint_loss, "hover or hold_last (overrides failsafe.setpoint_loss)");
   app.add_flag("--lockstep", lockstep, "run one cycle per simulator step (time_mode: lockstep)");
   app.add_option("--trigger", trigger, "timer or estimate: what starts a real-time cycle (overrides trigger)");
-  app.add_option("--rate", rate, "loop rate in Hz (overrides loop_rate_hz)");
-  app.add_option("--domain", domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides both)");
+  auto* rate_opt = app.add_option("--rate", rate, "loop rate in Hz, 10..2000 (overrides loop_rate_hz)");
+  auto* domain_opt = app.add_option("--domain", domain, "DDS domain id, 0..232 (FLIGHT_DOMAIN_ID overrides both)");
   app.add_flag("--stay-up-on-plugin-error", stay_up, "run without a controller (disarmed) if the plugin cannot be loaded");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   CLI11_PARSE(app, argc, argv);
+  // Given values are checked, never replaced: a typo must not fly a different loop rate or domain.
+  if (rate_opt->count() && !(rate >= 10.0 && rate <= 2000.0)) {
+    std::fprintf(stderr, "flightd: --rate must be in [10, 2000] Hz, not %g\n", rate);
+    return kExitConfig;
+  }
+  if (domain_opt->count() && (domain < 0 || domain > 232)) {
+    std::fprintf(stderr, "flightd: --domain must be in [0, 232], not %d\n", domain);
+    return kExitConfig;
+  }
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("flightd [%l] %v");
 
@@ -173,8 +217,8 @@ int main(int argc, char** argv) {
     spdlog::error("--trigger must be timer or estimate");
     return kExitConfig;
   }
-  if (rate > 0.0) cfg.loop_rate_hz = rate;
-  if (domain >= 0) cfg.domain_id = domain;
+  if (rate_opt->count()) cfg.loop_rate_hz = rate;
+  if (domain_opt->count()) cfg.domain_id = domain;
   if (!params_file.empty()) {
     std::string err;
     cfg.plugin_params_yaml = read_file(params_file, err);
@@ -203,6 +247,10 @@ int main(int argc, char** argv) {
   } else if (!cfg.mission.empty()) {
     if (auto err = flight::mission::Mission::load(cfg.mission, autostart_mission); !err.empty()) {
       spdlog::error("{}", err);
+      return kExitConfig;
+    }
+    if (auto err = mission_points_outside_fence(autostart_mission, cfg.envelope); !err.empty()) {
+      spdlog::error("{}: {}", cfg.mission, err);
       return kExitConfig;
     }
   }
@@ -242,9 +290,25 @@ int main(int argc, char** argv) {
     return kExitDds;
   }
 
+  // One vehicle, one controller: this flightd's identity in its status, and whether it stood down
+  // because another one was there first (then it never writes a command again).
+  const uint64_t instance_id = (static_cast<uint64_t>(std::random_device{}()) << 32) ^ std::random_device{}() ^
+                               static_cast<uint64_t>(getpid());
+  timespec wall{};
+  clock_gettime(CLOCK_REALTIME, &wall);
+  const uint64_t started_unix_ns = static_cast<uint64_t>(wall.tv_sec) * 1'000'000'000ull + static_cast<uint64_t>(wall.tv_nsec);
+  std::atomic<bool> standing_down{false};
+  // In real time, no command for the first second: long enough to hear the status of a flightd
+  // already flying this vehicle, whose motors a second one's "disarmed" commands would stop. (In
+  // lockstep the simulator waits for each step's command; flight-sitl refuses a second flight on
+  // one domain instead.)
+  const int64_t claim_until_ns = cfg.time_mode == TimeMode::realtime ? flight::rt::monotonic_ns() + 1'000'000'000 : 0;
+
   uint32_t cmd_seq = 0, sp_seq = 0, status_seq = 0;
   std::atomic<int64_t> last_cmd_stamp{0};
   auto sink = [&](const PublishItem& it) {
+    if (standing_down.load(std::memory_order_relaxed)) return;
+    if (claim_until_ns && flight::rt::monotonic_ns() < claim_until_ns) return;
     fm::ActuatorCommand c;
     c.stamp_ns(static_cast<uint64_t>(it.stamp_ns));
     last_cmd_stamp.store(it.stamp_ns, std::memory_order_relaxed);
@@ -303,6 +367,9 @@ int main(int argc, char** argv) {
     st.swap_time_ns(static_cast<uint64_t>(w.switch_ns));
     st.ground_setpoint_rejected(s.core.ground_rejected);
     st.trigger_timeouts(s.trigger_timeouts);
+    st.fallbacks(s.core.fallbacks);
+    st.instance_id(instance_id);
+    st.started_unix_ns(started_unix_ns);
     return st;
   };
   std::string last_logged_event;
@@ -376,10 +443,33 @@ int main(int argc, char** argv) {
         loop.on_ground_setpoint(g, m.valid());
       },
       err);
+  // Another flightd's status on this vehicle's topics: the later of the two stands down at once
+  // (its commands stop before its first cycle could be told apart from the owner's), the owner
+  // says so once and flies on.
+  std::atomic<bool> rival_warned{false};
+  auto rival_reader = participant->reader<fm::ControllerStatus, fm::ControllerStatusPubSubType>(
+      topic::controller_status, QosKind::command,
+      [&](const fm::ControllerStatus& m) {
+        if (m.instance_id() == instance_id || m.instance_id() == 0) return;
+        const bool they_were_first = m.started_unix_ns() < started_unix_ns ||
+                                     (m.started_unix_ns() == started_unix_ns && m.instance_id() < instance_id);
+        const double apart_s = (static_cast<double>(started_unix_ns) - static_cast<double>(m.started_unix_ns())) * 1e-9;
+        if (they_were_first) {
+          if (!standing_down.exchange(true)) {
+            spdlog::critical("another flightd controls this vehicle on DDS domain {} (controller '{}', {}, started {:.1f} s "
+                             "before this one): standing down, no command was or will be sent by this one",
+                             dom, m.controller().data(), m.armed() ? "armed" : "disarmed", apart_s);
+            g_stop.store(true);
+          }
+        } else if (!rival_warned.exchange(true)) {
+          spdlog::warn("a second flightd started on this vehicle's topics {:.1f} s after this one; it must stand down", -apart_s);
+        }
+      },
+      err);
   RequestQueue requests;
   auto request_reader = participant->reader<fm::ControlRequest, fm::ControlRequestPubSubType>(
       topic::control_request, QosKind::request, [&](const fm::ControlRequest& r) { requests.push(r); }, err);
-  if (!estimate_reader || !request_reader || !ground_reader) {
+  if (!estimate_reader || !request_reader || !ground_reader || !rival_reader) {
     spdlog::error("{}", err);
     return kExitDds;
   }
@@ -400,6 +490,7 @@ int main(int argc, char** argv) {
     loop.set_autostart(&autostart_mission);
   }
   loop.start();
+  std::atexit(on_foreign_exit);  // again, ahead of the DDS library's handlers (on_foreign_exit)
   manager->start();
   spdlog::info("running at {} Hz in {} mode on DDS domain {}{}", cfg.loop_rate_hz,
                cfg.time_mode == TimeMode::lockstep ? "lockstep"
@@ -439,8 +530,21 @@ int main(int argc, char** argv) {
   // so that a stalled start names the link that did not form.
   const int64_t started_ns = flight::rt::monotonic_ns();
   bool reported_no_step = cfg.time_mode != TimeMode::lockstep;
+  int64_t dead_and_down_since = -1;
+  bool plugins_dead = false;
   while (!g_stop.load()) {
     const auto hb = loop.snapshot();
+    if (hb.core.plugin_crashes > 0 && hb.mode == Mode::disarmed) {
+      // A plugin crashed and the vehicle is down: half a second for the last status and events
+      // to go out, then exit for a clean restart.
+      if (dead_and_down_since < 0) dead_and_down_since = flight::rt::monotonic_ns();
+      if (flight::rt::monotonic_ns() - dead_and_down_since > 500'000'000) {
+        spdlog::critical("a controller plugin crashed in this flightd (event: {}); the vehicle is on the ground: exiting "
+                         "with status {} so that the service manager restarts flightd", hb.event.text, kExitPluginCrash);
+        plugins_dead = true;
+        break;
+      }
+    }
     notifier.tick({hb.core.cycles, hb.overruns}, flight::rt::monotonic_ns());
     if (!reported_no_step && hb.core.cycles == 0 && flight::rt::monotonic_ns() - started_ns > 5'000'000'000) {
       reported_no_step = true;
@@ -527,6 +631,10 @@ int main(int argc, char** argv) {
             reply(r, false, "mission refused: " + e);
             break;
           }
+          if (auto e = mission_points_outside_fence(m, cfg.envelope); !e.empty()) {
+            reply(r, false, "mission refused: " + e);
+            break;
+          }
           if (auto e = manager->prepare_mission(m); !e.empty()) {
             reply(r, false, "mission refused: " + e);
             break;
@@ -561,7 +669,9 @@ int main(int argc, char** argv) {
   }
   spdlog::info("stopping");
   notifier.stopping("stopping");
-  manager->stop();
+  plugins_dead = plugins_dead || loop.snapshot().core.plugin_crashes > 0;
+  // After a crash no plugin code runs again: the manager would destroy its instances.
+  if (!plugins_dead) manager->stop();
   participant->close(estimate_reader);
   participant->close(ground_reader);
   loop.stop();
@@ -572,6 +682,23 @@ int main(int argc, char** argv) {
   c.stamp_ns(static_cast<uint64_t>(cfg.time_mode == TimeMode::lockstep ? last_cmd_stamp.load() : flight::rt::monotonic_ns()));
   c.armed(false);
   c.count(static_cast<uint32_t>(vehicle.rotor_count));
+  // Not when it stood down: the motors are the other flightd's, and this would stop them.
+  if (standing_down.load()) return kExitRival;
   cmd_writer->write(c);
+  if (plugins_dead) {
+    // Without the destructors: they would call into the library that crashed.
+    participant.reset();  // its writers' drain: the last commands and status reach their readers
+    spdlog::default_logger()->flush();
+    std::fflush(nullptr);
+    _exit(kExitPluginCrash);
+  }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  PluginGuard::install();
+  std::atexit(on_foreign_exit);
+  const int rc = run(argc, argv);
+  g_main_returned.store(true);
+  return rc;
 }

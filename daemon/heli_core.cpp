@@ -21,6 +21,7 @@
 #include <cmath>
 
 #include "flight_core.hpp"
+#include "plugin_guard.hpp"
 #include "plugin_loader.hpp"
 
 namespace flight::daemon {
@@ -59,7 +60,13 @@ bool FlightCore::heli_command(const CommandEvent& ev, int64_t now_ns) {
         hold_yaw_ = heli_yaw();
         mission_complete_ = false;
         consecutive_plugin_errors_ = 0;
-        if (const LoadedPlugin* p = switch_.active()) p->entry().reset(p->instance());
+        if (plugins_dead() || !PluginGuard::run([&] {
+              if (const LoadedPlugin* p = switch_.active()) p->entry().reset(p->instance());
+            })) {
+          if (!plugins_dead()) ++counters_.plugin_crashes;
+          event("arming refused: a controller crashed in this flightd; restart it");
+          return true;
+        }
         mode_ = Mode::armed_idle;
         event("armed (2-DOF helicopter: holding pitch 0, yaw %.3f rad)", hold_yaw_);
       } else if (ev.kind == CommandEvent::arm) {
@@ -183,7 +190,12 @@ CycleOutput FlightCore::heli_cycle(int64_t now_ns, bool est_ok, CycleOutput& o) 
   const flight_plugin_input in = make_input(now_ns, o.reference, false);
   flight_plugin_output out{};
   out.struct_size = sizeof(out);
-  const int32_t rc = switch_.step(in, last_output_, out, now_ns);
+  int32_t rc = FLIGHT_PLUGIN_ERROR;
+  if (plugins_dead() || !PluginGuard::run([&] { rc = switch_.step(in, last_output_, out, now_ns); })) {
+    if (!plugins_dead()) plugin_crashed(now_ns, "step()", PluginGuard::last_cause());
+    to_volts(last_output_, o);
+    return o;
+  }
   last_input_ = in;
   stepped_ = true;
   last_step_ns_ = now_ns;

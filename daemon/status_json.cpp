@@ -14,6 +14,7 @@ const char* flight_mode_name(flight::msg::FlightMode m) {
     case flight::msg::MODE_SETPOINT_LOST_HOVER: return "setpoint_lost_hover";
     case flight::msg::MODE_SETPOINT_LOST_EXTRAPOLATE: return "setpoint_lost_extrapolate";
     case flight::msg::MODE_FAILSAFE_LAND: return "failsafe_land";
+    case flight::msg::MODE_FALLBACK: return "fallback";
   }
   return "?";
 }
@@ -52,6 +53,7 @@ nlohmann::json status_to_json(const flight::msg::ControllerStatus& s) {
           {"plugin_errors", s.plugin_errors()},
           {"ground_setpoint_rejected", s.ground_setpoint_rejected()},
           {"trigger_timeouts", s.trigger_timeouts()},
+          {"fallbacks", s.fallbacks()},
           {"wake_latency", timing(s.wake_latency())},
           {"cycle_time", timing(s.cycle_time())},
           {"input_age", timing(s.input_age())},

@@ -36,6 +36,29 @@ failsafe:
   setpoint_land_after_s: 5.0
 ground:
   follow_after_mission: false  # a mission that ends in the air hands over to follow (flightd --follow)
+# The safety envelope: flightd's own limits, whatever controller flies. A breach, or output no
+# flight justifies, hands the vehicle to the fallback controller compiled into flightd (designed
+# from the model file), which holds inside the fence for fallback_hold_s, then lands. Missions and
+# setpoints that leave the fence are refused.
+envelope:
+  shape: cylinder            # cylinder (center_m, radius_m) | box (min_m, max_m): x, y in the world frame
+  center_m: [0.0, 0.0]
+  radius_m: 30.0
+  # min_m: [-5.0, -5.0]      # shape: box
+  # max_m: [5.0, 5.0]
+  max_altitude_m: 15.0       # world z
+  max_tilt_deg: 60
+  max_speed_mps: 10.0
+  max_rotor_spread: 0.9      # (fastest - slowest rotor) / speed range, held rotor_spread_s
+  rotor_spread_s: 0.25
+  max_output_ratio: 3.0      # output this many times the rotors' reach (thrust or a torque) ...
+  max_unreachable_cycles: 10 # ... this many cycles in a row
+  fallback_hold_s: 2.0
+# The active controller's timing, in every cycle (real time only).
+watchdog:
+  step_budget: 0.5           # share of the loop period one step() may take ...
+  max_slow_steps: 5          # ... this many times in a row: fallback
+  max_overruns: 25           # cycles late in a row: fallback
 dds:
   domain_id: 0               # FLIGHT_DOMAIN_ID in the environment overrides
 swap:                        # hot-swap: flightctl swap NAME, or swap: NAME on a mission item

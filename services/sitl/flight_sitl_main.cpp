@@ -246,11 +246,15 @@ int main(int argc, char** argv) {
   app.add_option("--setpoint-loss", setpoint_loss, "flightd's failsafe.setpoint_loss: hover or hold_last");
   app.add_option("--trigger", trigger, "real time: flightd's trigger, timer or estimate (default: its config's)")
       ->check(CLI::IsMember({"timer", "estimate"}));
-  int sensor_priority = 0;
+  // A loaded machine starves a SCHED_OTHER sensor path, and the SCHED_FIFO loop then waits on it
+  // ("estimate stale"): real-time by default, where the privilege exists (each process says once
+  // when it is refused, and runs on).
+  int sensor_priority = 70;
   app.add_option("--sensor-priority", sensor_priority,
                  "real time: flight-sim's step loop and the DDS delivery threads of flight-sim, flight-mocap and "
                  "flight-estimator at this SCHED_FIFO priority (their --rt-priority; below flightd's); 0: SCHED_OTHER")
-      ->check(CLI::Range(0, 98));
+      ->check(CLI::Range(0, 79))
+      ->capture_default_str();
   app.add_option("--duration", duration_s, "stop after this much simulated time, s (with --follow: not a failure)");
   app.add_option("--valid-without-mocap", valid_without_mocap, "the estimator keeps its IMU-only estimate valid this long without mocap, s");
   app.add_option("--record", record_path, "record every topic (PlantTruth included) to this MCAP file with flight-recorder");
@@ -597,7 +601,7 @@ int main(int argc, char** argv) {
   if (valid_without_mocap > 0) procs[2].second.insert(procs[2].second.end(), {"--valid-without-mocap", std::to_string(valid_without_mocap)});
   if (!setpoint_loss.empty()) procs[3].second.insert(procs[3].second.end(), {"--setpoint-loss", setpoint_loss});
   if (!trigger.empty()) procs[3].second.insert(procs[3].second.end(), {"--trigger", trigger});
-  if (sensor_priority > 0)
+  if (sensor_priority > 0 && !lockstep)
     for (int i = 0; i < 3; ++i) procs[i].second.insert(procs[i].second.end(), {"--rt-priority", std::to_string(sensor_priority)});
   if (follow) {
     procs[3].second.push_back("--follow");
@@ -704,6 +708,23 @@ int main(int argc, char** argv) {
     }
     return 0;
   };
+  // On a domain the caller chose, another flight may be there already (a second flight-sitl on
+  // the same --domain): its writers match this process's readers within discovery. Two flights on
+  // one domain fly on each other's estimates and commands, so this one refuses to start.
+  if (!own_domain && !discovery_server) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (std::chrono::steady_clock::now() < until && !g_stop.load()) {
+      const int heard = truth_r->matched() + sp_r->matched() + est_r->matched() + status_r->matched();
+      if (heard > 0) {
+        std::fprintf(stderr,
+                     "flight-sitl: DDS domain %d already carries a flight (%d of its writers matched this launcher's "
+                     "readers before it started anything): refusing to fly a second one on it; choose another --domain\n",
+                     domain, heard);
+        return 4;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
   if (const int rc = start_processes(); rc != 0) return rc;
   std::printf("flight-sitl: mission '%s' (%.0f s) with %s, %s, seed %llu, DDS domain %d, logs in %s\n",
               mission.name().c_str(), mission.duration_s(), controller.c_str(), lockstep ? "lockstep" : "real time",
@@ -1060,6 +1081,29 @@ int main(int argc, char** argv) {
     const std::string ftitle = "flight-sitl: " + std::to_string(vehicles) + " vehicles, " + mission.name() + " with " + controller;
     if (auto e = write_formation_plot(plot_path, tracks, sep_plot, safety_m, ftitle); !e.empty())
       std::fprintf(stderr, "flight-sitl: %s\n", e.c_str());
+  }
+  // A flight that "landed and disarmed" may never have flown: a controller that keeps the rotors
+  // at idle completes a mission on the ground. A mission whose reference climbs must climb.
+  if (failure.empty() && !truth.empty()) {
+    double ref_top = 0.0, top = 0.0;
+    for (double t = 0.0; t <= mission.duration_s(); t += 0.1) ref_top = std::max(ref_top, mission.reference(t, {0, 0, 0}).position_m[2]);
+    for (const auto& t : truth) top = std::max(top, t.p[2] - truth.front().p[2]);
+    if (ref_top > 0.3 && top < 0.1) {
+      char why[160];
+      std::snprintf(why, sizeof why, "the vehicle never left the ground (at most %.3f m above its start; the mission climbs to %.2f m)",
+                    top, ref_top);
+      failure = why;
+    }
+  }
+  // flightd's own controller took over from the plugin: the envelope was breached or the
+  // controller failed, whatever the mission did afterwards.
+  // That comes first in the result: a disarm before the mission's end, or flightd's exit after a
+  // crashed plugin, follow from it.
+  for (const auto& e : events) {
+    const std::string text = e["text"].get<std::string>();
+    if (text.rfind("fallback: ", 0) != 0) continue;
+    failure = "flightd's fallback controller took over (" + text + ")" + (failure.empty() ? "" : "; then " + failure);
+    break;
   }
   const bool ok = failure.empty() && (complete || (follow && duration_reached));
   std::array<double, 3> final_position{};

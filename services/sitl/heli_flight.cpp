@@ -140,7 +140,7 @@ int fly_heli(const HeliFlightOptions& o) {
   };
   if (!o.params.empty()) procs[3].second.insert(procs[3].second.end(), {"--params", o.params});
   if (!o.trigger.empty()) procs[3].second.insert(procs[3].second.end(), {"--trigger", o.trigger});
-  if (o.sensor_priority > 0)
+  if (o.sensor_priority > 0 && !o.lockstep)
     for (int i = 0; i < 3; ++i) procs[i].second.insert(procs[i].second.end(), {"--rt-priority", std::to_string(o.sensor_priority)});
   if (o.lockstep) {
     for (auto& p : procs) p.second.push_back("--lockstep");

@@ -13,7 +13,7 @@ struct HeliFlightOptions {
   std::string model, steps_path, config, controller, params, plugin_dir;
   std::string json_path, plot_path, run_dir;
   std::string trigger;        // real time: flightd --trigger (empty: its config's)
-  int sensor_priority = 0;    // real time: --rt-priority of flight-sim, flight-mocap, flight-estimator
+  int sensor_priority = 70;   // real time: --rt-priority of flight-sim, flight-mocap, flight-estimator
   bool lockstep = false, quiet = false;
   uint64_t seed = 1;
   int domain = 0;

@@ -16,7 +16,11 @@ flight_add_test(fault_flightd_process_test LABEL faults
   LIBS flight::dds
   TIMEOUT 120)
 
-foreach(t fault_plugin_loader_test fault_flight_core_test fault_flightd_process_test)
+flight_add_test(fault_safety_envelope_test LABEL faults
+  SOURCES safety_envelope_test.cpp
+  LIBS flight_daemon_core flight::model)
+
+foreach(t fault_plugin_loader_test fault_flight_core_test fault_flightd_process_test fault_safety_envelope_test)
   target_compile_definitions(${t} PRIVATE
     FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"
     FLIGHT_PID_CASCADE_SO="${FLIGHT_PLUGIN_BUILD_DIR}/pid_cascade.so")

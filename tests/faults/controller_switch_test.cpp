@@ -211,17 +211,59 @@ TEST(ControllerSwitch, OneSwapAtATime) {
   EXPECT_EQ(gone, b.get());
 }
 
-TEST(ControllerSwitch, OnTheGroundTheCandidateTakesOverAtOnce) {
+TEST(ControllerSwitch, OnTheGroundTheCandidateTakesOverAtOnceAndIsWatchedWhenItFlies) {
   auto pid = load(FLIGHT_PID_CASCADE_SO), lqr = load(FLIGHT_LQR_SO);
+  Flying r(quick());
+  r.sw.set_initial(pid.get());
+  ASSERT_TRUE(r.sw.offer(lqr.get(), quick(), 1));
+  r.sw.idle(0);
+  EXPECT_EQ(r.sw.active(), lqr.get());
+  SwapReport rep;
+  ASSERT_TRUE(r.sw.pop_report(rep));
+  EXPECT_EQ(rep.result, SwapResult::switched);
+  EXPECT_FALSE(rep.final) << "not judged yet: it has not flown";
+  EXPECT_TRUE(contains(rep.reason, "not flying"));
+  // It flies: the controller before it takes the shadow run, then the switch and the window.
+  r.step();
+  EXPECT_EQ(r.sw.active(), pid.get());
+  EXPECT_EQ(r.sw.candidate(), lqr.get());
+  for (int i = 0; i < 25; ++i) r.step();
+  EXPECT_EQ(r.sw.active(), lqr.get());
+  ASSERT_TRUE(r.sw.pop_report(rep));
+  EXPECT_FALSE(rep.final);
+  for (int i = 0; i < 120; ++i) r.step();
+  ASSERT_TRUE(r.sw.pop_report(rep));
+  EXPECT_TRUE(rep.final);
+  EXPECT_EQ(rep.result, SwapResult::switched);
+}
+
+TEST(ControllerSwitch, ABadControllerSwappedInOnTheGroundIsRefusedOnceItFlies) {
+  auto pid = load(FLIGHT_PID_CASCADE_SO), liar = load(std::string(FLIGHT_FAULT_PLUGIN_DIR) + "/nan_output.so");
+  Flying r(quick());
+  r.sw.set_initial(pid.get());
+  ASSERT_TRUE(r.sw.offer(liar.get(), quick(), 1));
+  r.sw.idle(0);
+  SwapReport rep;
+  ASSERT_TRUE(r.sw.pop_report(rep));
+  for (int i = 0; i < 50; ++i) {
+    const auto out = r.step();
+    for (uint32_t k = 0; k < out.count; ++k) ASSERT_TRUE(std::isfinite(out.values[k])) << "cycle " << i;
+  }
+  EXPECT_EQ(r.sw.active(), pid.get());
+  ASSERT_TRUE(r.sw.pop_report(rep));
+  EXPECT_EQ(rep.result, SwapResult::refused);
+  EXPECT_TRUE(contains(rep.reason, "shadow run"));
+}
+
+TEST(ControllerSwitch, TheFirstControllerSwappedOnTheGroundWithNothingBeforeItIsFinalAtOnce) {
+  auto lqr = load(FLIGHT_LQR_SO);
   ControllerSwitch sw(quick());
-  sw.set_initial(pid.get());
   ASSERT_TRUE(sw.offer(lqr.get(), quick(), 1));
   sw.idle(0);
   EXPECT_EQ(sw.active(), lqr.get());
   SwapReport rep;
   ASSERT_TRUE(sw.pop_report(rep));
   EXPECT_TRUE(rep.final);
-  EXPECT_TRUE(contains(rep.reason, "not flying"));
 }
 
 // A tracking error that jumps (a step of the reference just after the switch) is no reason to

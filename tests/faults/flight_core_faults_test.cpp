@@ -343,9 +343,10 @@ TEST_F(FlightCoreFaults, FrozenEstimateStampIsStale) {
   EXPECT_LE(failsafe_at - frozen, timeout_ns + kPeriodNs);
 }
 
-// (d) A controller that says OK and writes NaN: held output for a few cycles, failsafe after 5,
-// and no NaN ever reaches a rotor.
-TEST_F(FlightCoreFaults, NanOutputPluginFailsafeAfterFiveCycles) {
+// (d) A controller that says OK and writes NaN: held output for a few cycles, then after 5 the
+// fallback controller (the estimate is good: a controlled landing, not a blind descent), and no
+// NaN ever reaches a rotor.
+TEST_F(FlightCoreFaults, NanOutputPluginHandsOverToTheFallbackAfterFiveCycles) {
   auto liar = load(std::string(FLIGHT_FAULT_PLUGIN_DIR) + "/nan_output.so");
   ASSERT_NE(liar, nullptr);
   core_->set_plugin(liar.get());
@@ -360,29 +361,30 @@ TEST_F(FlightCoreFaults, NanOutputPluginFailsafeAfterFiveCycles) {
     EXPECT_TRUE(o.armed);
     EXPECT_EQ(core_->counters().plugin_errors, static_cast<uint64_t>(i));
     if (i < 5) {
-      EXPECT_EQ(core_->mode(), Mode::position) << "failsafe after only " << i << " bad outputs";
+      EXPECT_EQ(core_->mode(), Mode::position) << "fallback after only " << i << " bad outputs";
     }
   }
-  EXPECT_EQ(core_->mode(), Mode::failsafe);
-  EXPECT_TRUE(contains(core_->last_event().text, "failsafe"));
-  EXPECT_TRUE(contains(core_->last_event().text, "controller"));
+  EXPECT_EQ(core_->mode(), Mode::fallback);
+  EXPECT_TRUE(contains(core_->last_event().text, "fallback"));
+  EXPECT_TRUE(contains(core_->last_event().text, "controller output unusable"));
 
-  // The blind descent, then disarm: finite and below hover throughout, good estimates or not.
-  const double hover = model().hover_rotor_speed();
+  // The fallback holds, lands (the estimate here never shows a touch-down, so the landing's time
+  // bound ends it) and disarms: finite throughout, and the plugin is never stepped again.
+  const uint64_t errors = core_->counters().plugin_errors;
   bool disarmed = false;
-  for (int i = 0; i < 700 && !disarmed; ++i) {
+  for (int i = 0; i < 20000 && !disarmed; ++i) {
     const CycleOutput o = step_still(0.5);
     ASSERT_TRUE(all_finite(o));
-    if (core_->mode() == Mode::failsafe) {
+    if (core_->mode() == Mode::fallback) {
       EXPECT_TRUE(o.armed);
-      EXPECT_TRUE(below(o, hover));
     } else {
       EXPECT_EQ(core_->mode(), Mode::disarmed);
       EXPECT_FALSE(o.armed);
       disarmed = true;
     }
   }
-  EXPECT_TRUE(disarmed) << "still " << mode_name(core_->mode()) << " after descent_s";
+  EXPECT_TRUE(disarmed) << "still " << mode_name(core_->mode()) << "; " << core_->last_event().text;
+  EXPECT_EQ(core_->counters().plugin_errors, errors);
 }
 
 // (d') The same liar declaring one value for four rotors and leaving NaN in the others: the host
@@ -404,7 +406,7 @@ TEST_F(FlightCoreFaults, ShortOutputCountNeverReachesTheRotors) {
                     << "): " << finite.message();
   }
   EXPECT_EQ(non_finite, 0) << "cycles of 50 with a non-finite rotor speed";
-  EXPECT_EQ(core_->mode(), Mode::failsafe) << "an output that does not cover the rotors is unusable";
+  EXPECT_EQ(core_->mode(), Mode::fallback) << "an output that does not cover the rotors is unusable";
 }
 
 // (e) Setpoints from outside.

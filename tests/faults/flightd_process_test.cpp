@@ -18,6 +18,7 @@
 #include <map>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "fault_util.hpp"
@@ -358,3 +359,64 @@ TEST_F(FlightdProcess, InRealTimeOnlyTheControlThreadIsFifoAndThePublisherShares
 }
 
 }  // namespace
+
+// A plugin that calls exit(0) must not end flightd with status 0: a service manager takes that
+// for a clean stop and does not restart (Restart=on-failure).
+TEST_F(FlightdProcess, APluginThatCallsExitInCreateIsNotAZeroExit) {
+  const auto path = write_config(config(plugin_block(kFaultDir + "/exit_create.so", "")));
+  const auto r = run_flightd({"-c", path});
+  EXPECT_EQ(r.exit_code, 70) << r.output;
+  EXPECT_TRUE(contains(r.output, "exit() was called from inside flightd"));
+}
+
+// Command-line values are checked, never replaced by a default.
+TEST_F(FlightdProcess, InvalidCommandLineValuesAreRefused) {
+  const auto path = write_config(config(plugin_block(std::string(FLIGHT_PID_CASCADE_SO), "")));
+  for (const auto& [flag, value, says] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"--rate", "0", "--rate must be in [10, 2000]"},
+           {"--rate", "nan", "--rate"},
+           {"--rate", "1e9", "--rate must be in [10, 2000]"},
+           {"--domain", "-1", "--domain must be in [0, 232]"},
+           {"--domain", "233", "--domain must be in [0, 232]"},
+           {"--log-level", "banana", "--log-level"}}) {
+    SCOPED_TRACE(flag + " " + value);
+    const auto r = run_flightd({"-c", path, flag, value}, std::chrono::seconds(30), std::chrono::seconds(10));
+    EXPECT_NE(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, says));
+  }
+}
+
+TEST_F(FlightdProcess, AConfigThatWouldKeepFlyingAFrozenEstimateIsRefused) {
+  const auto path = write_config(config(plugin_block(std::string(FLIGHT_PID_CASCADE_SO), "")) +
+                                 "watchdog:\n  max_slow_steps: 3\n");
+  EXPECT_EQ(run_flightd({"-c", path}, std::chrono::seconds(30), std::chrono::seconds(5)).exit_code, 0)
+      << "a valid config: runs until SIGTERM";
+  std::string text = config(plugin_block(std::string(FLIGHT_PID_CASCADE_SO), ""));
+  text.replace(text.find("estimate_timeout_s: 0.1"), 23, "estimate_timeout_s: 1e9");
+  const auto r = run_flightd({"-c", write_config(text, "frozen.yaml")});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "failsafe.estimate_timeout_s must be in [0.005, 1]"));
+}
+
+// One vehicle, one controller: a second flightd on the same vehicle's topics stands down, says
+// why, and exits with its own code; the first flies on.
+TEST_F(FlightdProcess, ASecondFlightdForTheSameVehicleStandsDown) {
+  const auto path = write_config(config(plugin_block(std::string(FLIGHT_PID_CASCADE_SO), "")));
+  Flightd first({"-c", path}, dir_.file("first.txt"));
+  ASSERT_TRUE(first.started()) << first.spawn_error();
+  const auto serving_by = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  while (!contains(first.output(), "running at") && std::chrono::steady_clock::now() < serving_by && first.running())
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(contains(first.output(), "running at")) << first.output();
+  Flightd second({"-c", path}, dir_.file("second.txt"));
+  ASSERT_TRUE(second.started()) << second.spawn_error();
+  ASSERT_TRUE(second.wait(std::chrono::seconds(20))) << "the second flightd kept running:\n" << second.output();
+  EXPECT_EQ(second.exit_code(), 5) << second.output();
+  EXPECT_TRUE(contains(second.output(), "another flightd controls this vehicle"));
+  EXPECT_TRUE(first.running()) << first.output();
+  // The first heard of it (its status reader saw the second's status before it stood down, or not:
+  // it may have stood down on the first status it heard). Either way the first is unharmed.
+  ASSERT_TRUE(first.signal(SIGTERM));
+  ASSERT_TRUE(first.wait(std::chrono::seconds(10)));
+  EXPECT_EQ(first.exit_code(), 0) << first.output();
+}

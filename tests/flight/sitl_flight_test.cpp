@@ -198,3 +198,51 @@ TEST(LockstepFlightFaults, AProcessThatDiesFailsTheFlight) {
   ASSERT_TRUE(r.summary.is_object());
   EXPECT_FALSE(r.summary["ok"].get<bool>());
 }
+
+// Through every process: a controller that goes wrong in flight (1e12 N from its 401st step) is
+// taken over by flightd's fallback, which lands the vehicle; the flight is FAILED and says why.
+TEST(LockstepFlightFaults, AControllerThatGoesWrongIsLandedByTheFallbackAndTheFlightFails) {
+  const FlightRun r = fly("fallback", {"--controller", FLIGHT_FAULT_PLUGIN_DIR "/huge_later.so"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_FALSE(r.summary["ok"].get<bool>());
+  EXPECT_NE(r.summary["failure"].get<std::string>().find("fallback controller took over"), std::string::npos) << r.output;
+  EXPECT_FALSE(r.summary["crashed"].get<bool>());
+  EXPECT_LT(r.summary["final_position_m"][2].get<double>(), 0.1) << "landed";
+  bool landed = false;
+  for (const auto& e : r.summary["events"]) landed = landed || e["text"].get<std::string>() == "disarmed: landed after fallback";
+  EXPECT_TRUE(landed) << r.output;
+  EXPECT_NE(r.output.find("result: FAILED: flightd's fallback controller took over"), std::string::npos) << r.output;
+}
+
+// A controller that never lifts the vehicle "lands" at the end of the mission all the same.
+TEST(LockstepFlightFaults, AVehicleThatNeverLeftTheGroundFailsTheFlight) {
+  const FlightRun r = fly("grounded", {"--controller", FLIGHT_FAULT_PLUGIN_DIR "/grounded.so"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_FALSE(r.summary["ok"].get<bool>());
+  EXPECT_NE(r.summary["failure"].get<std::string>().find("never left the ground"), std::string::npos) << r.output;
+}
+
+// A controller that crashes (SIGSEGV) or calls exit(0) in flight, through every process: flightd
+// lands the vehicle on its fallback, then exits with 71 so that a service manager restarts it.
+TEST(LockstepFlightFaults, AControllerThatCrashesOrExitsInFlightDoesNotLoseTheVehicle) {
+  for (const char* name : {"segv_step", "exit_step"}) {
+    SCOPED_TRACE(name);
+    const FlightRun r = fly(name, {"--controller", std::string(FLIGHT_FAULT_PLUGIN_DIR) + "/" + name + ".so"});
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    ASSERT_TRUE(r.summary.is_object()) << r.output;
+    EXPECT_FALSE(r.summary["ok"].get<bool>());
+    EXPECT_FALSE(r.summary["crashed"].get<bool>()) << r.output;
+    EXPECT_LT(r.summary["final_position_m"][2].get<double>(), 0.1) << "landed";
+    bool landed = false, crashed_event = false;
+    for (const auto& e : r.summary["events"]) {
+      const auto text = e["text"].get<std::string>();
+      landed = landed || text == "disarmed: landed after fallback";
+      crashed_event = crashed_event || text.find("controller crashed in step()") != std::string::npos;
+    }
+    EXPECT_TRUE(landed) << r.output;
+    EXPECT_TRUE(crashed_event) << r.output;
+    EXPECT_NE(r.summary["failure"].get<std::string>().find("fallback controller took over"), std::string::npos) << r.output;
+  }
+}

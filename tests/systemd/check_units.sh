@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every flight unit installed into a scratch root passes `systemd-analyze verify`, and
 # flightd.service's exposure score (`systemd-analyze security --offline=true`) is at most the bound.
-# The example drop-in that lets the sensor path run real-time passes verify on the units it is
-# for and lifts their RestrictRealtime=. Prints every unit's score. Usage: check_units.sh BUILD_DIR [MAX_SCORE]
+# The sensor path's units (sim, mocap, estimator) allow real-time scheduling, the recorder's does
+# not. Prints every unit's score. Usage: check_units.sh BUILD_DIR [MAX_SCORE]
 set -euo pipefail
 build=$1
 max=${2:-2.5}
@@ -46,18 +46,16 @@ for u in $units; do
     status=1
   fi
 done
-# The sensor path's real-time drop-in, installed as its comment says.
-dropin="$root/usr/share/doc/flightd/examples/sensor-path.service.d/realtime.conf"
-[ -f "$dropin" ] || { echo "check_units: the sensor-path drop-in was not installed"; exit 1; }
-for u in flight-estimator.service flight-mocap.service; do
-  mkdir -p "$root/etc/systemd/system/$u.d" && cp "$dropin" "$root/etc/systemd/system/$u.d/"
-  out=$(cd "$unitdir" && systemd-analyze verify --root="$root" "$u" 2>&1) || { echo "verify $u + drop-in: exit $?"; status=1; }
-  if [ -n "$out" ]; then echo "verify $u + drop-in:"; echo "$out"; status=1; fi
+# The sensor path's units allow real-time scheduling (their processes run SCHED_FIFO by default):
+# RestrictRealtime= is lifted there, and only there among the sensor path and the recorder.
+for u in flight-sim.service flight-estimator.service flight-mocap.service; do
   sec=$(systemd-analyze security --offline=true --root="$root" "$u" 2>&1)
   if grep -q "✗ RestrictRealtime=" <<< "$sec"; then
-    echo "verify $u + drop-in: ok, real-time allowed; $(grep "Overall exposure level" <<< "$sec")"
+    echo "security $u: real-time allowed"
   else
-    echo "verify $u + drop-in: RestrictRealtime= still on"; status=1
+    echo "security $u: RestrictRealtime= is still on: the sensor path cannot run SCHED_FIFO"; status=1
   fi
 done
+sec=$(systemd-analyze security --offline=true --root="$root" flight-recorder.service 2>&1)
+if grep -q "✗ RestrictRealtime=" <<< "$sec"; then echo "security flight-recorder.service: real-time allowed, it should not be"; status=1; fi
 exit $status

@@ -6,6 +6,13 @@
  *   NAN_LATER     step() returns NaN from 2 s after its first call (passes vetting and shadow)
  *   DRIFT         steers toward a reference that slides away at 0.3 m/s: the vehicle leaves slowly
  *   ALLOC_BOMB    every step() allocates and touches 64 MiB, and never frees it
+ *   HUGE_INITIAL  every step() asks 1e12 N of thrust and 1e12 N m on roll (finite, absurd)
+ *   HUGE_LATER    the same from step() number 401 on (passes vetting and a swap's shadow run)
+ *   SLOW          step() sleeps 50 ms from step() number 201 on
+ *   EXIT_STEP     step() number 101 calls exit(0)
+ *   EXIT_CREATE   create() calls exit(0)
+ *   CLIMB         steers toward a reference 0.5 m/s higher every second: a fly-away upward
+ *   GROUNDED      asks for no thrust at all: the vehicle never leaves the ground
  * FAULT_INNER_PLUGIN is the path of pid_cascade.so (a compile definition). */
 #include <dlfcn.h>
 #include <math.h>
@@ -13,6 +20,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "flight/plugin_api.h"
 
@@ -22,6 +30,13 @@
 #define NAN_LATER 4
 #define DRIFT 5
 #define ALLOC_BOMB 6
+#define HUGE_INITIAL 7
+#define HUGE_LATER 8
+#define SLOW 9
+#define EXIT_STEP 10
+#define EXIT_CREATE 11
+#define CLIMB 12
+#define GROUNDED 13
 
 struct flight_plugin_instance {
   void* lib;
@@ -39,6 +54,7 @@ static void crash(void) {
 static flight_plugin_instance* w_create(const flight_vehicle* vehicle, const char* params_yaml, double period_s,
                                         char* error, size_t error_size) {
   if (FAULT_MODE == SEGV_CREATE) crash();
+  if (FAULT_MODE == EXIT_CREATE) exit(0);
   flight_plugin_instance* w = (flight_plugin_instance*)calloc(1, sizeof(*w));
   if (!w) return NULL;
   w->lib = dlopen(FAULT_INNER_PLUGIN, RTLD_NOW | RTLD_LOCAL);
@@ -63,6 +79,11 @@ static int32_t w_step(flight_plugin_instance* w, const flight_plugin_input* in, 
   if (w->calls == 1) w->first_stamp_ns = in->stamp_ns;
   const double t = (double)(in->stamp_ns - w->first_stamp_ns) * 1e-9;
   if (FAULT_MODE == SEGV_STEP && w->calls == 101) crash();
+  if (FAULT_MODE == EXIT_STEP && w->calls == 101) exit(0);
+  if (FAULT_MODE == SLOW && w->calls > 200) {
+    const struct timespec nap = {0, 50 * 1000 * 1000};
+    nanosleep(&nap, NULL);
+  }
   if (FAULT_MODE == HANG && w->calls == 50)
     for (;;) {
     }
@@ -73,7 +94,14 @@ static int32_t w_step(flight_plugin_instance* w, const flight_plugin_input* in, 
   }
   flight_plugin_input moved = *in;
   if (FAULT_MODE == DRIFT) moved.ref_position_m[0] += 0.3 * t;
+  if (FAULT_MODE == CLIMB) moved.ref_position_m[2] += 0.5 * t;
   const int32_t rc = w->inner->step(w->self, &moved, out);
+  if (FAULT_MODE == GROUNDED)
+    for (uint32_t i = 0; i < out->count; ++i) out->values[i] = 0.0;
+  if (FAULT_MODE == HUGE_INITIAL || (FAULT_MODE == HUGE_LATER && w->calls > 400)) {
+    out->values[0] = 1e12;
+    out->values[1] = 1e12;
+  }
   if (FAULT_MODE == NAN_LATER && t > 2.0)
     for (uint32_t i = 0; i < out->count; ++i) out->values[i] = (double)NAN;
   return rc;
