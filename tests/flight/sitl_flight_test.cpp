@@ -202,7 +202,7 @@ TEST(LockstepFlightFaults, AProcessThatDiesFailsTheFlight) {
 // Through every process: a controller that goes wrong in flight (1e12 N from its 401st step) is
 // taken over by flightd's fallback, which lands the vehicle; the flight is FAILED and says why.
 TEST(LockstepFlightFaults, AControllerThatGoesWrongIsLandedByTheFallbackAndTheFlightFails) {
-  const FlightRun r = fly("fallback", {"--controller", FLIGHT_FAULT_PLUGIN_DIR "/huge_later.so"});
+  const FlightRun r = fly("fallback", {"--plugin-dir", FLIGHT_FAULT_PLUGIN_DIR, "--controller", "huge_later"});
   EXPECT_EQ(r.exit_code, 1) << r.output;
   ASSERT_TRUE(r.summary.is_object()) << r.output;
   EXPECT_FALSE(r.summary["ok"].get<bool>());
@@ -217,7 +217,7 @@ TEST(LockstepFlightFaults, AControllerThatGoesWrongIsLandedByTheFallbackAndTheFl
 
 // A controller that never lifts the vehicle "lands" at the end of the mission all the same.
 TEST(LockstepFlightFaults, AVehicleThatNeverLeftTheGroundFailsTheFlight) {
-  const FlightRun r = fly("grounded", {"--controller", FLIGHT_FAULT_PLUGIN_DIR "/grounded.so"});
+  const FlightRun r = fly("grounded", {"--plugin-dir", FLIGHT_FAULT_PLUGIN_DIR, "--controller", "grounded"});
   EXPECT_EQ(r.exit_code, 1) << r.output;
   ASSERT_TRUE(r.summary.is_object()) << r.output;
   EXPECT_FALSE(r.summary["ok"].get<bool>());
@@ -229,7 +229,7 @@ TEST(LockstepFlightFaults, AVehicleThatNeverLeftTheGroundFailsTheFlight) {
 TEST(LockstepFlightFaults, AControllerThatCrashesOrExitsInFlightDoesNotLoseTheVehicle) {
   for (const char* name : {"segv_step", "exit_step"}) {
     SCOPED_TRACE(name);
-    const FlightRun r = fly(name, {"--controller", std::string(FLIGHT_FAULT_PLUGIN_DIR) + "/" + name + ".so"});
+    const FlightRun r = fly(name, {"--plugin-dir", FLIGHT_FAULT_PLUGIN_DIR, "--controller", name});
     EXPECT_EQ(r.exit_code, 1) << r.output;
     ASSERT_TRUE(r.summary.is_object()) << r.output;
     EXPECT_FALSE(r.summary["ok"].get<bool>());
