@@ -4,6 +4,8 @@ target_include_directories(flight_daemon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(flight_daemon_core
   PUBLIC flight::model flight::mission flight::rt flight::plugin_api flight::idl nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS} flight_warnings)
+# Plugin params against the plugin's own params.yaml, before create() (plugin_params_check.hpp).
+target_sources(flight_daemon_core PRIVATE plugin_params_check.cpp)
 
 # systemd's notify protocol (READY=1, WATCHDOG=1): a library of its own so that the watchdog's
 # decision is tested without a service manager.

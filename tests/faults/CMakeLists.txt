@@ -65,3 +65,8 @@ add_dependencies(heli_core_test flight_fault_plugins flight_plugin_pid_cascade f
 flight_add_test(loop_trigger_test LABEL unit
   SOURCES loop_trigger_test.cpp
   LIBS flight_daemon_core)
+
+# Plugin params against the plugin's params.yaml (daemon/plugin_params_check.hpp).
+flight_add_test(plugin_params_check_test LABEL unit
+  SOURCES plugin_params_check_test.cpp
+  LIBS flight_daemon_core yaml-cpp)
