@@ -20,7 +20,9 @@
  *        model (appended after `layout`), flight_plugin_input gains ref_pitch_rad (appended after
  *        ref_yaw_rad). A 1.0 plugin loads unchanged: it reads no field past its own struct sizes.
  *        A plugin that reads an appended field checks the struct_size it is handed first
- *        (FLIGHT_VEHICLE_HAS / FLIGHT_INPUT_HAS below). */
+ *        (FLIGHT_VEHICLE_HAS / FLIGHT_INPUT_HAS below).
+ *        Later, without a version change: the optional symbol flight_plugin_params_schema (at the
+ *        end of this file), which the host looks up by name; the entry table is unchanged. */
 #ifndef FLIGHT_PLUGIN_API_H
 #define FLIGHT_PLUGIN_API_H
 
@@ -160,6 +162,18 @@ typedef struct flight_plugin_entry_t {
   /* [non-rt] */
   void (*destroy)(flight_plugin_instance* self);
 } flight_plugin_entry_t;
+
+/* Optional: the plugin's params schema, its params.yaml as NUL-terminated YAML text (PX4's params
+ * layout: a leaf {description, unit, min, max, default} or {description, values, default}; other
+ * maps are groups). flight_add_plugin (plugins/CMakeLists.txt) embeds plugins/<name>/params.yaml
+ * and exports it. The host checks the params against it before create(): unknown keys, values of
+ * the wrong type and values outside [min, max] are refused with the key named. A plugin without
+ * this symbol still loads, but only with empty params: what it would do with unchecked ones
+ * (ignore a misspelt key, fly a gain of 1e6) is what the check is there to prevent.
+ * [non-rt] The text must stay valid as long as the library is loaded. */
+#define FLIGHT_PLUGIN_PARAMS_SCHEMA_SYMBOL "flight_plugin_params_schema"
+typedef const char* (*flight_plugin_params_schema_fn)(void);
+const char* flight_plugin_params_schema(void);
 
 #ifdef __cplusplus
 }
