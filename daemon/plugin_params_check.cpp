@@ -98,7 +98,8 @@ std::string unknown_key(const YAML::Node& root, const YAML::Node& group, const s
   std::vector<std::string> paths, same;
   all_paths(root, "", paths);
   for (const auto& p : paths)
-    if (p.size() > key.size() && p.compare(p.size() - key.size() - 1, std::string::npos, "." + key) == 0) same.push_back(p);
+    if (p == key || (p.size() > key.size() && p.compare(p.size() - key.size() - 1, std::string::npos, "." + key) == 0))
+      same.push_back(p);
   if (!same.empty()) {
     std::string list;
     for (const auto& p : same) list += (list.empty() ? "" : ", ") + p;

@@ -71,6 +71,8 @@ TEST(PluginParamsCheck, MisspeltKeyGetsAHint) {
 TEST(PluginParamsCheck, KeyInTheWrongGroupPointsToWhereItBelongs) {
   const auto err = pid("kp_yaw: 3");
   EXPECT_TRUE(contains(err, "unknown key kp_yaw (did you mean one of attitude.kp_yaw, rate.kp_yaw?)")) << err;
+  const auto err_nested = pid("speed: {max_speed_mps: 3}");
+  EXPECT_TRUE(contains(err_nested, "unknown key speed.max_speed_mps (did you mean max_speed_mps?)")) << err_nested;
 }
 
 TEST(PluginParamsCheck, UnknownKeyWithNothingCloseListsWhatTheGroupTakes) {
