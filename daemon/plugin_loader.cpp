@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "plugin_params_check.hpp"
+
 namespace flight::daemon {
 
 // The file checks of DESIGN.md's hot-swap section, done before dlopen() runs any of its code.
@@ -94,6 +96,22 @@ std::string resolve_plugin_path(const std::string& name_or_path, const std::stri
   return (std::filesystem::path(plugin_dir) / (name_or_path + ".so")).string();
 }
 
+namespace {
+
+// Against the schema the library exports (plugin_api.h). Without one, only empty params pass:
+// a plugin built before schemas existed still flies its defaults, but nothing it is given goes
+// unchecked, since unchecked params are how a misspelt key or a gain of 1e6 reached a flight.
+std::string check_params(void* handle, const std::string& params_yaml) {
+  const auto schema = reinterpret_cast<flight_plugin_params_schema_fn>(dlsym(handle, FLIGHT_PLUGIN_PARAMS_SCHEMA_SYMBOL));
+  const char* text = schema ? schema() : nullptr;
+  if (text) return check_plugin_params(text, params_yaml);
+  if (plugin_params_empty(params_yaml)) return {};
+  return "the plugin exports no " FLIGHT_PLUGIN_PARAMS_SCHEMA_SYMBOL ", so they cannot be checked; run it "
+         "without params, or rebuild it with its params.yaml (flight_add_plugin embeds it)";
+}
+
+}  // namespace
+
 LoadedPlugin::~LoadedPlugin() {
   if (instance_ && entry_ && entry_->destroy) entry_->destroy(instance_);
   if (handle_) dlclose(handle_);
@@ -136,6 +154,10 @@ std::unique_ptr<LoadedPlugin> load_plugin(const std::string& path, const PluginP
   if (auto why = output_kind_mismatch(e.output_kind, vehicle); !why.empty()) {
     err = "plugin '" + path + "' (" + (e.name ? e.name : "?") + ") " + why;
     p->entry_ = nullptr;
+    return nullptr;
+  }
+  if (auto why = check_params(p->handle_, params_yaml); !why.empty()) {
+    err = "plugin '" + p->name() + "': params refused: " + why;
     return nullptr;
   }
   char msg[512] = {};

@@ -66,7 +66,12 @@ flight_add_test(loop_trigger_test LABEL unit
   SOURCES loop_trigger_test.cpp
   LIBS flight_daemon_core)
 
-# Plugin params against the plugin's params.yaml (daemon/plugin_params_check.hpp).
+# Plugin params against the plugin's params.yaml (daemon/plugin_params_check.hpp); and every
+# plugin created by load_plugin from the defaults its params.yaml documents.
 flight_add_test(plugin_params_check_test LABEL unit
   SOURCES plugin_params_check_test.cpp
   LIBS flight_daemon_core yaml-cpp)
+target_compile_definitions(fault_plugin_loader_test PRIVATE FLIGHT_PLUGIN_BUILD_DIR="${FLIGHT_PLUGIN_BUILD_DIR}")
+target_link_libraries(fault_plugin_loader_test PRIVATE yaml-cpp)
+add_dependencies(fault_plugin_loader_test flight_plugin_lqr flight_plugin_state_feedback_observer flight_plugin_lpf_pid
+  flight_plugin_heli2dof_lpf_pid)

@@ -246,6 +246,28 @@ TEST_F(FlightdProcess, ParamsFileThatIsADirectoryExitsWithConfigError) {
   EXPECT_TRUE(contains(r.output, "params.yaml"));
 }
 
+// Issue 19: params are checked against the plugin's params.yaml before create(); flightd does not
+// start on params it would have ignored or flown.
+TEST_F(FlightdProcess, ParamsTheSchemaRefusesExitWithPluginError) {
+  const auto path = write_config(config(plugin_block(std::string(FLIGHT_PID_CASCADE_SO), "")));
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"rate: {kp: 1e6}\n", "rate.kp = 1e+06 is outside [0.1, 200] 1/s"},
+      {"position: {kpp: 0.9}\n", "unknown key position.kpp (did you mean position.kp?)"},
+      {"root:$6$salt$hash:19700:0:99999:7:::\n", "is not a parameter name"}};
+  for (const auto& [params, why] : refused) {
+    write_file(dir_.file("params.yaml"), params);
+    const auto r = run_flightd({"-c", path, "--params", dir_.file("params.yaml")});
+    EXPECT_EQ(r.exit_code, 3) << params << r.output;
+    EXPECT_TRUE(contains(r.output, why)) << params;
+  }
+  // plugin.params in the config file are checked the same way.
+  const auto cfg = write_config(config(plugin_block(std::string(FLIGHT_PID_CASCADE_SO), "") + "  params: {posiiton: {kp: 1}}\n"),
+                                "typo.yaml");
+  const auto r = run_flightd({"-c", cfg});
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "unknown key posiiton (did you mean position?)"));
+}
+
 TEST_F(FlightdProcess, MissingPluginExitsWithPluginError) {
   const auto path = write_config(config(plugin_block(dir_.file("plugins/missing.so"), dir_.file("plugins"))));
   const auto r = run_flightd({"-c", path});

@@ -107,7 +107,7 @@ class HeliCore : public ::testing::Test {
 };
 
 TEST_F(HeliCore, PassesVoltagesThroughWithoutAMixer) {
-  start(kHeliVolts, "12.5 -3.5 0");
+  start(kHeliVolts, "{vp: 12.5, vy: -3.5, nan_after: 0}");
   const CycleOutput o = step();
   ASSERT_TRUE(o.armed);
   ASSERT_EQ(o.count, 2);
@@ -117,7 +117,7 @@ TEST_F(HeliCore, PassesVoltagesThroughWithoutAMixer) {
 }
 
 TEST_F(HeliCore, ClampsVoltagesToTheModelsLimits) {
-  start(kHeliVolts, "30 -99 0");
+  start(kHeliVolts, "{vp: 30, vy: -99, nan_after: 0}");
   const CycleOutput o = step();
   ASSERT_EQ(o.count, 2);
   EXPECT_DOUBLE_EQ(o.rotor_speed_radps[0], heli().heli.voltage_max_v[0]);
@@ -126,7 +126,7 @@ TEST_F(HeliCore, ClampsVoltagesToTheModelsLimits) {
 }
 
 TEST_F(HeliCore, NonFiniteOutputNeverReachesTheMotorsThenRampsDownAndDisarms) {
-  start(kHeliVolts, "10 4 19");  // NaN from the 19th step() on
+  start(kHeliVolts, "{vp: 10, vy: 4, nan_after: 19}");  // NaN from the 19th step() on
   CycleOutput o;
   for (int i = 0; i < 18; ++i) o = step();
   ASSERT_DOUBLE_EQ(o.rotor_speed_radps[0], 10.0);
@@ -161,7 +161,7 @@ TEST_F(HeliCore, NonFiniteOutputNeverReachesTheMotorsThenRampsDownAndDisarms) {
 }
 
 TEST_F(HeliCore, LostEstimateRampsTheVoltagesToZeroAndDisarmsNeverHoverOrLand) {
-  start(kHeliVolts, "12 -4 0");
+  start(kHeliVolts, "{vp: 12, vy: -4, nan_after: 0}");
   for (int i = 0; i < 50; ++i) step();
   CycleOutput o;
   int cycles = 0;
@@ -186,7 +186,7 @@ TEST_F(HeliCore, LostEstimateRampsTheVoltagesToZeroAndDisarmsNeverHoverOrLand) {
 }
 
 TEST_F(HeliCore, LandRequestRampsDownToo) {
-  start(kHeliVolts, "12 -4 0");
+  start(kHeliVolts, "{vp: 12, vy: -4, nan_after: 0}");
   step();
   CommandEvent land;
   land.kind = CommandEvent::land;
@@ -197,7 +197,7 @@ TEST_F(HeliCore, LandRequestRampsDownToo) {
 }
 
 TEST_F(HeliCore, RefusesPositionSetpointsAndFollow) {
-  start(kHeliVolts, "12 -4 0");
+  start(kHeliVolts, "{vp: 12, vy: -4, nan_after: 0}");
   CommandEvent sp;
   sp.kind = CommandEvent::setpoint;
   sp.position_m = {0, 0, 1};
@@ -217,7 +217,7 @@ TEST_F(HeliCore, StepFileReferencesReachThePluginAsPitchAndYaw) {
                                                   "  - {t_s: 0.5, pitch_rad: 0.2}\n  - {t_s: 1, yaw_rad: -0.5}\n",
                                                   steps),
             "");
-  start(kHeliVolts, "12 -4 0");
+  start(kHeliVolts, "{vp: 12, vy: -4, nan_after: 0}");
   CommandEvent ev;
   ev.kind = CommandEvent::start_mission;
   ev.attitude_steps = &steps;
@@ -252,7 +252,7 @@ TEST(HeliPluginMismatch, QuadrotorPluginRefusedOnAHeliModel) {
 TEST(HeliPluginMismatch, HeliPluginRefusedOnAQuadrotorModel) {
   for (const std::string& path : {kHeliVolts, std::string(FLIGHT_HELI_LPF_PID_SO)}) {
     std::string err;
-    auto p = load(path, quad(), "12 -4 0", err);
+    auto p = load(path, quad(), "{vp: 12, vy: -4, nan_after: 0}", err);
     EXPECT_EQ(p, nullptr) << path;
     EXPECT_TRUE(contains(err, "motor voltages"));
     EXPECT_TRUE(contains(err, "multirotor"));
@@ -318,7 +318,7 @@ TEST(Heli2DofLpfPidPlugin, HoldsTrimAtRestAndHandsOverExactly) {
 // controller to heli2dof_lpf_pid with the in-process gains, then to the same plugin with softer
 // pitch gains.
 TEST_F(HeliCore, HotSwapIsBumplessOnTheMotorVoltages) {
-  start(kHeliVolts, "12.4 -3.6 0");
+  start(kHeliVolts, "{vp: 12.4, vy: -3.6, nan_after: 0}");
   std::string err;
   auto pid = load(FLIGHT_HELI_LPF_PID_SO, heli(), "", err);
   ASSERT_NE(pid, nullptr) << err;

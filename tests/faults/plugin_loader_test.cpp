@@ -9,8 +9,10 @@
 #include <memory>
 #include <string>
 
+#include "config.hpp"
 #include "fault_util.hpp"
 #include "flight/model/vehicle_model.hpp"
+#include "params_defaults.hpp"
 #include "plugin_loader.hpp"
 
 namespace fs = std::filesystem;
@@ -21,6 +23,7 @@ using flight::daemon::resolve_plugin_path;
 using flight::daemon::to_abi;
 using flight::faults::TempDir;
 using flight::faults::contains;
+using flight::faults::params_defaults_yaml;
 
 namespace {
 
@@ -235,7 +238,7 @@ TEST(FaultPluginLoader, PidCascadeDesignsItsSpeedLoopFromIdentifiedTransferFunct
   std::string err;
   auto ok = load_plugin(kPidCascade, {}, vehicle(), "speed: {identified: {}}", 0.002, err);
   EXPECT_NE(ok, nullptr) << err;
-  EXPECT_TRUE(contains(refusal(kPidCascade, {}, "speed: {identified: {stf_gain: -2}}"), "STF"));
+  EXPECT_TRUE(contains(refusal(kPidCascade, {}, "speed: {identified: {stf_gain: -2}}"), "speed.identified.stf_gain"));
   EXPECT_TRUE(contains(refusal(kPidCascade, {}, "speed: {identified: {}, kcr: 0.4, tcr: 2.5}"), "either"));
 }
 
@@ -264,3 +267,60 @@ TEST(FaultPluginLoader, ResolvesNamesInThePluginDirectory) {
 }
 
 }  // namespace
+
+// Issue 19: params are checked against the plugin's embedded params.yaml before create() runs.
+TEST(FaultPluginLoader, PidCascadeRefusesAGainOutsideItsDocumentedRange) {
+  const auto err = refusal(kPidCascade, {}, "rate: {kp: 1e6}");
+  EXPECT_TRUE(contains(err, "pid_cascade"));
+  EXPECT_TRUE(contains(err, "rate.kp = 1e+06 is outside [0.1, 200] 1/s"));
+}
+
+TEST(FaultPluginLoader, PidCascadeRefusesUnknownKeysWithAHint) {
+  EXPECT_TRUE(contains(refusal(kPidCascade, {}, "position: {kpp: 0.9}"), "unknown key position.kpp (did you mean position.kp?)"));
+  EXPECT_TRUE(contains(refusal(kPidCascade, {}, "posiiton: {kp: 0.9}"), "did you mean position?"));
+}
+
+TEST(FaultPluginLoader, PidCascadeRefusesAFileThatIsNotParams) {
+  const auto err = refusal(kPidCascade, {}, "root:$6$salt$hash:19700:0:99999:7:::\nbin:*:19700:0:99999:7:::\n");
+  EXPECT_TRUE(contains(err, "is not a parameter name"));
+  EXPECT_FALSE(contains(err, "root")) << "the text itself must not be echoed";
+  EXPECT_TRUE(contains(refusal(kPidCascade, {}, "Lorem ipsum dolor sit amet"), "params must be a mapping"));
+}
+
+TEST(FaultPluginLoader, PidCascadeAcceptsTheDeployConfigsParams) {
+  flight::daemon::DaemonConfig cfg;
+  ASSERT_EQ(flight::daemon::load_config(FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml", cfg), "");
+  ASSERT_EQ(cfg.plugin, "pid_cascade");
+  EXPECT_NE(load_ok(kPidCascade, {}, cfg.plugin_params_yaml), nullptr) << cfg.plugin_params_yaml;
+  EXPECT_NE(load_ok(kPidCascade, {}, "rate: {kp: 25}\nposition: {ti_s: .inf}"), nullptr);
+}
+
+// The documented defaults, all written out, must be what create() accepts: params.yaml and the
+// plugin's code agree.
+TEST(FaultPluginLoader, EveryPluginIsCreatedFromTheDefaultsItsParamsYamlDocuments) {
+  flight::model::VehicleModel heli;
+  ASSERT_EQ(flight::model::load_any_vehicle_model(FLIGHT_SOURCE_DIR "/deploy/models/heli2dof.yaml", heli), "");
+  for (const char* name : {"pid_cascade", "lqr", "state_feedback_observer", "lpf_pid", "heli2dof_lpf_pid"}) {
+    SCOPED_TRACE(name);
+    int leaves = 0;
+    const std::string params = params_defaults_yaml(std::string(FLIGHT_SOURCE_DIR "/plugins/") + name + "/params.yaml", leaves);
+    ASSERT_GT(leaves, 5);
+    const bool is_heli = std::string(name) == "heli2dof_lpf_pid";
+    std::string err;
+    auto p = load_plugin(std::string(FLIGHT_PLUGIN_BUILD_DIR "/") + name + ".so", {},
+                         to_abi(is_heli ? heli : flight::model::VehicleModel{}), params, kPeriod, err);
+    EXPECT_NE(p, nullptr) << err << "\n" << params;
+  }
+}
+
+TEST(FaultPluginLoader, PluginWithoutASchemaLoadsOnlyWithEmptyParams) {
+  const std::string abi10 = fault_plugin("abi_1_0.so");
+  EXPECT_NE(load_ok(abi10), nullptr);
+  EXPECT_NE(load_ok(abi10, {}, "{}"), nullptr);
+  EXPECT_TRUE(contains(refusal(abi10, {}, "position: {kp: 1}"), "exports no flight_plugin_params_schema"));
+}
+
+TEST(FaultPluginLoader, HandWrittenSchemaOfACPluginIsChecked) {
+  EXPECT_NE(load_ok(fault_plugin("nan_output.so"), {}, "short_count: true"), nullptr);
+  EXPECT_TRUE(contains(refusal(fault_plugin("nan_output.so"), {}, "short_count: maybe"), "short_count has the wrong value"));
+}

@@ -2,7 +2,8 @@
  * (tests/faults/heli_core_test.cpp). It outputs fixed voltages, whatever the input, so that the
  * host's clamping, its non-finite handling and its failsafe ramp can be checked exactly.
  *
- * params: "VP VY N" (three numbers): output [VP, VY] V; from step() call N on (N > 0) both are NaN. */
+ * params: {vp: VP, vy: VY, nan_after: N}, in this order and spelling (sscanf reads them): output
+ * [VP, VY] V; from step() call N on (N > 0) both are NaN. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,8 +21,8 @@ static flight_plugin_instance* hv_create(const flight_vehicle* vehicle, const ch
   (void)period_s;
   flight_plugin_instance* self = (flight_plugin_instance*)calloc(1, sizeof(flight_plugin_instance));
   if (!self) return NULL;
-  if (!params_yaml || sscanf(params_yaml, "%lf %lf %ld", &self->vp, &self->vy, &self->nan_after) != 3) {
-    snprintf(error, error_size, "params must be 'VP VY N'");
+  if (!params_yaml || sscanf(params_yaml, " {vp: %lf, vy: %lf, nan_after: %ld}", &self->vp, &self->vy, &self->nan_after) != 3) {
+    snprintf(error, error_size, "params must be {vp: VP, vy: VY, nan_after: N}");
     free(self);
     return NULL;
   }
@@ -46,6 +47,14 @@ static int32_t hv_handover(flight_plugin_instance* self, const flight_plugin_inp
 }
 static void hv_reset(flight_plugin_instance* self) { self->calls = 0; }
 static void hv_destroy(flight_plugin_instance* self) { free(self); }
+
+/* Written by hand, as a plugin built without flight_add_plugin would: the host refuses params for
+ * a plugin that has no schema. The voltages are unbounded so that the host's clamping is tested. */
+__attribute__((visibility("default"))) const char* flight_plugin_params_schema(void) {
+  return "vp: {description: pitch motor voltage, unit: V, min: -.inf, max: .inf, default: 0}\n"
+         "vy: {description: yaw motor voltage, unit: V, min: -.inf, max: .inf, default: 0}\n"
+         "nan_after: {description: the step() call from which both are NaN (0 = never), unit: '', min: 0, max: .inf, default: 0}\n";
+}
 
 __attribute__((visibility("default"))) const flight_plugin_entry_t flight_plugin_entry = {
     FLIGHT_PLUGIN_ABI_MAJOR, FLIGHT_PLUGIN_ABI_MINOR, sizeof(flight_plugin_entry_t), "heli_volts", "0.0.1",

@@ -17,6 +17,11 @@ static flight_plugin_instance* nan_create(const flight_vehicle* vehicle, const c
   return self;
 }
 
+/* The host refuses params for a plugin without a schema (plugin_api.h). */
+__attribute__((visibility("default"))) const char* flight_plugin_params_schema(void) {
+  return "short_count: {description: report one finite value instead of four NaNs, values: [false, true], default: false}\n";
+}
+
 static int32_t nan_step(flight_plugin_instance* self, const flight_plugin_input* in, flight_plugin_output* out) {
   (void)in;
   for (unsigned i = 0; i < FLIGHT_PLUGIN_MAX_OUTPUTS; ++i) out->values[i] = (double)NAN;
