@@ -15,7 +15,7 @@ pitch:
   kd:   {description: derivative gain Kd, unit: V s/rad, min: 0, max: 1000, default: 3.19}
   n_s:  {description: derivative filter time constant N, unit: s, min: 0, max: 1, default: 0.01}
   tf_s: {description: measurement low-pass time constant Tf (0 = none), unit: s, min: 0, max: 1, default: 0.005}
-  derivative_weight: {description: b (1 = derivative of the error as in the paper, 0 = of the measurement only), unit: '', min: 0, max: 1, default: 0}
+  derivative_weight: {description: "b (1 = derivative of the error as in the paper, 0 = of the measurement only)", unit: '', min: 0, max: 1, default: 0}
   integral_limit: {description: bound on the integral term, unit: V, min: 0, max: .inf, default: 10}
   output_limit:   {description: bound on the loop's output v_p, unit: V, min: 0, max: .inf, default: 24}
 yaw:

@@ -24,7 +24,7 @@ attitude:   # roll and pitch
   kd:   {description: derivative gain Kd, unit: 1/s, min: 0, max: 100, default: 17}
   n_s:  {description: derivative filter time constant N, unit: s, min: 0, max: 1, default: 0.006}
   tf_s: {description: measurement low-pass time constant Tf (0 = none), unit: s, min: 0, max: 1, default: 0.003}
-  derivative_weight: {description: b (1 = derivative of the error as in the paper, 0 = of the measurement only), unit: '', min: 0, max: 1, default: 0}
+  derivative_weight: {description: "b (1 = derivative of the error as in the paper, 0 = of the measurement only)", unit: '', min: 0, max: 1, default: 0}
   integral_limit: {description: bound on the integral term, unit: rad/s^2, min: 0, max: .inf, default: 30}
   output_limit:   {description: bound on the angular acceleration command, unit: rad/s^2, min: 0, max: .inf, default: 150}
 yaw:
@@ -42,6 +42,6 @@ altitude:
   kd:   {description: derivative gain Kd, unit: 1/s, min: 0, max: 50, default: 5.4}
   n_s:  {description: derivative filter time constant N, unit: s, min: 0, max: 1, default: 0.02}
   tf_s: {description: measurement low-pass time constant Tf, unit: s, min: 0, max: 1, default: 0.01}
-  derivative_weight: {description: b (the mission's altitude references are smooth, so the paper's error form), unit: '', min: 0, max: 1, default: 1}
+  derivative_weight: {description: "b (the mission's altitude references are smooth, so the paper's error form)", unit: '', min: 0, max: 1, default: 1}
   integral_limit: {description: bound on the integral term, unit: m/s^2, min: 0, max: .inf, default: 3}
   output_limit:   {description: bound on the vertical acceleration command, unit: m/s^2, min: 0, max: .inf, default: 7.85}

@@ -3,7 +3,7 @@
 # The paper sets alpha = 0 on the velocities and rates and the largest alpha on the angles; it
 # prints no maxima, so those are ours. Inputs are the squared rotor speeds (eq. 7).
 max:
-  position_m:     {description: largest wanted position error x_max (x, y, z), unit: m, min: 0.001, max: 100, default: 1.0}
+  position_m:     {description: "largest wanted position error x_max (x, y, z)", unit: m, min: 0.001, max: 100, default: 1.0}
   angle_rad:      {description: largest wanted roll / pitch / yaw, unit: rad, min: 0.001, max: 1.5, default: 1.0}
   velocity_mps:   {description: largest wanted velocity (matters only with weight.velocity > 0), unit: m/s, min: 0.001, max: 100, default: 1.0}
   rate_radps:     {description: largest wanted body rate (matters only with weight.rate > 0), unit: rad/s, min: 0.001, max: 100, default: 1.0}
@@ -13,7 +13,7 @@ weight:
   altitude: {description: alpha of z (defaults to weight.position), unit: '', min: 0, max: 1000, default: 1.0}
   angle:    {description: alpha of roll and pitch (the paper's largest), unit: '', min: 0, max: 1000, default: 2.0}
   yaw:      {description: alpha of yaw (defaults to weight.angle), unit: '', min: 0, max: 1000, default: 2.0}
-  velocity: {description: alpha of v_x, v_y, v_z (paper 0), unit: '', min: 0, max: 1000, default: 0.0}
+  velocity: {description: "alpha of v_x, v_y, v_z (paper 0)", unit: '', min: 0, max: 1000, default: 0.0}
   rate:     {description: alpha of the body rates (paper 0), unit: '', min: 0, max: 1000, default: 0.0}
   input:    {description: beta of every rotor, unit: '', min: 0.001, max: 1000, default: 1.0}
 integral:

@@ -11,7 +11,7 @@ position:
   td_s: {description: derivative time Tdp, unit: s, min: 0, max: 5, default: 0.0}
 speed:
   # Seed 000's own speed loop: {kcr: 0.4, tcr: 2.5} gives Kps 0.24, Tis 1.25, Tds 0.3125.
-  kcr:  {description: Ziegler-Nichols critical gain (sets kp, ti_s, td_s), unit: rad/(m/s), min: 0, max: 10, default: none}
+  kcr:  {description: "Ziegler-Nichols critical gain (sets kp, ti_s, td_s)", unit: rad/(m/s), min: 0, max: 10, default: none}
   tcr:  {description: Ziegler-Nichols critical period, unit: s, min: 0, max: 60, default: none}
   # Or seed 000's design from identified transfer functions (eq. 11-16): the Ziegler-Nichols
   # experiment on the model of the speed loop, exact delay; `identified: {}` takes the paper's
@@ -29,10 +29,10 @@ speed:
   ti_s: {description: integral time Tis, unit: s, min: 0.01, max: .inf, default: 3.0}
   td_s: {description: derivative time Tds, unit: s, min: 0, max: 5, default: 0.15}
 attitude:
-  kp:     {description: attitude gain Kap (roll, pitch), unit: 1/s, min: 0.1, max: 50, default: 8.0}
+  kp:     {description: "attitude gain Kap (roll, pitch)", unit: 1/s, min: 0.1, max: 50, default: 8.0}
   kp_yaw: {description: yaw angle gain, unit: 1/s, min: 0.1, max: 50, default: 3.0}
 rate:
-  kp:        {description: rate gain Krp (roll, pitch), unit: 1/s, min: 0.1, max: 200, default: 20.0}
+  kp:        {description: "rate gain Krp (roll, pitch)", unit: 1/s, min: 0.1, max: 200, default: 20.0}
   kp_yaw:    {description: yaw rate gain, unit: 1/s, min: 0.1, max: 200, default: 8.0}
   max_radps: {description: body rate reference clamp, unit: rad/s, min: 0.1, max: 20, default: 4.0}
 altitude:

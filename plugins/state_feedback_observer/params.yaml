@@ -9,11 +9,11 @@ attitude:
   handover_torque: {description: "at a swap the attitude integrators start empty and flightd fades the torque difference out (blend), or they take the applied torques (integral)", values: [blend, integral], default: blend}
   max_tilt_rad:   {description: clamp on the roll / pitch references of the velocity loops (ours), unit: rad, min: 0.01, max: 1.0, default: 0.35}
 position:
-  c_xdot:      {description: velocity P gain C_xdot (paper frame, eq. 22), unit: rad/(m/s), min: -10, max: 0, default: -0.1}
-  c_ydot:      {description: velocity P gain C_ydot (paper frame, eq. 23), unit: rad/(m/s), min: 0, max: 10, default: 0.1}
+  c_xdot:      {description: "velocity P gain C_xdot (paper frame, eq. 22)", unit: rad/(m/s), min: -10, max: 0, default: -0.1}
+  c_ydot:      {description: "velocity P gain C_ydot (paper frame, eq. 23)", unit: rad/(m/s), min: 0, max: 10, default: 0.1}
   c_x:         {description: position P gain C_x, unit: 1/s, min: 0, max: 10, default: 0.5}
   c_y:         {description: position P gain C_y, unit: 1/s, min: 0, max: 10, default: 0.5}
-  c_zdot_gain: {description: gain k of C_zdot = k (s + a)/s, output a sum of rotor speeds (paper frame, eq. 24), unit: rad/s/(m/s), min: -10000, max: 0, default: -201}
+  c_zdot_gain: {description: "gain k of C_zdot = k (s + a)/s, output a sum of rotor speeds (paper frame, eq. 24)", unit: rad/s/(m/s), min: -10000, max: 0, default: -201}
   c_zdot_zero: {description: zero a of C_zdot, unit: 1/s, min: 0, max: 100, default: 0.8}
   c_z:         {description: altitude P gain C_z, unit: 1/s, min: 0, max: 10, default: 0.9}
   velocity_feedforward: {description: add the mission's reference velocity to the velocity references (ours), values: [true, false], default: true}

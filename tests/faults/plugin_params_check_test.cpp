@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -159,6 +161,32 @@ TEST(PluginParamsCheck, EveryPluginsDefaultsPass) {
     EXPECT_EQ(check_plugin_params(read(file), params), "") << params;
   }
   EXPECT_GE(plugins, 5);
+}
+
+// A misspelt field in params.yaml itself (`mx: 10`) would leave a gain unbounded without a word.
+TEST(PluginParamsCheck, EveryParamsYamlUsesOnlyTheLayoutsFields) {
+  const std::set<std::string> fields = {"description", "unit", "min", "max", "default", "values"};
+  std::function<void(const YAML::Node&, const std::string&, int&)> walk = [&](const YAML::Node& g, const std::string& at,
+                                                                             int& leaves) {
+    for (const auto& kv : g) {
+      const std::string path = at + kv.first.Scalar();
+      ASSERT_TRUE(kv.second.IsMap()) << path << " is neither a group nor a leaf";
+      if (!kv.second["description"]) {
+        walk(kv.second, path + ".", leaves);
+        continue;
+      }
+      ++leaves;
+      for (const auto& f : kv.second) EXPECT_TRUE(fields.count(f.first.Scalar())) << path << ": " << f.first.Scalar();
+      EXPECT_TRUE(kv.second["default"]) << path << " has no default (write default: none)";
+    }
+  };
+  for (const auto& dir : fs::directory_iterator(kSource / "plugins")) {
+    const fs::path file = dir.path() / "params.yaml";
+    if (!fs::is_regular_file(file)) continue;
+    int leaves = 0;
+    walk(YAML::LoadFile(file.string()), "", leaves);
+    EXPECT_GT(leaves, 5) << file;
+  }
 }
 
 // ... and every params file the repository ships: plugins/*/params/, the daemon configs' plugin
