@@ -170,6 +170,25 @@ TEST_F(SwapAgainstStack, HostilePluginsAreRefusedOrRolledBackAndTheVehicleKeepsF
   EXPECT_EQ(p["loaded"].size(), 1u) << p.dump(2);
 }
 
+// Issue 19: a swap's params are checked against the candidate's params.yaml; the reply names
+// the key, and the vehicle keeps flying on the controller it had.
+TEST_F(SwapAgainstStack, SwapWithParamsTheSchemaRefusesIsRefusedWithTheKeyNamed) {
+  start_stack("swap:\n  shadow_s: 0.3\n  window_s: 3.0\n  vet_timeout_s: 2.0\n");
+  ASSERT_NO_FATAL_FAILURE(fly_to_one_metre());
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"weight: {rate: 1e6}", "weight.rate = 1e+06 is outside [0, 1000]"},
+      {"wieght: {rate: 0.1}", "unknown key wieght (did you mean weight?)"},
+      {"not params at all", "params must be a mapping"}};
+  for (const auto& [params, why] : refused) {
+    const fs::path file = dir_ / "swap_params.yaml";
+    std::ofstream(file) << params << "\n";
+    const auto r = ctl({"swap", "lqr", "--params", file.string()});
+    EXPECT_EQ(r.code, 1) << params << ": " << r.out;
+    EXPECT_NE(r.out.find(why), std::string::npos) << params << ": " << r.out;
+    ASSERT_NO_FATAL_FAILURE(expect_flying_on("pid_cascade"));
+  }
+}
+
 TEST_F(SwapAgainstStack, TwoHundredSwapsLeakNothing) {
   start_stack("swap:\n  shadow_s: 0.02\n  blend_s: 0.02\n  window_s: 0.04\n");
   ASSERT_NO_FATAL_FAILURE(fly_to_one_metre());
