@@ -3,7 +3,8 @@
 # a string literal: the YAML may hold any quote or backslash, and C has no raw strings.
 file(READ "${IN}" hex HEX)
 string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," bytes "${hex}")
-string(REGEX REPLACE "((0x..,){16})" "\\1\n  " bytes "${bytes}")
+string(REPEAT "0x..," 16 line)  # CMake's regex has no {16}
+string(REGEX REPLACE "(${line})" "\\1\n  " bytes "${bytes}")
 file(WRITE "${OUT}" "/* Generated from ${IN} by cmake/EmbedParamsSchema.cmake. */
 #include \"flight/plugin_api.h\"
 

@@ -1,11 +1,14 @@
 // Faults: the plugin loader (daemon/plugin_loader.cpp) against hostile and broken plugins. Each is
 // refused before it can run, with a message that names the problem; the real pid_cascade loads.
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -310,6 +313,21 @@ TEST(FaultPluginLoader, EveryPluginIsCreatedFromTheDefaultsItsParamsYamlDocument
     auto p = load_plugin(std::string(FLIGHT_PLUGIN_BUILD_DIR "/") + name + ".so", {},
                          to_abi(is_heli ? heli : flight::model::VehicleModel{}), params, kPeriod, err);
     EXPECT_NE(p, nullptr) << err << "\n" << params;
+  }
+}
+
+TEST(FaultPluginLoader, EveryPluginExportsItsParamsYamlAsItsSchema) {
+  for (const char* name : {"pid_cascade", "lqr", "state_feedback_observer", "lpf_pid", "heli2dof_lpf_pid"}) {
+    SCOPED_TRACE(name);
+    void* h = dlopen((std::string(FLIGHT_PLUGIN_BUILD_DIR "/") + name + ".so").c_str(), RTLD_NOW | RTLD_LOCAL);
+    ASSERT_NE(h, nullptr) << dlerror();
+    const auto schema = reinterpret_cast<flight_plugin_params_schema_fn>(dlsym(h, FLIGHT_PLUGIN_PARAMS_SCHEMA_SYMBOL));
+    ASSERT_NE(schema, nullptr);
+    std::ifstream f(std::string(FLIGHT_SOURCE_DIR "/plugins/") + name + "/params.yaml");
+    const std::string yaml((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    EXPECT_GT(yaml.size(), 1000u);
+    EXPECT_EQ(std::string(schema()), yaml);
+    dlclose(h);
   }
 }
 
