@@ -35,7 +35,7 @@ add_custom_target(bench_path_loss
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/path_loss.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/path-loss.svg
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd flight-ground flight_plugin_pid_cascade
   USES_TERMINAL COMMENT "seed 004's path-loss run: setpoint link lost at 891 m, hold_last against hover")
-# The four plugins on one mission, with and without acceleration feed-forward (README table).
+# The four plugins on one mission, with and without acceleration feed-forward (docs/plugins.md, "Controllers compared").
 add_custom_target(bench_compare_plugins
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_plugins.sh ${PROJECT_BINARY_DIR}
   DEPENDS flight-sitl flight-sim flight-mocap flight-estimator flightd bench_plugin_step flight_plugin_pid_cascade

@@ -2,7 +2,7 @@
 # The four quadrotor plugins side by side: each flies deploy/missions/compare.yaml (hover, a 1 m
 # step, two laps of a 0.5 m circle at 0.52 m/s) in lockstep through every process, once as
 # shipped and once without the reference's acceleration fed forward, then their step() is timed.
-# Prints one table (the README's "Controllers compared") and leaves each flight's summary, log
+# Prints one table (docs/plugins.md, "Controllers compared") and leaves each flight's summary, log
 # and plot under OUT_DIR.
 # Usage: bench/compare_plugins.sh BUILD_DIR [OUT_DIR]
 set -euo pipefail

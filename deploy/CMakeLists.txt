@@ -8,7 +8,7 @@ install(FILES
 install(FILES models/quadrotor.yaml models/heli2dof.yaml DESTINATION ${FLIGHT_ETC_DIR}/models)
 install(FILES missions/default.yaml missions/hover_long.yaml missions/heli2dof_steps.yaml DESTINATION ${FLIGHT_ETC_DIR}/missions)
 install(FILES network/80-flight-can0.network DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
-# DDS-Security keys for this vehicle (README, "DDS-Security"): flight-make-keys /etc/flight/security.
+# DDS-Security keys for this vehicle (docs/dds-security.md): flight-make-keys /etc/flight/security.
 install(PROGRAMS security/make-keys.sh DESTINATION sbin RENAME flight-make-keys)
 
 # dpkg keeps an operator's edits to these across upgrades only if it knows them as conffiles.

@@ -9,5 +9,7 @@ install(FILES ${unit_files} DESTINATION ${FLIGHT_SYSTEMD_UNIT_DIR})
 # An example, not active: CPU affinity depends on the board.
 install(FILES examples/flightd.service.d/cpu-affinity.conf DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/flightd.service.d)
 install(FILES examples/sensor-path.service.d/realtime.conf DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/sensor-path.service.d)
-# The project README (its systemd section is the deployment guide) goes with the package.
+# The project README and docs/ go with the package; docs/systemd.md is the deployment guide (the
+# units' Documentation=).
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -1,4 +1,4 @@
-# The plugins' comparison flight (bench/sitl/compare_plugins.sh, README "Controllers compared"):
+# The plugins' comparison flight (bench/compare_plugins.sh, docs/plugins.md "Controllers compared"):
 # hover, a 1 m step in x, two laps of a 0.5 m circle at 0.52 m/s (0.55 m/s^2 toward the centre,
 # the part a controller without acceleration feed-forward follows late), land.
 name: compare

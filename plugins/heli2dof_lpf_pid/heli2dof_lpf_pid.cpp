@@ -10,7 +10,7 @@
 // of flight_vehicle: Table I of the paper in deploy/models/heli2dof.yaml) and the gains of
 // params.yaml; lib/control/heli2dof_lpf_pid.hpp holds the law, discretised by Tustin at the loop
 // period. The default gains are ours, not the paper's (its gains are for its models (17)-(18), not
-// Table I's; see the README): each decoupled loop g/(s(s - a)) placed at (s + a)(s^2 + 2 0.8 w s + w^2)
+// Table I's; see docs/papers.md): each decoupled loop g/(s(s - a)) placed at (s + a)(s^2 + 2 0.8 w s + w^2)
 // with w = 8 rad/s for pitch and 4 rad/s for yaw, the same as the in-process test
 // (tests/unit/heli2dof_closed_loop_test.cpp).
 //

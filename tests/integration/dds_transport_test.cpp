@@ -1,7 +1,7 @@
 // FLIGHT_DDS_TRANSPORT, the transport choice of the systemd units (deploy/etc/flight.env): a wrong
 // value is a clear error, and over UDP a flightd that replaces one that was stopped and killed
 // (what the systemd watchdog does to a hung flightd) hears the estimator again. Over Fast DDS
-// 2.9's shared-memory transport that replacement heard nothing (README, "What the guest showed").
+// 2.9's shared-memory transport that replacement heard nothing (docs/systemd.md, "What the guest showed").
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -20,7 +20,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-constexpr double kSafety_m = 1.5;  // the safety distance of the experiment (README, "Several vehicles")
+constexpr double kSafety_m = 1.5;  // the safety distance of the experiment (docs/networking.md, "Several vehicles")
 
 struct Flight {
   int code;

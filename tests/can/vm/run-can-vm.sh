@@ -72,7 +72,7 @@ tr -d '\r' < "$work/console.log" > "$work/console.txt" && mv "$work/console.txt"
 cp "$work/console.log" "$build/can-vm-console.log"
 [ $rc -eq 0 ] || echo "run-can-vm: qemu exit $rc$([ $rc -eq 124 ] && echo ' (timed out)')"
 echo "run-can-vm: prepare $((t1 - t0)) s, guest $((t2 - t1)) s"
-# The bench table is for the README: keep it beside the build.
+# The bench table is for docs/can.md: keep it beside the build.
 sed -n '/FLIGHT-CAN-VM BEGIN bench/,/FLIGHT-CAN-VM END bench/p' "$work/console.log" | grep -v FLIGHT-CAN-VM > "$build/can-bench.txt" || true
 grep -v '^FLIGHT-CAN-VM \(BEGIN\|END\)' "$work/console.log" | grep -E '^(FLIGHT-CAN-VM|  \|)' || true
 cat "$build/can-bench.txt"
