@@ -104,6 +104,7 @@ class ControlLoop {
   // Before start(): arm and fly this mission at the first valid estimate.
   void set_autostart(const mission::Mission* m) { core_.set_autostart(m); }
   void set_autostart(const mission::AttitudeSteps* s) { core_.set_autostart(s); }
+  void set_arm_not_before(int64_t ns) { core_.set_arm_not_before(ns); }
   void start();
   void stop();
   // What the RT thread got of its real-time setup (SCHED_FIFO, mlockall, affinity).

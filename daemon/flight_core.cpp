@@ -375,6 +375,11 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
         event("arming refused: a controller crashed in this flightd; restart it");
         return;
       }
+      if (now_ns < arm_not_before_ns_) {
+        event("arming refused: flightd is still listening for another controller of this vehicle (%.1f s)",
+              seconds(arm_not_before_ns_ - now_ns));
+        return;
+      }
       if (!estimate_ok(now_ns)) {
         event("arming refused: no valid estimate");
         return;
@@ -554,7 +559,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
   if (ground && !heli_) take_ground(now_ns, *ground);
   const bool est_ok = estimate_ok(now_ns);
   if (heli_) return heli_cycle(now_ns, est_ok, o);
-  if (autostart_ && est_ok && mode_ == Mode::disarmed) {
+  if (autostart_ && est_ok && mode_ == Mode::disarmed && now_ns >= arm_not_before_ns_) {
     CommandEvent start;
     start.kind = CommandEvent::start_mission;
     start.mission = autostart_;

@@ -138,6 +138,9 @@ class FlightCore {
   void set_autostart(const mission::Mission* m) { autostart_ = m; }
   // The same for a 2-DOF helicopter's pitch/yaw step file.
   void set_autostart(const mission::AttitudeSteps* s) { autostart_steps_ = s; }
+  // No arming (by request or autostart) before this loop time: a new flightd first listens for
+  // another one that already flies the vehicle (flightd_main.cpp).
+  void set_arm_not_before(int64_t ns) { arm_not_before_ns_ = ns; }
   [[nodiscard]] bool is_heli() const { return heli_; }
   // The watchdog's clock for timing step() (CLOCK_MONOTONIC ns); none: steps are not timed.
   void set_step_clock(int64_t (*clock)()) { step_clock_ = clock; }
@@ -262,6 +265,7 @@ class FlightCore {
   int slow_steps_ = 0;
   int overruns_in_a_row_ = 0;
   int64_t (*step_clock_)() = nullptr;
+  int64_t arm_not_before_ns_ = 0;
   flight_plugin_output last_output_{};
   flight_plugin_input last_input_{};
   bool stepped_ = false;

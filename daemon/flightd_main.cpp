@@ -298,10 +298,10 @@ int run(int argc, char** argv) {
   clock_gettime(CLOCK_REALTIME, &wall);
   const uint64_t started_unix_ns = static_cast<uint64_t>(wall.tv_sec) * 1'000'000'000ull + static_cast<uint64_t>(wall.tv_nsec);
   std::atomic<bool> standing_down{false};
-  // In real time, no command for the first second: long enough to hear the status of a flightd
-  // already flying this vehicle, whose motors a second one's "disarmed" commands would stop. (In
-  // lockstep the simulator waits for each step's command; flight-sitl refuses a second flight on
-  // one domain instead.)
+  // In real time, for the first second no command and no arming: long enough to hear the status
+  // of a flightd already flying this vehicle, whose motors a second one's "disarmed" commands would
+  // stop. (In lockstep the simulator waits for each step's command; flight-sitl refuses a second
+  // flight on one domain instead.)
   const int64_t claim_until_ns = cfg.time_mode == TimeMode::realtime ? flight::rt::monotonic_ns() + 1'000'000'000 : 0;
 
   uint32_t cmd_seq = 0, sp_seq = 0, status_seq = 0;
@@ -489,6 +489,7 @@ int run(int argc, char** argv) {
     }
     loop.set_autostart(&autostart_mission);
   }
+  loop.set_arm_not_before(claim_until_ns);
   loop.start();
   std::atexit(on_foreign_exit);  // again, ahead of the DDS library's handlers (on_foreign_exit)
   manager->start();

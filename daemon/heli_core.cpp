@@ -53,6 +53,11 @@ bool FlightCore::heli_command(const CommandEvent& ev, int64_t now_ns) {
         event("mission refused: a 2-DOF helicopter flies a pitch/yaw step file (kind attitude_steps)");
         return true;
       }
+      if (mode_ == Mode::disarmed && now_ns < arm_not_before_ns_) {
+        event("arming refused: flightd is still listening for another controller of this vehicle (%.1f s)",
+              static_cast<double>(arm_not_before_ns_ - now_ns) * 1e-9);
+        return true;
+      }
       if (mode_ == Mode::disarmed) {
         origin_ = est_.position_m;
         hold_ = origin_;
@@ -137,7 +142,7 @@ void FlightCore::to_volts(const flight_plugin_output& out, CycleOutput& o) const
 }
 
 CycleOutput FlightCore::heli_cycle(int64_t now_ns, bool est_ok, CycleOutput& o) {
-  if (autostart_steps_ && est_ok && mode_ == Mode::disarmed) {
+  if (autostart_steps_ && est_ok && mode_ == Mode::disarmed && now_ns >= arm_not_before_ns_) {
     CommandEvent start;
     start.kind = CommandEvent::start_mission;
     start.attitude_steps = autostart_steps_;

@@ -7,8 +7,10 @@ time_mode: realtime          # realtime | lockstep (the simulator owns time)
 # estimate: the arrival of a state estimate; a new mocap sample runs a cycle at once (at least half
 # a period after the last), other estimates on a one-period grid, and without one a cycle runs
 # half a period after its slot anyway (counted as trigger_timeouts). Needs estimates at the loop
-# rate or faster (flight-estimator publishes on every IMU sample). Lockstep ignores it.
-trigger: timer               # timer | estimate
+# rate or faster (flight-estimator publishes on every IMU sample). Lockstep ignores it. estimate
+# is the default: with the real-time sensor path it is the fastest sensor-to-actuator path
+# measured (docs/measurements/2026-12-15-rt-sensor-path.md); a config without the key gets timer.
+trigger: estimate            # timer | estimate
 status_rate_hz: 10           # ControllerStatus publication rate
 rt:
   priority: 80               # SCHED_FIFO priority of the control thread only (1..99)

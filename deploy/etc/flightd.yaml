@@ -4,7 +4,7 @@
 vehicle_model: models/quadrotor.yaml
 loop_rate_hz: 500            # flight-sim's --step-rate in flight-sim.env should match
 time_mode: realtime          # a service runs in real time; lockstep is for flight-sitl
-trigger: timer               # or estimate: a cycle per new estimate, a new mocap sample at once
+trigger: estimate            # a cycle per new estimate, a new mocap sample at once (the faster path); or timer
 status_rate_hz: 10
 rt:
   priority: 80               # SCHED_FIFO of the control thread only; flightd.service allows up to 90

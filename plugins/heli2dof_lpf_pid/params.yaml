@@ -7,13 +7,8 @@
 # Outputs are motor volts; the plugin clips [Vp, Vy] to the model's voltage_max_v, flightd again.
 # The defaults are the in-process test's gains (tests/unit/heli2dof_closed_loop_test.cpp), ours:
 # each loop g/(s(s - a)) placed at (s + a)(s^2 + 2 0.8 w s + w^2), pitch w = 8, yaw w = 4 rad/s.
-<<<<<<< HEAD
-# The paper's H-infinity gains are for its models (17)-(18), not for Table I's plant (see README).
-trim_feedforward: {description: add the voltages that hold pitch 0 (the linearisation's trim), values: [true, false], default: true}
-=======
 # The paper's H-infinity gains are for its models (17)-(18), not for Table I's plant (see docs/papers.md).
-trim_feedforward: {description: add the voltages that hold pitch 0 (the linearisation's trim), unit: '', min: false, max: true, default: true}
->>>>>>> docs-house
+trim_feedforward: {description: add the voltages that hold pitch 0 (the linearisation's trim), values: [true, false], default: true}
 pitch:
   kp:   {description: proportional gain Kp, unit: V/rad, min: 0, max: 10000, default: 49.0}
   ki:   {description: integral gain Ki, unit: V/(rad s), min: 0, max: 10000, default: 45.0}

@@ -5,4 +5,6 @@ target_link_libraries(flight_sitl_core PUBLIC nlohmann_json::nlohmann_json fligh
 
 add_executable(flight-sitl flight_sitl_main.cpp heli_flight.cpp)
 target_link_libraries(flight-sitl PRIVATE flight_sitl_core flight::link flight::mission flight::model flight::dds flight::idl Eigen3::Eigen CLI11::CLI11 yaml-cpp flight_warnings)
+# The source tree's data, for a build tree that is not next to it (cmake -B /tmp/b).
+target_compile_definitions(flight-sitl PRIVATE FLIGHT_SOURCE_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")
 install(TARGETS flight-sitl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -84,12 +84,14 @@ fs::path self_dir() {
 }
 
 // Where models, missions and configs are: FLIGHT_DATA_DIR, the source tree next to a build tree,
-// or the installed share directory.
+// the installed share directory, or the source tree this binary was built from (a build tree
+// anywhere else, cmake -B /tmp/b). Empty when none holds them.
 fs::path data_dir() {
   if (const char* env = std::getenv("FLIGHT_DATA_DIR")) return env;
-  for (const auto& c : {self_dir() / "../../deploy", self_dir() / "../share/flight", fs::path("/usr/share/flight")})
+  for (const auto& c : {self_dir() / "../../deploy", self_dir() / "../share/flight", fs::path("/usr/share/flight"),
+                        fs::path(FLIGHT_SOURCE_DEPLOY_DIR)})
     if (fs::exists(c / "models/quadrotor.yaml")) return fs::weakly_canonical(c);
-  return self_dir() / "../../deploy";
+  return {};
 }
 
 fs::path plugin_dir_default() {
@@ -191,6 +193,12 @@ void set_arg(std::vector<std::string>& args, const std::string& flag, const std:
 int main(int argc, char** argv) {
   CLI::App app{"flight-sitl: fly a simulated vehicle through every flightd process"};
   const fs::path data = data_dir();
+  if (data.empty()) {
+    std::fprintf(stderr, "flight-sitl: cannot find its models, missions and config (looked beside %s, in ../share/flight, "
+                         "/usr/share/flight and %s); set FLIGHT_DATA_DIR\n",
+                 self_dir().c_str(), FLIGHT_SOURCE_DEPLOY_DIR);
+    return 2;
+  }
   std::string model = (data / "models/quadrotor.yaml").string();
   std::string mission_path = (data / "missions/default.yaml").string();
   std::string config = (data / "config/flightd.yaml").string();
@@ -927,13 +935,18 @@ int main(int argc, char** argv) {
               "overshoot", "settling", "est rms (cm)", "effort (rad/s)");
   nlohmann::json j_phases = nlohmann::json::object();
   for (const auto& p : phases) {
+    j_phases[p.name] = to_json(p);
+    if (p.samples == 0) {
+      // Not flown (a flight that ended before it): no figures, rather than zeros that read as perfect.
+      std::printf("%-10s %-10s %8s   not flown\n", p.name.c_str(), p.type.c_str(), "-");
+      continue;
+    }
     std::printf("%-10s %-10s %8.1f %9.2f %9.2f", p.name.c_str(), p.type.c_str(), p.end_s - p.start_s, p.rms_m * 100, p.max_m * 100);
     if (p.is_step) std::printf(" %9.1f%% %8.2fs", p.overshoot_pct, p.settling_s);
     else std::printf(" %10s %9s", "", "");
     std::printf(" %13.2f %15.1f%s", p.estimate_rms_m * 100, p.effort_rms_radps,
                 p.is_step && !p.settled ? "  (not settled)" : "");
     std::printf("\n");
-    j_phases[p.name] = to_json(p);
   }
   std::printf("\n%.1f s simulated in %.1f s wall: %.2fx real time\n", sim_s, wall_s, ratio);
   nlohmann::json loop = nlohmann::json::object();

@@ -48,11 +48,11 @@ TEST(LoopTriggerConfig, TheKeyParsesDefaultsToTimerAndRejectsOtherValues) {
   ASSERT_EQ(load("trigger: estimate\n", c), "");
   EXPECT_EQ(c.trigger, LoopTrigger::estimate);
   EXPECT_NE(load("trigger: sometimes\n", c).find("trigger must be timer or estimate"), std::string::npos);
-  // The documented file names the key with its default.
+  // The shipped files fly the faster path: a cycle per estimate.
   ASSERT_EQ(load_config(FLIGHT_SOURCE_DIR "/deploy/config/flightd.yaml", c), "");
-  EXPECT_EQ(c.trigger, LoopTrigger::timer);
+  EXPECT_EQ(c.trigger, LoopTrigger::estimate);
   ASSERT_EQ(load_config(FLIGHT_SOURCE_DIR "/deploy/etc/flightd.yaml", c), "");
-  EXPECT_EQ(c.trigger, LoopTrigger::timer);
+  EXPECT_EQ(c.trigger, LoopTrigger::estimate);
   std::filesystem::remove_all(dir);
 }
 

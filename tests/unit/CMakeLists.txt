@@ -17,6 +17,10 @@ flight_add_test(rt_test LABEL unit
   SOURCES triple_buffer_test.cpp spsc_queue_test.cpp histogram_test.cpp rt_thread_test.cpp
   LIBS flight::rt)
 
+flight_add_test(plot_test LABEL unit
+  SOURCES plot_ticks_test.cpp
+  LIBS flight::plot)
+
 flight_add_test(mission_test LABEL unit
   SOURCES mission_test.cpp attitude_steps_test.cpp
   LIBS flight::mission)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace flight::plot {
@@ -28,16 +29,49 @@ std::string polyline(const Box& b, const std::vector<std::pair<double, double>>&
   return o.str();
 }
 
+std::vector<double> nice_ticks(double lo, double hi, int target) {
+  std::vector<double> ticks;
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi) || target < 2) return ticks;
+  // The 1-2-5 step whose count of ticks in range comes nearest the target (the larger on a tie).
+  const double mag = std::pow(10.0, std::floor(std::log10((hi - lo) / target)));
+  double step = mag;
+  double best = 1e9;
+  for (double scale : {0.1, 1.0, 10.0})
+    for (double m : {1.0, 2.0, 5.0}) {
+      const double s = m * mag * scale;
+      const double count = std::floor(hi / s + 1e-9) - std::ceil(lo / s - 1e-9) + 1.0;
+      const double off = std::abs(count - target);
+      if (count >= 2 && off <= best) {
+        best = off;
+        step = s;
+      }
+    }
+  // Counted from an integer multiple of the step, so that 0 is a tick whenever it is in range.
+  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; k += 1.0) ticks.push_back(k * step);
+  return ticks;
+}
+
+std::string tick_label(double value, double step) {
+  const int decimals = step > 0.0 ? std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9))) : 2;
+  if (std::abs(value) < 0.5 * step) value = 0.0;  // -0.000 is 0
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
+  return buf;
+}
+
 std::string axes(const Box& b, const std::string& xlabel, const std::string& ylabel) {
   std::ostringstream o;
   o << "<rect x='" << b.x << "' y='" << b.y << "' width='" << b.w << "' height='" << b.h
     << "' fill='none' stroke='#444'/>\n";
-  for (int i = 0; i <= 4; ++i) {
-    const double vx = b.x0 + (b.x1 - b.x0) * i / 4, vy = b.y0 + (b.y1 - b.y0) * i / 4;
+  const auto xt = nice_ticks(std::min(b.x0, b.x1), std::max(b.x0, b.x1));
+  const auto yt = nice_ticks(std::min(b.y0, b.y1), std::max(b.y0, b.y1));
+  const double xs = xt.size() > 1 ? xt[1] - xt[0] : 1.0, ys = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
+  for (double vx : xt)
     o << "<text x='" << b.px(vx) << "' y='" << b.y + b.h + 14 << "' font-size='10' text-anchor='middle'>"
-      << std::round(vx * 100) / 100 << "</text>\n";
-    o << "<text x='" << b.x - 4 << "' y='" << b.py(vy) + 3 << "' font-size='10' text-anchor='end'>"
-      << std::round(vy * 100) / 100 << "</text>\n";
+      << tick_label(vx, xs) << "</text>\n";
+  for (double vy : yt) {
+    o << "<text x='" << b.x - 4 << "' y='" << b.py(vy) + 3 << "' font-size='10' text-anchor='end'>" << tick_label(vy, ys)
+      << "</text>\n";
     o << "<line x1='" << b.x << "' x2='" << b.x + b.w << "' y1='" << b.py(vy) << "' y2='" << b.py(vy)
       << "' stroke='#eee'/>\n";
   }

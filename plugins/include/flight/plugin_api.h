@@ -156,7 +156,9 @@ typedef struct flight_plugin_entry_t {
   int32_t (*handover)(flight_plugin_instance* self, const flight_plugin_input* in,
                       const flight_plugin_output* applied);
 
-  /* [non-rt] Clears internal state (on arming). */
+  /* [rt] Clears internal state. flightd's control thread calls it when the vehicle arms (a cycle's
+   * command), so it must keep step()'s rules: no allocation, no locks, bounded time. A plugin may
+   * also call its own reset from step() (pid_cascade does, on the ground). */
   void (*reset)(flight_plugin_instance* self);
 
   /* [non-rt] */

@@ -23,8 +23,16 @@ void pad_range(double& lo, double& hi);
 std::string polyline(const Box& b, const std::vector<std::pair<double, double>>& pts, const char* color, bool dashed,
                      double width = 1.5);
 
-// Frame, five ticks on each axis with light grid lines, and the axis labels.
+// Frame, ticks at round values on each axis (about five, with light grid lines), and the axis
+// labels.
 std::string axes(const Box& b, const std::string& xlabel, const std::string& ylabel);
+
+// Round tick values inside [lo, hi]: multiples of 1, 2 or 5 times a power of ten, about `target`
+// of them, so that a reader can tell the scale at a glance (0, 10, 20 s; not 5.47, 10.93, 16.4).
+std::vector<double> nice_ticks(double lo, double hi, int target = 5);
+// A tick's label with as many decimals as the step between ticks needs ("0.002", "-0.004"), and
+// never "-0".
+std::string tick_label(double value, double step);
 
 // A filled rectangle between data values (x0, y0) and (x1, y1) of the box.
 std::string bar(const Box& b, double x0, double x1, double y0, double y1, const char* color);
