@@ -10,7 +10,9 @@ std::string FlightLog::check() const {
   const size_t n = t.size();
   if (n < 10) return "the recording has fewer than 10 samples";
   if (position.size() != n || velocity.size() != n || attitude.size() != n || omega.size() != n ||
-      command.size() != n || airborne.size() != n || (!speed.empty() && speed.size() != n))
+      command.size() != n || airborne.size() != n || (!speed.empty() && speed.size() != n) ||
+      (!accel.empty() && accel.size() != n) || (!gyro.empty() && gyro.size() != n) ||
+      (!battery_v.empty() && battery_v.size() != n))
     return "the recorded streams do not have the same number of samples";
   for (size_t k = 1; k < n; ++k)
     if (!(t[k] > t[k - 1])) return "time does not increase at sample " + std::to_string(k);
@@ -34,6 +36,10 @@ FlightLog FlightLog::slice(size_t from, size_t to) const {
   cut(command, o.command);
   cut(speed, o.speed);
   cut(airborne, o.airborne);
+  cut(accel, o.accel);
+  cut(gyro, o.gyro);
+  cut(battery_v, o.battery_v);
+  o.rotors = rotors;
   for (const size_t k : flight_starts)
     if (k >= from && k < to) o.flight_starts.push_back(k - from);
   if (!o.flight_starts.empty() && o.flight_starts.front() != 0) o.flight_starts.insert(o.flight_starts.begin(), 0);
@@ -53,8 +59,14 @@ size_t FlightLog::flight_of(size_t k) const {
 FlightLog join(const std::vector<FlightLog>& flights, double gap_s) {
   if (flights.size() == 1) return flights.front();
   FlightLog o;
-  bool speeds = !flights.empty();
-  for (const auto& f : flights) speeds = speeds && f.has_speed();
+  bool speeds = !flights.empty(), accel = speeds, gyro = speeds, battery = speeds;
+  for (const auto& f : flights) {
+    speeds = speeds && f.has_speed();
+    accel = accel && !f.accel.empty();
+    gyro = gyro && !f.gyro.empty();
+    battery = battery && !f.battery_v.empty();
+    o.rotors = o.rotors == 0 ? f.rotors : std::min(o.rotors, f.rotors == 0 ? o.rotors : f.rotors);
+  }
   double shift = 0.0;
   for (const auto& f : flights) {
     if (f.t.empty()) continue;
@@ -69,6 +81,9 @@ FlightLog join(const std::vector<FlightLog>& flights, double gap_s) {
     append(f.command, o.command);
     append(f.airborne, o.airborne);
     if (speeds) append(f.speed, o.speed);
+    if (accel) append(f.accel, o.accel);
+    if (gyro) append(f.gyro, o.gyro);
+    if (battery) append(f.battery_v, o.battery_v);
   }
   if (o.flight_starts.size() == 1) o.flight_starts.clear();
   return o;

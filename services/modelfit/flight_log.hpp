@@ -24,6 +24,14 @@ struct FlightLog {
   std::vector<Rotors> command;                   // rotor speed commands, rad/s
   std::vector<Rotors> speed;                     // measured rotor speeds, rad/s (empty: not recorded)
   std::vector<uint8_t> airborne;                 // 0 while resting on the ground (contact forces act)
+  // Optional streams (empty when not recorded; NaN where a sample is missing), carried so that
+  // the force and rate channels can come from the IMU instead of differences of the state.
+  std::vector<Eigen::Vector3d> accel;            // specific force, body frame, m/s^2
+  std::vector<Eigen::Vector3d> gyro;             // body rates measured by the gyro, rad/s
+  std::vector<double> battery_v;                 // V
+  // Rotor streams the recording carries (0: not said). Fewer than the model has rotors cannot
+  // drive it: the missing rotors would read as stopped.
+  int rotors = 0;
   // Several flights in one log (join()): the sample each flight begins at, the first being 0.
   // Empty means one flight. Nothing is integrated across a start: the interval that ends at one
   // is left out, and the motor model starts again from that flight's own first sample.
@@ -43,7 +51,8 @@ struct FlightLog {
 };
 
 // The flights one after another on one time axis, each shifted to begin `gap_s` after the one
-// before ends; flight_starts says where each begins. All with speeds, or speeds dropped from all.
+// before ends; flight_starts says where each begins. An optional stream (speeds, IMU, battery)
+// is kept only when every flight has it.
 FlightLog join(const std::vector<FlightLog>& flights, double gap_s = 1.0);
 
 }  // namespace flight::modelfit

@@ -16,6 +16,7 @@
 #include "flight/msg/StateEstimatePubSubTypes.h"
 #include "flight/rec/mcap_reader.hpp"
 #include "flight/rec/mcap_writer.hpp"
+#include "time_join.hpp"
 
 namespace flight::modelfit {
 
@@ -48,96 +49,16 @@ std::vector<uint8_t> encode(const T& m) {
   return {payload.data, payload.data + payload.length};
 }
 
-struct Sample {
-  double t;
-  Eigen::Vector3d p, v, w;
-  Eigen::Quaterniond q;
-  bool airborne;
-  Rotors rotor{};  // the plant's rotor speeds (truth only)
-};
+using Sample = TimedState;
 
-}  // namespace
-
-std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out) {
-  rec::McapReader reader;
-  if (auto e = reader.open(path, {.allow_truncated = true}); !e.empty()) return path + ": " + e;
-  // Channels by their topic without the vehicle namespace, for the one vehicle read.
-  std::set<std::string> vehicles;
-  for (const auto& [id, c] : reader.channels()) {
-    const auto name = topic::split_scoped(c.topic);
-    if (name.topic.rfind("flight/", 0) == 0) vehicles.insert(name.vehicle);
-  }
-  auto listed = [&] {
-    std::string l;
-    for (const auto& v : vehicles) l += (l.empty() ? "" : ", ") + (v.empty() ? std::string("(none)") : v);
-    return l;
-  };
-  std::string vehicle = opts.vehicle;
-  if (vehicle.empty() && vehicles.size() > 1)
-    return path + ": holds the flights of several vehicles (" + listed() + "); choose one with --vehicle";
-  if (vehicle.empty() && vehicles.size() == 1) vehicle = *vehicles.begin();
-  if (!vehicles.empty() && !vehicles.count(vehicle)) return path + ": no vehicle '" + vehicle + "' in it (it holds " + listed() + ")";
-  std::map<uint16_t, std::string> topics;
-  for (const auto& [id, c] : reader.channels())
-    if (const auto name = topic::split_scoped(c.topic); name.vehicle == vehicle) topics[id] = name.topic;
-  bool has_truth = false;
-  for (const auto& [id, t] : topics) has_truth |= t == topic::plant_truth;
-  const bool estimate = opts.use_estimate || !has_truth;
-  std::map<uint64_t, Sample> state;          // by step
-  std::map<uint64_t, Rotors> commands;       // by step
-  std::map<uint64_t, Rotors> speeds;         // by stamp
-  std::map<uint64_t, uint64_t> step_of_stamp;
-  int rotors = 0;
-  for (const auto& m : reader.messages()) {
-    const auto tit = topics.find(m.channel_id);
-    if (tit == topics.end()) continue;  // another vehicle's
-    const std::string& tp = tit->second;
-    if (tp == topic::plant_truth && !estimate) {
-      fm::PlantTruth s;
-      if (!decode<fm::PlantTruth, fm::PlantTruthPubSubType>(m, s)) return path + ": a PlantTruth message does not decode";
-      const auto& q = s.attitude_q();
-      state[s.step()] = {static_cast<double>(s.stamp_ns()) * 1e-9,
-                         {s.position_m()[0], s.position_m()[1], s.position_m()[2]},
-                         {s.velocity_mps()[0], s.velocity_mps()[1], s.velocity_mps()[2]},
-                         {s.angular_velocity_radps()[0], s.angular_velocity_radps()[1], s.angular_velocity_radps()[2]},
-                         Eigen::Quaterniond(q[0], q[1], q[2], q[3]),
-                         !s.landed()};
-      for (size_t i = 0; i < 8; ++i) state[s.step()].rotor[i] = s.rotor_speed_radps()[i];
-      step_of_stamp[s.stamp_ns()] = s.step();
-      rotors = std::max(rotors, static_cast<int>(s.rotor_count()));
-    } else if (tp == topic::state_estimate && estimate) {
-      fm::StateEstimate s;
-      if (!decode<fm::StateEstimate, fm::StateEstimatePubSubType>(m, s)) return path + ": a StateEstimate message does not decode";
-      const auto& q = s.attitude_q();
-      const bool valid = (s.flags() & fm::ESTIMATE_VALID) != 0;
-      state[s.step()] = {static_cast<double>(s.stamp_ns()) * 1e-9,
-                         {s.position_m()[0], s.position_m()[1], s.position_m()[2]},
-                         {s.velocity_mps()[0], s.velocity_mps()[1], s.velocity_mps()[2]},
-                         {s.angular_velocity_radps()[0], s.angular_velocity_radps()[1], s.angular_velocity_radps()[2]},
-                         Eigen::Quaterniond(q[0], q[1], q[2], q[3]),
-                         valid && s.position_m()[2] > 0.02};  // no landed flag: judge contact by height
-      step_of_stamp[s.stamp_ns()] = s.step();
-    } else if (tp == topic::actuator_command) {
-      fm::ActuatorCommand c;
-      if (!decode<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(m, c)) return path + ": an ActuatorCommand does not decode";
-      Rotors r{};
-      for (size_t i = 0; i < r.size(); ++i) r[i] = c.armed() ? c.rotor_speed_radps()[i] : 0.0;
-      commands[c.step()] = r;
-      rotors = std::max(rotors, static_cast<int>(c.count()));
-    } else if (tp == topic::motor_feedback && opts.use_speeds) {
-      fm::MotorFeedback f;
-      if (!decode<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(m, f)) return path + ": a MotorFeedback does not decode";
-      Rotors r{};
-      for (size_t i = 0; i < r.size(); ++i) r[i] = f.rotor_speed_radps()[i];
-      speeds[f.stamp_ns()] = r;
-    }
-  }
-  if (state.empty()) return path + ": no " + std::string(estimate ? topic::state_estimate : topic::plant_truth) + " messages";
-  if (commands.empty()) return path + ": no " + std::string(topic::actuator_command) + " messages";
-  // Keep the steps that have a state and a command (and a speed when speeds are used), in order;
-  // a missing step ends the usable stretch there rather than bridging a gap.
+// The lockstep join: the command answering step k is held from the state of step k to the next.
+// Keeps the steps that have a state and a command (and a speed when speeds are used), in order;
+// a missing step ends the usable stretch there rather than bridging a gap.
+void join_on_step(const std::map<uint64_t, Sample>& state, const std::map<uint64_t, Rotors>& commands,
+                  const std::map<uint64_t, Rotors>& speeds, const std::map<uint64_t, uint64_t>& step_of_stamp,
+                  bool want_speeds, bool estimate, FlightLog& out) {
   out = FlightLog{};
-  bool use_speeds = opts.use_speeds && !speeds.empty();
+  bool use_speeds = want_speeds && !speeds.empty();
   std::map<uint64_t, Rotors> speed_by_step;
   if (use_speeds)
     for (const auto& [stamp, r] : speeds)
@@ -177,8 +98,129 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
     if (use_speeds) out.speed.push_back(held_speed);
     out.airborne.push_back(s.airborne && !speed_missing ? 1 : 0);
   }
-  (void)rotors;
-  return out.check().empty() ? std::string() : path + ": " + out.check();
+}
+
+}  // namespace
+
+std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out) {
+  SourceReport ignored;
+  return load_mcap(path, opts, out, ignored);
+}
+
+std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out, SourceReport& report) {
+  report = SourceReport{};
+  rec::McapReader reader;
+  if (auto e = reader.open(path, {.allow_truncated = true}); !e.empty()) return path + ": " + e;
+  if (!reader.warning().empty())
+    report.warnings.push_back("the recording is cut short (" + reader.warning() +
+                              "): only the flight up to there is diagnosed");
+  // Channels by their topic without the vehicle namespace, for the one vehicle read.
+  std::set<std::string> vehicles;
+  for (const auto& [id, c] : reader.channels()) {
+    const auto name = topic::split_scoped(c.topic);
+    if (name.topic.rfind("flight/", 0) == 0) vehicles.insert(name.vehicle);
+  }
+  auto listed = [&] {
+    std::string l;
+    for (const auto& v : vehicles) l += (l.empty() ? "" : ", ") + (v.empty() ? std::string("(none)") : v);
+    return l;
+  };
+  std::string vehicle = opts.vehicle;
+  if (vehicle.empty() && vehicles.size() > 1)
+    return path + ": holds the flights of several vehicles (" + listed() + "); choose one with --vehicle";
+  if (vehicle.empty() && vehicles.size() == 1) vehicle = *vehicles.begin();
+  if (!vehicles.empty() && !vehicles.count(vehicle)) return path + ": no vehicle '" + vehicle + "' in it (it holds " + listed() + ")";
+  std::map<uint16_t, std::string> topics;
+  for (const auto& [id, c] : reader.channels())
+    if (const auto name = topic::split_scoped(c.topic); name.vehicle == vehicle) topics[id] = name.topic;
+  bool has_truth = false;
+  for (const auto& [id, t] : topics) has_truth |= t == topic::plant_truth;
+  const bool estimate = opts.use_estimate || !has_truth;
+  std::map<uint64_t, Sample> state;          // by step
+  std::map<uint64_t, Rotors> commands;       // by step
+  std::map<uint64_t, Rotors> speeds;         // by stamp
+  std::map<uint64_t, uint64_t> step_of_stamp;
+  // The same streams on their own times, for a recording whose steps do not pair (real time).
+  std::vector<Sample> timed_states;
+  std::vector<TimedRotors> timed_commands, timed_speeds;
+  int rotors_commanded = 0;
+  for (const auto& m : reader.messages()) {
+    const auto tit = topics.find(m.channel_id);
+    if (tit == topics.end()) continue;  // another vehicle's
+    const std::string& tp = tit->second;
+    if (tp == topic::plant_truth && !estimate) {
+      fm::PlantTruth s;
+      if (!decode<fm::PlantTruth, fm::PlantTruthPubSubType>(m, s)) return path + ": a PlantTruth message does not decode";
+      const auto& q = s.attitude_q();
+      state[s.step()] = {static_cast<double>(s.stamp_ns()) * 1e-9,
+                         {s.position_m()[0], s.position_m()[1], s.position_m()[2]},
+                         {s.velocity_mps()[0], s.velocity_mps()[1], s.velocity_mps()[2]},
+                         {s.angular_velocity_radps()[0], s.angular_velocity_radps()[1], s.angular_velocity_radps()[2]},
+                         Eigen::Quaterniond(q[0], q[1], q[2], q[3]),
+                         !s.landed()};
+      for (size_t i = 0; i < 8; ++i) state[s.step()].rotor[i] = s.rotor_speed_radps()[i];
+      state[s.step()].has_rotor = true;
+      step_of_stamp[s.stamp_ns()] = s.step();
+      timed_states.push_back(state[s.step()]);
+    } else if (tp == topic::state_estimate && estimate) {
+      fm::StateEstimate s;
+      if (!decode<fm::StateEstimate, fm::StateEstimatePubSubType>(m, s)) return path + ": a StateEstimate message does not decode";
+      const auto& q = s.attitude_q();
+      const bool valid = (s.flags() & fm::ESTIMATE_VALID) != 0;
+      state[s.step()] = {static_cast<double>(s.stamp_ns()) * 1e-9,
+                         {s.position_m()[0], s.position_m()[1], s.position_m()[2]},
+                         {s.velocity_mps()[0], s.velocity_mps()[1], s.velocity_mps()[2]},
+                         {s.angular_velocity_radps()[0], s.angular_velocity_radps()[1], s.angular_velocity_radps()[2]},
+                         Eigen::Quaterniond(q[0], q[1], q[2], q[3]),
+                         valid && s.position_m()[2] > 0.02};  // no landed flag: judge contact by height
+      step_of_stamp[s.stamp_ns()] = s.step();
+      // In real time the estimate is sent after the IMU sample it describes: it holds at that sample's time.
+      timed_states.push_back(state[s.step()]);
+      if (s.sample_stamp_ns() != 0) timed_states.back().t = static_cast<double>(s.sample_stamp_ns()) * 1e-9;
+    } else if (tp == topic::actuator_command) {
+      fm::ActuatorCommand c;
+      if (!decode<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(m, c)) return path + ": an ActuatorCommand does not decode";
+      Rotors r{};
+      for (size_t i = 0; i < r.size(); ++i) r[i] = c.armed() ? c.rotor_speed_radps()[i] : 0.0;
+      commands[c.step()] = r;
+      timed_commands.push_back({static_cast<double>(c.stamp_ns()) * 1e-9, r});
+      rotors_commanded = std::max(rotors_commanded, static_cast<int>(c.count()));
+    } else if (tp == topic::motor_feedback && opts.use_speeds) {
+      fm::MotorFeedback f;
+      if (!decode<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(m, f)) return path + ": a MotorFeedback does not decode";
+      Rotors r{};
+      for (size_t i = 0; i < r.size(); ++i) r[i] = f.rotor_speed_radps()[i];
+      speeds[f.stamp_ns()] = r;
+      timed_speeds.push_back({static_cast<double>(f.stamp_ns()) * 1e-9, r});
+    }
+  }
+  if (state.empty()) return path + ": no " + std::string(estimate ? topic::state_estimate : topic::plant_truth) + " messages";
+  if (commands.empty()) return path + ": no " + std::string(topic::actuator_command) + " messages";
+  // Lockstep recordings pair every command with its step's state; when that join leaves out too
+  // much of the flight the steps do not pair (real time), and the streams are joined on time.
+  std::vector<double> step_t;
+  std::vector<uint8_t> step_air;
+  for (const auto& [step, s] : state) step_t.push_back(s.t), step_air.push_back(s.airborne ? 1 : 0);
+  join_on_step(state, commands, speeds, step_of_stamp, opts.use_speeds, estimate, out);
+  report.join = "step";
+  report.airborne_s = airborne_seconds(step_t, step_air);
+  report.used_s = out.check().empty() ? airborne_seconds(out.t, out.airborne) : 0.0;
+  if (report.fraction() < kMinCoverage) {
+    FlightLog timed;
+    SourceReport by_time;
+    by_time.warnings = report.warnings;
+    if (join_on_time(timed_states, timed_commands, opts.use_speeds ? timed_speeds : std::vector<TimedRotors>{}, timed,
+                     by_time).empty() &&
+        timed.check().empty() && by_time.fraction() > report.fraction()) {
+      out = std::move(timed);
+      report = std::move(by_time);
+    } else if (report.unusable.empty() && !out.t.empty()) {
+      report.unusable = "the steps of commands and states stop pairing after t = " + std::to_string(out.t.back()) + " s";
+    }
+  }
+  out.rotors = rotors_commanded;
+  if (auto e = out.check(); !e.empty()) return path + ": " + e;
+  return coverage_error(path, report);
 }
 
 std::string write_mcap(const FlightLog& log, const std::string& path) {

@@ -1,11 +1,12 @@
 #pragma once
 // Reads a FlightLog from one of our MCAP recordings (flight-recorder): the state from
 // flight/plant_truth (or flight/state_estimate when there is no truth, or when asked), the
-// commands from flight/actuator_command joined on the lockstep step (or on time otherwise), and the
-// measured rotor speeds from flight/motor_feedback.
+// commands from flight/actuator_command joined on the lockstep step, or on time when the steps do
+// not pair (real time: time_join.hpp), and the measured rotor speeds from flight/motor_feedback.
 #include <string>
 
 #include "flight_log.hpp"
+#include "source_report.hpp"
 
 namespace flight::modelfit {
 
@@ -17,6 +18,9 @@ struct McapSourceOptions {
   std::string vehicle;
 };
 
+// Fails when less than kMinCoverage of the airborne time can be used; the report says how much
+// was, by which join, and what else was wrong (a recording cut short).
+std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out, SourceReport& report);
 std::string load_mcap(const std::string& path, const McapSourceOptions& opts, FlightLog& out);
 
 // Writes a FlightLog as an MCAP recording with the topics flight-recorder writes (truth, commands,
