@@ -10,7 +10,7 @@ flight_add_test(modelfit_tf_test LABEL unit
 
 flight_add_test(modelfit_mcap_test LABEL unit TIMEOUT 300
   SOURCES mcap_source_test.cpp
-  LIBS flight_modelfit_core flight::model)
+  LIBS flight_modelfit_core flight::model flight::rec flight::dds flight::idl)
 
 flight_add_test(modelfit_cli_test LABEL integration TIMEOUT 300
   SOURCES flight_fit_cli_test.cpp
