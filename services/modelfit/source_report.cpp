@@ -1,5 +1,6 @@
 #include "source_report.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace flight::modelfit {
@@ -17,6 +18,29 @@ double airborne_seconds(const std::vector<double>& t, const std::vector<uint8_t>
   for (size_t k = 0; k + 1 < t.size(); ++k)
     if (airborne[k] && airborne[k + 1]) s += t[k + 1] - t[k];
   return s;
+}
+
+void mask_row_gaps(FlightLog& log, SourceReport& r) {
+  const size_t n = log.size();
+  r.airborne_s = airborne_seconds(log.t, log.airborne);
+  std::vector<double> d;
+  for (size_t k = 1; k < n; ++k) d.push_back(log.t[k] - log.t[k - 1]);
+  if (!d.empty()) {
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    // Differences over a hole average the motion across it: a few missing rows in a row still
+    // give a usable derivative, more do not.
+    const double longest_ok = 5.0 * d[d.size() / 2];
+    double worst = 0.0;
+    std::vector<uint8_t> keep = log.airborne;
+    for (size_t k = 0; k + 1 < n; ++k) {
+      const double h = log.t[k + 1] - log.t[k];
+      if (h <= longest_ok || !log.airborne[k] || !log.airborne[k + 1]) continue;
+      keep[k] = 0;
+      if (h > worst) worst = h, r.unusable = fmt("%.2f s from t = %.2f s with no row that can be read", h, log.t[k]);
+    }
+    log.airborne = keep;
+  }
+  r.used_s = airborne_seconds(log.t, log.airborne);
 }
 
 std::string coverage_error(const std::string& path, const SourceReport& r) {

@@ -29,6 +29,11 @@ struct SourceReport {
 // Time over the intervals whose both ends are airborne.
 double airborne_seconds(const std::vector<double>& t, const std::vector<uint8_t>& airborne);
 
+// For a log of one row per sample (a CSV): fills the report's airborne and used time, leaving out
+// the intervals that bridge missing rows (longer than a few of the usual interval), and naming
+// the longest such hole.
+void mask_row_gaps(FlightLog& log, SourceReport& r);
+
 // Empty when the recording covers enough of its airborne time, else the error naming why not.
 std::string coverage_error(const std::string& path, const SourceReport& r);
 

@@ -14,7 +14,7 @@ flight_add_test(modelfit_mcap_test LABEL unit TIMEOUT 300
 
 flight_add_test(modelfit_cli_test LABEL integration TIMEOUT 300
   SOURCES flight_fit_cli_test.cpp
-  LIBS flight_modelfit_core flight::model)
+  LIBS flight_modelfit_core flight::model flight::rec flight::dds flight::idl)
 target_compile_definitions(modelfit_cli_test PRIVATE FLIGHT_FIT="$<TARGET_FILE:flight-fit>")
 add_dependencies(modelfit_cli_test flight-fit)
 
@@ -31,4 +31,8 @@ target_link_libraries(modelfit_bench PRIVATE flight_modelfit_core flight::model 
 
 flight_add_test(modelfit_several_flights_test LABEL unit TIMEOUT 600
   SOURCES several_flights_test.cpp
+  LIBS flight_modelfit_core flight::model)
+
+flight_add_test(modelfit_csv_test LABEL unit
+  SOURCES csv_source_test.cpp
   LIBS flight_modelfit_core flight::model)
