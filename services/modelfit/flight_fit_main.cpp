@@ -18,6 +18,7 @@
 #include "flight/model/vehicle_model.hpp"
 #include "mcap_source.hpp"
 #include "report.hpp"
+#include "source_report.hpp"
 #include "summary_json.hpp"
 #include "tf_fit.hpp"
 
@@ -135,11 +136,15 @@ int main(int argc, char** argv) {
                  model_path.c_str());
   src.use_speeds = !no_speeds;
   std::vector<mf::FlightLog> flights(recordings.size());
+  std::vector<mf::SourceReport> sources(recordings.size());
   for (size_t i = 0; i < recordings.size(); ++i) {
-    const std::string loaded = columns.empty() ? mf::load_mcap(recordings[i], src, flights[i])
-                                               : mf::load_csv(recordings[i], columns, flights[i]);
+    const std::string loaded = columns.empty() ? mf::load_mcap(recordings[i], src, flights[i], sources[i])
+                                               : mf::load_csv(recordings[i], columns, flights[i], sources[i]);
     if (!loaded.empty()) return std::fprintf(stderr, "flight-fit: %s\n", loaded.c_str()), 2;
     if (no_speeds) flights[i].speed.clear();
+    if (auto e = mf::usable_error(flights[i], nominal.rotor_count); !e.empty())
+      return std::fprintf(stderr, "flight-fit: %s: %s\n", recordings[i].c_str(), e.c_str()), 2;
+    for (const auto& w : sources[i].warnings) std::fprintf(stderr, "flight-fit: warning: %s: %s\n", recordings[i].c_str(), w.c_str());
   }
   bool some_speeds = false, all_speeds = true;
   for (const auto& f : flights) {
@@ -158,8 +163,19 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < recordings.size(); ++i) {
     const size_t first = log.flights() > 1 ? log.flight_starts[i] : 0;
     const size_t last = (log.flights() > 1 && i + 1 < recordings.size() ? log.flight_starts[i + 1] : log.size()) - 1;
-    j["recordings"].push_back({{"file", recordings[i]}, {"t0", log.t[first]}, {"t1", log.t[last]}});
+    j["recordings"].push_back({{"file", recordings[i]}, {"t0", log.t[first]}, {"t1", log.t[last]},
+                               {"coverage", mf::coverage_json(sources[i])}});
   }
+  // A verdict drawn from data with holes says so next to it.
+  mf::SourceReport all;
+  all.join = sources.front().join;
+  j["warnings"] = nlohmann::json::array();
+  for (size_t i = 0; i < recordings.size(); ++i) {
+    all.airborne_s += sources[i].airborne_s, all.used_s += sources[i].used_s;
+    if (sources[i].join != all.join) all.join = "mixed";
+    for (const auto& w : sources[i].warnings) j["warnings"].push_back(recordings[i] + ": " + w);
+  }
+  j["coverage"] = mf::coverage_json(all);
   std::cout << j.dump(2) << '\n';
   if (int rc = write_json(j, json_path)) return rc;
   if (!write_model.empty()) {

@@ -51,6 +51,12 @@ nlohmann::json to_json(const Diagnosis& d) {
   return j;
 }
 
+nlohmann::json coverage_json(const SourceReport& r) {
+  nlohmann::json j = {{"join", r.join}, {"airborne_s", r.airborne_s}, {"used_s", r.used_s}, {"fraction", r.fraction()}};
+  if (!r.unusable.empty()) j["longest_unused"] = r.unusable;
+  return j;
+}
+
 nlohmann::json to_json(const FopdtFit& f) {
   return {{"model", "K exp(-L s) / (tau s + 1)"},
           {"ok", f.ok},

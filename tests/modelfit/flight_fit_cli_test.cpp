@@ -1,17 +1,21 @@
 // The flight-fit executable end to end on a recording file: the JSON summary has the stable keys,
 // --write-model writes a model file the simulator accepts with the found effect enabled, --report
-// writes its page, and tf prints its fit.
+// writes its page, and tf prints its fit. Data that cannot carry a verdict (too short, fewer
+// command columns than rotors, a recording cut short or with a hole) gets an error or a warning.
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include "flight/model/vehicle_model.hpp"
+#include "csv_flight.hpp"
 #include "mcap_source.hpp"
+#include "realtime_mcap.hpp"
 #include "synthetic_flight.hpp"
 
 namespace fs = std::filesystem;
@@ -32,6 +36,26 @@ fs::path work_dir() {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
+}
+
+struct FitRun {
+  int rc = -1;
+  std::string output;  // stdout and stderr
+};
+
+// flight-fit with `args` against the nominal quadrotor.
+FitRun fit(const std::string& args, const fs::path& dir) {
+  const auto out = dir / "run.txt";
+  const std::string cmd = std::string(FLIGHT_FIT) + " " + args + " --model " + FLIGHT_SOURCE_DIR +
+                          "/deploy/models/quadrotor.yaml > " + out.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out)};
+}
+
+mf::FlightLog nominal_flight(double duration_s = 30.0) {
+  mf::test::SyntheticOptions so;
+  so.duration_s = duration_s;
+  return mf::test::synthetic_flight(fm::VehicleModel{}, so);
 }
 
 }  // namespace
@@ -58,6 +82,10 @@ TEST(FlightFitCli, JsonWriteModelAndReport) {
   EXPECT_TRUE(j["heldout"]["rmse_before"].contains("force_z"));
   EXPECT_LT(j["heldout"]["rmse_after"]["force_z"].get<double>(), j["heldout"]["rmse_before"]["force_z"].get<double>());
   EXPECT_FALSE(j["mismatch"].empty());
+  EXPECT_EQ(j["coverage"]["join"], "step");
+  EXPECT_GT(j["coverage"]["fraction"].get<double>(), 0.99);
+  EXPECT_EQ(j["recordings"][0]["coverage"]["used_s"], j["coverage"]["used_s"]);
+  EXPECT_TRUE(j["warnings"].empty());
 
   fm::VehicleModel fitted;
   ASSERT_EQ(fm::load_vehicle_model((dir / "fitted.yaml").string(), fitted), "");
@@ -92,5 +120,77 @@ TEST(FlightFitCli, JsonWriteModelAndReport) {
   const std::string bad = std::string(FLIGHT_FIT) + " tf " + (dir / "io.csv").string() + ":u " + (dir / "nope.csv").string() +
                           " > /dev/null 2>&1";
   EXPECT_NE(std::system(bad.c_str()), 0);  // a missing file is an error, not a fit
+  fs::remove_all(dir);
+}
+
+TEST(FlightFitCli, RealTimeRecordingSaysItsCoverage) {
+  const auto dir = work_dir();
+  const auto log = nominal_flight();
+  ASSERT_EQ(mf::test::write_realtime_mcap(log, (dir / "rt.mcap").string(), {}), "");
+  const FitRun ok = fit((dir / "rt.mcap").string() + " --json " + (dir / "fit.json").string(), dir);
+  ASSERT_EQ(ok.rc, 0) << ok.output;
+  const auto j = nlohmann::json::parse(slurp(dir / "fit.json"));
+  EXPECT_EQ(j["coverage"]["join"], "time");
+  EXPECT_GE(j["coverage"]["fraction"].get<double>(), 0.8);
+  EXPECT_GT(j["coverage"]["airborne_s"].get<double>(), 20.0);
+  EXPECT_EQ(j["verdict"], "no_missing_physics");
+
+  mf::test::RealTimeOptions hole;
+  hole.hole_from_s = 8.0, hole.hole_to_s = 16.0;
+  ASSERT_EQ(mf::test::write_realtime_mcap(log, (dir / "hole.mcap").string(), hole), "");
+  const FitRun bad = fit((dir / "hole.mcap").string(), dir);
+  EXPECT_NE(bad.rc, 0) << bad.output;
+  EXPECT_NE(bad.output.find("at least 80 % are needed"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("no fresh actuator command"), std::string::npos) << bad.output;
+  EXPECT_EQ(bad.output.find("\"verdict\""), std::string::npos) << bad.output;
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+TEST(FlightFitCli, TenCsvRowsAreNotEnough) {
+  const auto dir = work_dir();
+  const auto log = nominal_flight(12.0);
+  // Ten rows from the middle of the flight, in the air.
+  mf::test::write_csv(log.slice(3000, 3010), (dir / "short.csv").string());
+  mf::test::write_text((dir / "map.yaml").string(), mf::test::column_map(4, true, "ground_height_m: 0.0\n"));
+  const FitRun r = fit((dir / "short.csv").string() + " --columns " + (dir / "map.yaml").string(), dir);
+  EXPECT_NE(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("of usable flight in the air, at least 3 s are needed"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("\"verdict\""), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(FlightFitCli, FewerCommandColumnsThanRotorsAreAnError) {
+  const auto dir = work_dir();
+  mf::test::write_csv(nominal_flight(12.0), (dir / "f.csv").string());
+  mf::test::write_text((dir / "map.yaml").string(), mf::test::column_map(2, false));
+  const FitRun r = fit((dir / "f.csv").string() + " --columns " + (dir / "map.yaml").string(), dir);
+  EXPECT_NE(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("commands 2 rotors but the model has 4"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(FlightFitCli, TruncatedMcapIsWarnedOrRefused) {
+  const auto dir = work_dir();
+  const auto whole = dir / "whole.mcap";
+  ASSERT_EQ(mf::write_mcap(nominal_flight(), whole.string()), "");
+  const auto size = fs::file_size(whole);
+  auto cut = [&](const char* name, double share) {
+    const auto p = dir / name;
+    fs::copy_file(whole, p);
+    fs::resize_file(p, static_cast<uintmax_t>(static_cast<double>(size) * share));
+    return p.string();
+  };
+  // Most of a flight: diagnosed, but the JSON and the terminal say what was lost.
+  const FitRun most = fit(cut("most.mcap", 0.7) + " --json " + (dir / "fit.json").string(), dir);
+  ASSERT_EQ(most.rc, 0) << most.output;
+  EXPECT_NE(most.output.find("flight-fit: warning: "), std::string::npos) << most.output;
+  EXPECT_NE(most.output.find("cut short"), std::string::npos) << most.output;
+  const auto j = nlohmann::json::parse(slurp(dir / "fit.json"));
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("cut short"), std::string::npos);
+  // A stub of one: no verdict at all.
+  const FitRun stub = fit(cut("stub.mcap", 0.05), dir);
+  EXPECT_NE(stub.rc, 0) << stub.output;
+  EXPECT_EQ(stub.output.find("\"verdict\""), std::string::npos) << stub.output;
   fs::remove_all(dir);
 }

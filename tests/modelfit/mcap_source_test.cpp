@@ -4,99 +4,24 @@
 // and diagnosed the same; with a long hole in its commands it is refused, saying why.
 #include "mcap_source.hpp"
 
-#include <cstring>
 #include <filesystem>
-#include <random>
 
-#include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include "diagnose.hpp"
-#include "flight/dds/topics.hpp"
-#include "flight/msg/ActuatorCommandPubSubTypes.h"
-#include "flight/msg/MotorFeedbackPubSubTypes.h"
-#include "flight/msg/PlantTruthPubSubTypes.h"
-#include "flight/rec/mcap_writer.hpp"
+#include "realtime_mcap.hpp"
 #include "synthetic_flight.hpp"
 
 namespace fm = flight::model;
 namespace mf = flight::modelfit;
-namespace msg = flight::msg;
-namespace topic = flight::dds::topic;
+using mf::test::RealTimeOptions;
+using mf::test::write_realtime_mcap;
 
 namespace {
 
 std::string temp_mcap(const char* name) {
   return (std::filesystem::temp_directory_path() / ("flight-fit-" + std::to_string(getpid()) + "-" + name + ".mcap")).string();
-}
-
-template <typename T, typename PubSub>
-std::vector<uint8_t> encode(const T& m) {
-  PubSub ps;
-  auto* data = const_cast<T*>(&m);
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(ps.getSerializedSizeProvider(data)());
-  ps.serialize(data, &payload);
-  return {payload.data, payload.data + payload.length};
-}
-
-struct RealTimeOptions {
-  double jitter_s = 0.0004;          // each message's stamp, uniformly within +- this
-  double command_latency_s = 0.0002; // a command is stamped after the state it answers
-  double drop_state = 0.02;          // share of states lost
-  double hole_from_s = -1.0, hole_to_s = -1.0;  // no commands recorded in between
-  uint64_t seed = 7;
-};
-
-// The log as flight-recorder writes a real-time flight: truth and motor feedback on the
-// simulator's jittered clock, commands on flightd's (later, jittered again), steps that never
-// pair (commands say step 0, as a controller running on its own timer does), the clock offset
-// from zero, and some states lost.
-std::string write_realtime_mcap(const mf::FlightLog& log, const std::string& path, const RealTimeOptions& o) {
-  flight::rec::McapWriter w;
-  if (auto e = w.open(path, {}); !e.empty()) return e;
-  const uint16_t c_truth = w.add_channel(w.add_schema("flight::msg::PlantTruth", "omgidl", ""), topic::plant_truth, "cdr");
-  const uint16_t c_cmd = w.add_channel(w.add_schema("flight::msg::ActuatorCommand", "omgidl", ""), topic::actuator_command, "cdr");
-  const uint16_t c_fb = w.add_channel(w.add_schema("flight::msg::MotorFeedback", "omgidl", ""), topic::motor_feedback, "cdr");
-  std::mt19937_64 rng(o.seed);
-  std::uniform_real_distribution<double> jitter(-o.jitter_s, o.jitter_s), u(0.0, 1.0);
-  const double clock0 = 1234.5;  // a monotonic clock does not start at the flight
-  auto ns = [&](double t) { return static_cast<uint64_t>(std::llround((clock0 + t) * 1e9)); };
-  for (size_t k = 0; k < log.size(); ++k) {
-    const uint64_t t_state = ns(log.t[k] + jitter(rng));
-    const uint64_t t_cmd = ns(log.t[k] + o.command_latency_s + std::abs(jitter(rng)));
-    auto put = [&](uint16_t ch, uint64_t t, const std::vector<uint8_t>& b) { return w.write(ch, t, t, b.data(), b.size()); };
-    if (u(rng) >= o.drop_state) {
-      msg::PlantTruth s;
-      s.stamp_ns(t_state);
-      s.step(1000 + k);
-      s.landed(!log.airborne[k]);
-      for (size_t i = 0; i < 3; ++i) {
-        s.position_m()[i] = log.position[k][static_cast<int>(i)];
-        s.velocity_mps()[i] = log.velocity[k][static_cast<int>(i)];
-        s.angular_velocity_radps()[i] = log.omega[k][static_cast<int>(i)];
-      }
-      const auto& q = log.attitude[k];
-      s.attitude_q({q.w(), q.x(), q.y(), q.z()});
-      s.rotor_count(4);
-      for (size_t i = 0; i < 8; ++i) s.rotor_speed_radps()[i] = log.speed[k][i];
-      if (auto e = put(c_truth, t_state, encode<msg::PlantTruth, msg::PlantTruthPubSubType>(s)); !e.empty()) return e;
-      msg::MotorFeedback f;
-      f.stamp_ns(t_state);
-      f.count(4);
-      for (size_t i = 0; i < 8; ++i) f.rotor_speed_radps()[i] = log.speed[k][i];
-      if (auto e = put(c_fb, t_state, encode<msg::MotorFeedback, msg::MotorFeedbackPubSubType>(f)); !e.empty()) return e;
-    }
-    if (log.t[k] >= o.hole_from_s && log.t[k] < o.hole_to_s) continue;
-    msg::ActuatorCommand c;
-    c.stamp_ns(t_cmd);
-    c.step(0);
-    c.armed(true);
-    c.count(4);
-    for (size_t i = 0; i < 8; ++i) c.rotor_speed_radps()[i] = log.command[k][i];
-    if (auto e = put(c_cmd, t_cmd, encode<msg::ActuatorCommand, msg::ActuatorCommandPubSubType>(c)); !e.empty()) return e;
-  }
-  return w.close();
 }
 
 mf::FlightLog thrust_scale_flight() {
