@@ -9,3 +9,8 @@ orientation: {columns: [qx, qy, qz, qw], order: xyzw}
 velocity: {columns: [vx, vy, vz]}
 body_rates: {columns: [wx_vicon, wy_vicon, wz_vicon]}
 commands: {columns: [motor_motor_m1, motor_motor_m4, motor_motor_m3, motor_motor_m2], gain: 0.04076521, offset: 380.8359}
+# The IMU and the battery, for the force and rate channels and the battery model (the logger
+# writes specific force in g, body rates in rad/s).
+accelerometer: {columns: [imu_acc_x, imu_acc_y, imu_acc_z], scale: 9.80665}
+gyro: {columns: [imu_gyro_x, imu_gyro_y, imu_gyro_z]}
+battery_voltage: {column: pwr_pm_vbat}
