@@ -65,7 +65,7 @@ FlightLog join(const std::vector<FlightLog>& flights, double gap_s) {
     accel = accel && !f.accel.empty();
     gyro = gyro && !f.gyro.empty();
     battery = battery && !f.battery_v.empty();
-    o.rotors = o.rotors == 0 ? f.rotors : std::min(o.rotors, f.rotors == 0 ? o.rotors : f.rotors);
+    if (f.rotors > 0) o.rotors = o.rotors > 0 ? std::min(o.rotors, f.rotors) : f.rotors;  // what every flight drives
   }
   double shift = 0.0;
   for (const auto& f : flights) {

@@ -1,7 +1,8 @@
 #pragma once
 // A recorded flight, aligned on one time base: what flight-fit reads from an MCAP recording or a
-// CSV, and what the synthetic tests write. Sample k holds the state at t[k] and the command sent at
-// t[k], held until t[k+1] (the simulator's lockstep convention, and a zero-order hold otherwise).
+// CSV, and what the synthetic tests write. Sample k holds the state at t[k] and the command held
+// from t[k] until t[k+1] (the simulator's lockstep convention; joined on time, the time-weighted
+// mean of the commands held over that interval).
 #include <array>
 #include <cstdint>
 #include <vector>

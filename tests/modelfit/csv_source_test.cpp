@@ -70,7 +70,17 @@ TEST_F(CsvSource, ReadsEveryStreamIncludingTheOptionalOnes) {
   EXPECT_EQ(r.join, "rows");
   EXPECT_GT(r.fraction(), 0.99);
 
+  // Slices and joins of several flights keep them, as long as every flight has them.
+  const auto half = out.slice(0, out.size() / 2);
+  EXPECT_EQ(half.accel.size(), half.size());
+  EXPECT_EQ(half.battery_v.size(), half.size());
+  const auto both = mf::join({out, half});
+  EXPECT_EQ(both.gyro.size(), both.size());
+  EXPECT_EQ(both.rotors, 4);
+  const mf::FlightLog with_imu = out;
+
   ASSERT_EQ(load(column_map(4, false), out, r), "");
+  EXPECT_TRUE(mf::join({with_imu, out}).accel.empty());
   EXPECT_TRUE(out.accel.empty());
   EXPECT_TRUE(out.gyro.empty());
   EXPECT_TRUE(out.battery_v.empty());
