@@ -92,7 +92,13 @@ std::string join_on_time(std::vector<TimedState> states, std::vector<TimedRotors
   for (size_t k = 0; k < n; ++k) {
     const double a = states[k].t, b = k + 1 < n ? states[k + 1].t : a;
     if (b - a > state_gap) gap[k] = Gap::states;
-    if (!held_mean(commands, a, b, command_hold, cmd[k]) && gap[k] == Gap::none) gap[k] = Gap::command;
+    if (!held_mean(commands, a, b, command_hold, cmd[k])) {
+      // Left out of the fit, but the motor model still runs through it: on the last command
+      // known, not on zeros it would take long to spin up from.
+      const auto last = held_at(commands, a);
+      cmd[k] = last != commands.end() ? last->r : Rotors{};
+      if (gap[k] == Gap::none) gap[k] = Gap::command;
+    }
     if (!speeds.empty())
       if (const auto it = held_at(speeds, a); it != speeds.end() && a - it->t <= speed_hold) spd[k] = it->r, fresh_speed[k] = 1;
     if (!fresh_speed[k] && states[k].has_rotor) spd[k] = states[k].rotor, fresh_speed[k] = 1;  // the simulator's feedback is its truth
