@@ -274,7 +274,7 @@ bool FlightCore::supervise_envelope(int64_t now_ns) {
     return true;
   }
   if (cfg_.watchdog_on && overruns_in_a_row_ >= cfg_.watchdog.max_overruns) {
-    std::snprintf(why, sizeof why, "watchdog: %d loop deadlines missed in a row", overruns_in_a_row_);
+    std::snprintf(why, sizeof why, "watchdog: %d cycles late in a row", overruns_in_a_row_);
     enter_fallback(now_ns, why);
     return true;
   }

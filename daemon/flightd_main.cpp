@@ -314,6 +314,7 @@ int run(int argc, char** argv) {
     last_cmd_stamp.store(it.stamp_ns, std::memory_order_relaxed);
     c.sample_stamp_ns(static_cast<uint64_t>(it.sample_stamp_ns));
     c.seq(cmd_seq++);
+    c.controller_id(instance_id);
     c.step(it.step);
     c.armed(it.out.armed);
     c.count(static_cast<uint32_t>(it.out.armed ? it.out.count : vehicle.rotor_count));
@@ -682,6 +683,7 @@ int run(int argc, char** argv) {
   fm::ActuatorCommand c;
   c.stamp_ns(static_cast<uint64_t>(cfg.time_mode == TimeMode::lockstep ? last_cmd_stamp.load() : flight::rt::monotonic_ns()));
   c.armed(false);
+  c.controller_id(instance_id);
   c.count(static_cast<uint32_t>(vehicle.rotor_count));
   // Not when it stood down: the motors are the other flightd's, and this would stop them.
   if (standing_down.load()) return kExitRival;

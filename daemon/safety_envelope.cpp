@@ -33,9 +33,10 @@ std::string check_watchdog(const Watchdog& w, double period_s) {
   if (!(w.step_budget > 0.0 && w.step_budget <= 1.0)) return "watchdog.step_budget must be in (0, 1]";
   if (w.max_slow_steps < 1 || w.max_slow_steps > 1000) return "watchdog.max_slow_steps must be in [1, 1000]";
   if (w.max_overruns < 1 || w.max_overruns > 1000) return "watchdog.max_overruns must be in [1, 1000]";
-  // A controller may be too slow for this long before anything acts: bounded at half a second.
-  if (std::max(w.max_slow_steps, w.max_overruns) * period_s > 0.5)
-    return "watchdog: max_slow_steps and max_overruns must each span at most 0.5 s of loop periods";
+  // Counted in cycles, so the same numbers act sooner at a faster loop; at the slowest loop rate
+  // (10 Hz) the limits still bound the time a slow controller flies to a few seconds.
+  if (std::max(w.max_slow_steps, w.max_overruns) * period_s > 5.0)
+    return "watchdog: max_slow_steps and max_overruns must each span at most 5 s of loop periods";
   return {};
 }
 

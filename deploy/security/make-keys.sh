@@ -63,7 +63,7 @@ else
   T=flight
 fi
 grants=(
-  "flightd|$T/actuator_command $T/setpoint $T/controller_status $T/control_reply|$T/state_estimate $T/control_request $T/ground_setpoint $T/plant_truth"
+  "flightd|$T/actuator_command $T/setpoint $T/controller_status $T/control_reply|$T/state_estimate $T/control_request $T/ground_setpoint $T/plant_truth $T/controller_status"
   "flight-estimator|$T/state_estimate|$T/imu_sample $T/mocap_pose $T/motor_feedback"
   "flight-mocap|$T/mocap_pose|$T/plant_truth"
   "flight-motors|$T/motor_feedback|$T/actuator_command"

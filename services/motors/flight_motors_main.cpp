@@ -31,6 +31,7 @@
 #include "flight/dds/stop_signals.hpp"
 #include "flight/dds/topics.hpp"
 #include "flight/model/vehicle_model.hpp"
+#include "flight/dds/command_owner.hpp"
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
 #include "flight/rt/rt_thread.hpp"
@@ -146,6 +147,7 @@ int main(int argc, char** argv) {
   using flight::dds::QosKind;
   namespace topic = flight::dds::topic;
   std::mutex m;
+  flight::dds::CommandOwner owner;  // guarded by m
   // Lockstep: the newest ActuatorCommand's stamp is the clock (simulated time starts at 0).
   int64_t sim_now = 0;
   auto now_ns = [&] { return lockstep ? sim_now : flight::rt::monotonic_ns(); };
@@ -154,6 +156,16 @@ int main(int argc, char** argv) {
   auto cmd_r = participant->reader<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(
       topic::actuator_command, lockstep ? QosKind::lockstep : QosKind::command,
       [&](const fm::ActuatorCommand& a) {
+        {
+          std::lock_guard<std::mutex> l(m);
+          // One controller drives the ESCs (flight/dds/command_owner.hpp).
+          if (!owner.accept(a.controller_id(), static_cast<int64_t>(a.stamp_ns()))) {
+            if (owner.rejected() == 1 || (owner.rejected() & 4095) == 0)
+              spdlog::warn("commands of a second controller ({:#x}) ignored: {:#x} owns the ESCs ({} ignored so far)",
+                           a.controller_id(), owner.owner(), owner.rejected());
+            return;
+          }
+        }
         flight::motors::MotorCommand c;
         c.armed = a.armed();
         c.count = static_cast<int>(std::min<uint32_t>(a.count(), flight::motors::kMaxMotors));

@@ -94,7 +94,7 @@ void columns(const fm::PlantTruth& m, Row r) {
   F(angular_velocity_radps); F(acceleration_mps2); F(rotor_count); F(rotor_speed_radps);
 }
 void columns(const fm::ActuatorCommand& m, Row r) {
-  F(stamp_ns); F(sample_stamp_ns); F(seq); F(step); F(armed); F(count); F(rotor_speed_radps);
+  F(stamp_ns); F(sample_stamp_ns); F(seq); F(step); F(armed); F(count); F(rotor_speed_radps); F(controller_id);
 }
 void columns(const fm::MotorFeedback& m, Row r) {
   F(stamp_ns); F(seq); F(count); F(rotor_speed_radps); F(voltage_v); F(current_a); F(error_count); F(fault_flags); F(online_mask);
@@ -116,6 +116,9 @@ void columns(const M& m, Row r) {
   F(swap_missed_cycles); F(swap_time_ns);
   if constexpr (requires { m.ground_setpoint_rejected(); }) F(ground_setpoint_rejected);
   if constexpr (requires { m.trigger_timeouts(); }) F(trigger_timeouts);
+  if constexpr (requires { m.fallbacks(); }) F(fallbacks);
+  if constexpr (requires { m.instance_id(); }) F(instance_id);
+  if constexpr (requires { m.started_unix_ns(); }) F(started_unix_ns);
 }
 void columns(const fm::GroundSetpoint& m, Row r) {
   F(stamp_ns); F(seq); F(step); F(valid); F(position_m); F(velocity_mps); F(yaw_rad);

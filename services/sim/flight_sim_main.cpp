@@ -60,6 +60,7 @@
 #include "flight/dds/wait.hpp"
 #include "flight/model/rigid_body.hpp"
 #include "sim_plant.hpp"
+#include "flight/dds/command_owner.hpp"
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
@@ -117,6 +118,8 @@ struct SimVehicle {
   std::unique_ptr<flight::dds::Writer<fm::PlantTruth>> truth_w;
   std::unique_ptr<flight::dds::Writer<fm::MotorFeedback>> motor_w;
   std::unique_ptr<flight::dds::Reader<fm::ActuatorCommand>> cmd_r;
+  std::mutex owner_m;
+  flight::dds::CommandOwner owner;  // the one flightd whose commands the motors obey
   flight::dds::StepMailbox<Command> mailbox;
   std::mutex latest_m;
   Command latest;
@@ -282,6 +285,15 @@ int main(int argc, char** argv) {
     x.cmd_r = participant->reader_in<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(
         x.ns, topic::actuator_command, command,
         [&x, actuators, lockstep](const fm::ActuatorCommand& m) {
+          {
+            std::lock_guard<std::mutex> l(x.owner_m);
+            if (!x.owner.accept(m.controller_id(), static_cast<int64_t>(m.stamp_ns()))) {
+              if (x.owner.rejected() == 1 || (x.owner.rejected() & 4095) == 0)
+                spdlog::warn("commands of a second controller ({:#x}) ignored{}: {:#x} owns the motors ({} ignored so far)",
+                             m.controller_id(), x.ns.empty() ? "" : " for " + x.ns, x.owner.owner(), x.owner.rejected());
+              return;
+            }
+          }
           const Command c = from_msg(m, actuators);
           if (lockstep) {
             x.mailbox.put(m.step(), c);

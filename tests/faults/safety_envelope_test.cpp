@@ -320,7 +320,7 @@ TEST(SafetyEnvelope, LateCyclesInARowHandOverInRealTimeOnly) {
     f = flight.fly(30.0, f);
     if (realtime) {
       expect_landed_by_fallback(f);
-      EXPECT_TRUE(contains(f.fallback_event, "deadlines missed"));
+      EXPECT_TRUE(contains(f.fallback_event, "cycles late in a row"));
     } else {
       EXPECT_LT(f.fallback_at_s, 0.0) << "in lockstep the simulator waits: lateness cannot lose the vehicle";
     }

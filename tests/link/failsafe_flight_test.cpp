@@ -62,20 +62,25 @@ bool has_event(const nlohmann::json& s, const std::string& part) {
 
 }  // namespace
 
-TEST(PathLoss, HoldLastFliesAway) {
+// hold_last flies seed 004's fly-away: the last reference extrapolated forever, away from the
+// station. Nothing in the setpoint link brings it back; flightd's geofence (30 m around the origin
+// in the shipped config) does: the fallback takes over at the fence, holds inside and lands, and
+// the flight fails for it.
+TEST(PathLoss, HoldLastFliesAwayUntilTheGeofenceStopsIt) {
   const Flight f = fly_path_loss("hold_last", 32);
   ASSERT_TRUE(f.summary.is_object()) << f.flightd_log;
-  EXPECT_EQ(f.code, 0) << f.flightd_log;
+  EXPECT_EQ(f.code, 1) << f.flightd_log;
   EXPECT_FALSE(f.summary["crashed"].get<bool>());
   const auto& g = f.summary["ground"];
   const double at_loss = g["distance_at_setpoint_loss_m"].get<double>();
-  const double final_d = g["final_distance_m"].get<double>();
-  std::printf("hold_last: distance at loss %.2f m, final %.2f m, max %.2f m\n", at_loss, final_d, g["max_distance_m"].get<double>());
+  const double max_d = g["max_distance_m"].get<double>();
+  std::printf("hold_last: distance at loss %.2f m, final %.2f m, max %.2f m\n", at_loss, g["final_distance_m"].get<double>(), max_d);
   EXPECT_NEAR(at_loss, 891.0, 1.5);
   EXPECT_TRUE(has_event(f.summary, "extrapolating the last reference")) << f.flightd_log;
-  // Still going away at the end, well past the range: nothing brings it back.
-  EXPECT_GT(final_d, at_loss + 20.0);
-  EXPECT_FALSE(has_event(f.summary, "landing")) << f.flightd_log;
+  EXPECT_GT(max_d, at_loss + 5.0) << "it did fly away first";
+  EXPECT_TRUE(has_event(f.summary, "fallback: geofence breached")) << f.flightd_log;
+  EXPECT_TRUE(has_event(f.summary, "disarmed: landed after fallback")) << f.flightd_log;
+  EXPECT_NE(f.summary["failure"].get<std::string>().find("fallback controller took over"), std::string::npos);
 }
 
 TEST(PathLoss, HoverStopsWhereTheLinkBrokeAndLands) {

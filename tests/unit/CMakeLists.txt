@@ -17,6 +17,10 @@ flight_add_test(rt_test LABEL unit
   SOURCES triple_buffer_test.cpp spsc_queue_test.cpp histogram_test.cpp rt_thread_test.cpp
   LIBS flight::rt)
 
+flight_add_test(command_owner_test LABEL unit
+  SOURCES command_owner_test.cpp
+  LIBS flight::dds)
+
 flight_add_test(plot_test LABEL unit
   SOURCES plot_ticks_test.cpp
   LIBS flight::plot)
