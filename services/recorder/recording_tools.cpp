@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -18,6 +19,18 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   char buf[160];
   std::snprintf(buf, sizeof buf, f, a, b, c);
   return buf;
+}
+
+const rec::StringMap* metadata(const rec::McapReader& r, const std::string& name) {
+  for (const auto& m : r.metadata())
+    if (m.name == name) return &m.values;
+  return nullptr;
+}
+
+// "samples=10 writers=1 gaps=2 lost=5" (recorder_gaps) -> the value of key, or 0.
+uint64_t field_of(const std::string& text, const std::string& key) {
+  const auto at = (" " + text).find(" " + key + "=");
+  return at == std::string::npos ? 0 : std::strtoull(text.c_str() + at + key.size() + 1, nullptr, 10);
 }
 
 std::string csv_quote(const std::string& v) {
@@ -60,9 +73,26 @@ std::string info(const std::string& path, std::string& report) {
            " chunks" + (r.chunks().empty() ? "" : " (" + (r.chunks()[0].compression.empty() ? std::string("uncompressed") : r.chunks()[0].compression) + ")") +
            ", " + fmt("%.3f s", dur) + (r.has_summary() ? ", summary ok" : ", NO SUMMARY") + "\n";
   if (!r.warning().empty()) report += "warning: " + r.warning() + "\n";
+  if (!r.lost().empty()) {
+    uint64_t n = 0;
+    for (const auto& l : r.lost()) n += l.messages;
+    report += "DAMAGED: " + std::to_string(r.lost().size()) + " unreadable chunk(s) or stretch(es), " + std::to_string(n) +
+              " messages lost in them (`flight-recorder recover` keeps the rest)\n";
+  }
+  // What the recorder itself found missing; a recording of ours without it did not end cleanly.
+  const auto* stats = metadata(r, "recorder_stats");
+  const auto* per_channel = metadata(r, "recorder_gaps");
+  if (stats && stats->count("gaps") && stats->at("gaps") != "0")
+    report += "GAPS: " + stats->at("lost") + " samples never reached the recorder, in " + stats->at("gaps") +
+              " gaps (column lost)\n";
+  if (stats && stats->count("queue_dropped") && stats->at("queue_dropped") != "0")
+    report += "DROPPED: " + stats->at("queue_dropped") + " samples dropped from the recorder's full queue\n";
+  const auto* flight = metadata(r, "flight");
+  if (!stats && flight && flight->count("recorder"))
+    report += "INCOMPLETE: no recorder_stats: the recorder did not finish (killed, or its disk full)\n";
   char line[256];
-  std::snprintf(line, sizeof line, "%-30s %-18s %9s %10s %12s %s\n", "topic", "type", "count", "rate (Hz)", "max gap (ms)",
-                "gap at (s)");
+  std::snprintf(line, sizeof line, "%-30s %-18s %9s %10s %12s %10s %6s\n", "topic", "type", "count", "rate (Hz)",
+                "max gap (ms)", "gap at (s)", "lost");
   report += line;
   for (const auto& [id, c] : r.channels()) {
     const auto it = st.find(id);
@@ -71,9 +101,10 @@ std::string info(const std::string& path, std::string& report) {
     const std::string type = sc == r.schemas().end() ? "?" : sc->second.name.substr(sc->second.name.rfind(':') + 1);
     const double span = static_cast<double>(s.last - s.first) * 1e-9;
     const double rate = s.count > 1 && span > 0 ? static_cast<double>(s.count - 1) / span : 0.0;
-    std::snprintf(line, sizeof line, "%-30s %-18s %9llu %10.1f %12.1f %.3f\n", c.topic.c_str(), type.c_str(),
+    const uint64_t lost = per_channel && per_channel->count(c.topic) ? field_of(per_channel->at(c.topic), "lost") : 0;
+    std::snprintf(line, sizeof line, "%-30s %-18s %9llu %10.1f %12.1f %10.3f %6llu\n", c.topic.c_str(), type.c_str(),
                   static_cast<unsigned long long>(s.count), rate, static_cast<double>(s.max_gap) * 1e-6,
-                  s.max_gap ? static_cast<double>(s.gap_at - t0) * 1e-9 : 0.0);
+                  s.max_gap ? static_cast<double>(s.gap_at - t0) * 1e-9 : 0.0, static_cast<unsigned long long>(lost));
     report += line;
   }
   for (const auto& md : r.metadata()) {
@@ -154,6 +185,18 @@ std::string recover(const std::string& in, const std::string& out, RecoverReport
   for (const auto& [id, s] : r.schemas()) schema_ids[id] = w.add_schema(s.name, s.encoding, s.data);
   for (const auto& [id, c] : r.channels()) channel_ids[id] = w.add_channel(schema_ids[c.schema_id], c.topic, c.message_encoding, c.metadata);
   for (const auto& md : r.metadata()) w.add_metadata(md.name, md.values);
+  for (const auto& l : r.lost()) {
+    ++report.lost_chunks;
+    report.lost_messages += l.messages;
+    if (!l.messages_known) ++report.lost_unknown;
+  }
+  // The recovered file says what it lacks, so that it is not taken for a whole recording.
+  if (report.lost_chunks)
+    w.add_metadata("recovered", {{"from", in},
+                                 {"lost_chunks", std::to_string(report.lost_chunks)},
+                                 {"lost_messages", std::to_string(report.lost_messages)},
+                                 {"lost_uncounted_chunks", std::to_string(report.lost_unknown)},
+                                 {"warning", report.warning}});
   size_t next = 0;
   for (const auto& ch : r.chunks()) {
     for (uint64_t i = 0; i < ch.messages && next < r.messages().size(); ++i, ++next) {

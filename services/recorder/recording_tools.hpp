@@ -8,6 +8,9 @@ namespace flight::recorder {
 
 struct RecoverReport {
   uint64_t chunks = 0, messages = 0;
+  // Damaged chunks (or stretches) skipped, and the messages their MessageIndex records counted;
+  // lost_unknown: stretches of which no index survived, so that their messages are not counted.
+  uint64_t lost_chunks = 0, lost_messages = 0, lost_unknown = 0;
   std::string warning;  // where the damaged file stopped being readable
 };
 

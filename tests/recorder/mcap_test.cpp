@@ -299,6 +299,106 @@ TEST_F(Malformed, EverySingleByteFlipIsRefusedOrReadWithoutCrashing) {
   }
 }
 
+// One flipped bit in a chunk must cost that chunk, not the file: every other chunk's messages
+// are read and recovered, and what was lost is counted from the lost chunk's MessageIndex.
+class CorruptChunk : public ::testing::TestWithParam<Compression> {
+ protected:
+  void SetUp() override {
+    path = tmp("corrupt-src.mcap");
+    ASSERT_EQ(write_file(path, GetParam(), 1000), "");
+    ASSERT_EQ(full.open(path), "");
+    ASSERT_EQ(full.chunks().size(), 10u);
+    bytes = slurp(path);
+  }
+  // The messages of every chunk but `skip`, in file order.
+  std::vector<const Message*> all_but(size_t skip) const {
+    std::vector<const Message*> out;
+    size_t at = 0;
+    for (size_t c = 0; c < full.chunks().size(); ++c)
+      for (uint64_t i = 0; i < full.chunks()[c].messages; ++i, ++at)
+        if (c != skip) out.push_back(&full.messages()[at]);
+    return out;
+  }
+  void expect_all_but(const McapReader& r, size_t skip) const {
+    const auto want = all_but(skip);
+    ASSERT_EQ(r.messages().size(), want.size());
+    for (size_t i = 0; i < want.size(); ++i) {
+      ASSERT_EQ(r.messages()[i].data, want[i]->data) << i;
+      ASSERT_EQ(r.messages()[i].log_time, want[i]->log_time) << i;
+    }
+  }
+  std::string path;
+  McapReader full;
+  std::vector<uint8_t> bytes;
+};
+
+TEST_P(CorruptChunk, AFlippedBitInsideAChunkCostsThatChunkAlone) {
+  const auto& c4 = full.chunks()[4];
+  auto b = bytes;
+  b[c4.offset + c4.length - 5] ^= 0x10;  // in the records (or their compressed stream)
+  McapReader strict;
+  EXPECT_NE(strict.parse(b), "");
+  McapReader r;
+  ASSERT_EQ(r.parse(b, {.allow_truncated = true}), "");
+  EXPECT_EQ(r.chunks().size(), 9u);
+  ASSERT_EQ(r.lost().size(), 1u);
+  EXPECT_EQ(r.lost()[0].offset, c4.offset);
+  EXPECT_TRUE(r.lost()[0].messages_known);
+  EXPECT_EQ(r.lost()[0].messages, c4.messages);
+  expect_all_but(r, 4);
+
+  spit(tmp("corrupt.mcap"), b);
+  flight::recorder::RecoverReport rep;
+  ASSERT_EQ(flight::recorder::recover(tmp("corrupt.mcap"), tmp("corrupt-recovered.mcap"), rep), "");
+  EXPECT_EQ(rep.chunks, 9u);
+  EXPECT_EQ(rep.messages, 900u);
+  EXPECT_EQ(rep.lost_chunks, 1u);
+  EXPECT_EQ(rep.lost_messages, 100u);
+  McapReader rec;
+  ASSERT_EQ(rec.open(tmp("corrupt-recovered.mcap")), "");
+  EXPECT_TRUE(rec.has_summary());
+  expect_all_but(rec, 4);
+  // The recovered file says what it lacks.
+  bool marked = false;
+  for (const auto& m : rec.metadata()) marked = marked || (m.name == "recovered" && m.values.at("lost_messages") == "100");
+  EXPECT_TRUE(marked);
+  std::string report;
+  ASSERT_EQ(flight::recorder::info(tmp("corrupt.mcap"), report), "");
+  EXPECT_NE(report.find("DAMAGED: 1 unreadable"), std::string::npos) << report;
+}
+
+TEST_P(CorruptChunk, ADamagedChunkLengthIsSkippedToTheNextIntactChunk) {
+  const auto& c2 = full.chunks()[2];
+  auto b = bytes;
+  b[c2.offset + 1 + 6] ^= 0x01;  // the record's length, now running far past the file's end
+  McapReader r;
+  ASSERT_EQ(r.parse(b, {.allow_truncated = true}), "");
+  EXPECT_EQ(r.chunks().size(), 9u);
+  ASSERT_FALSE(r.lost().empty());
+  EXPECT_EQ(r.lost()[0].offset, c2.offset);
+  expect_all_but(r, 2);
+}
+
+TEST_P(CorruptChunk, AnyFlipInAChunkKeepsEveryOtherChunk) {
+  // Whatever byte of chunk 6's record (header, lengths, body) is hit, and however.
+  const auto& c6 = full.chunks()[6];
+  for (uint64_t i = 0; i < c6.length; i += 5) {
+    auto b = bytes;
+    b[c6.offset + i] ^= static_cast<uint8_t>(1u << (i % 8));
+    McapReader r;
+    ASSERT_EQ(r.parse(b, {.allow_truncated = true}), "") << "byte " << i;
+    // Each kept message is one of the file's, and all of the other chunks' are there.
+    const auto want = all_but(6);
+    size_t j = 0;
+    for (const auto& m : r.messages())
+      if (j < want.size() && m.data == want[j]->data && m.log_time == want[j]->log_time) ++j;
+    ASSERT_EQ(j, want.size()) << "byte " << i << " of chunk 6";
+    ASSERT_LE(r.messages().size(), 1000u) << "byte " << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Compressions, CorruptChunk, ::testing::Values(Compression::zstd, Compression::lz4, Compression::none));
+
 TEST(TopicTable, DecodesAGeneratedSample) {
   flight::msg::ImuSample s;
   s.stamp_ns(42);

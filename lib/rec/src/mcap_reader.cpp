@@ -152,25 +152,84 @@ std::string McapReader::read_chunk(In& in, uint64_t offset, uint64_t length) {
   return {};
 }
 
+size_t McapReader::find_next_record(const std::vector<uint8_t>& f, size_t from, size_t end) {
+  for (size_t p = from; p + 9 <= end; ++p) {
+    const auto op = static_cast<Op>(f[p]);
+    if (op != Op::chunk && op != Op::message_index && op != Op::data_end) continue;
+    In h(f.data() + p + 1, 8);
+    const uint64_t len = h.u64();
+    if (len > end - p - 9) continue;
+    if (op == Op::data_end) {
+      // Its CRC disagrees with damage already found; where the footer says the data ends is
+      // what tells it from four chance bytes.
+      if (len == 4 && expected_data_end_ != 0 && p + 13 == expected_data_end_) return p;
+      continue;
+    }
+    In in(f.data() + p + 9, static_cast<size_t>(len));
+    if (op == Op::message_index) {
+      // Its size must add up and its channel exist: a chance match of a few bytes will not.
+      const uint16_t ch = in.u16();
+      const uint32_t n = in.u32();
+      if (in.ok && channels_.count(ch) && n % 16 == 0 && 6 + static_cast<uint64_t>(n) == len) return p;
+      continue;
+    }
+    // A chunk counts only if it reads back whole (CRC included); what it holds is kept when the
+    // scan gets there.
+    McapReader probe;
+    probe.schemas_ = schemas_;
+    probe.channels_ = channels_;
+    if (probe.read_chunk(in, p, 9 + len).empty()) return p;
+  }
+  return end;
+}
+
+void McapReader::count_lost_index(In& in) {
+  in.u16();
+  const uint32_t n = in.u32();
+  if (!in.ok || lost_.empty()) return;
+  lost_.back().messages += n / 16;
+  lost_.back().messages_known = true;
+}
+
 std::string McapReader::read_data(const std::vector<uint8_t>& f, size_t end, bool tolerant, size_t& data_end_at) {
   size_t pos = sizeof kMagic;
   bool first = true;
   data_end_at = 0;
   auto stop = [&](const std::string& why) -> std::string {
-    if (!tolerant) return why;
+    if (!tolerant || first) return why;
     warning_ = why + "; kept everything before offset " + std::to_string(pos);
     return {};
+  };
+  auto lose = [&](size_t from, size_t length, const std::string& why) {
+    lost_.push_back({from, length, 0, false, why});
+    last_chunk_lost_ = true;
   };
   while (pos < end) {
     if (end - pos < 9) return stop(at(pos) + "cut short (no room for opcode and length)");
     In h(f.data() + pos, end - pos);
     const uint8_t op = h.u8();
     const uint64_t len = h.u64();
-    if (len > end - pos - 9) return stop(at(pos) + "length " + std::to_string(len) + " runs past the end of the file");
+    // A damaged record, in a file read tolerantly: its length may be damaged too, so the scan
+    // goes on at the next record found intact after its start. None: the file's end is cut off.
+    auto skip = [&](const std::string& why) -> bool {
+      const size_t next = find_next_record(f, pos + 1, end);
+      if (next == end) return false;
+      lose(pos, next - pos, why + "; skipped to the next intact record at offset " + std::to_string(next));
+      pos = next;
+      return true;
+    };
+    if (len > end - pos - 9) {
+      const std::string why = at(pos) + "length " + std::to_string(len) + " runs past the end of the file";
+      if (tolerant && !first && skip(why)) continue;
+      return stop(why);
+    }
     In in(f.data() + pos + 9, static_cast<size_t>(len));
     const size_t next = pos + 9 + static_cast<size_t>(len);
     if (first && static_cast<Op>(op) != Op::header) return "the first record is not a Header";
+    const bool was_first = first;
     first = false;
+    const bool after_lost = last_chunk_lost_;
+    last_chunk_lost_ = false;
     std::string e;
     switch (static_cast<Op>(op)) {
       case Op::header:
@@ -182,6 +241,13 @@ std::string McapReader::read_data(const std::vector<uint8_t>& f, size_t end, boo
       case Op::channel: e = add_channel(in); break;
       case Op::message: e = add_message(in, messages_); break;
       case Op::chunk: e = read_chunk(in, pos, 9 + len); break;
+      case Op::message_index:
+        // A lost chunk's MessageIndex records say what it held.
+        if (after_lost) {
+          count_lost_index(in);
+          last_chunk_lost_ = true;
+        }
+        break;
       case Op::metadata: {
         Metadata m;
         m.name = in.str();
@@ -194,6 +260,13 @@ std::string McapReader::read_data(const std::vector<uint8_t>& f, size_t end, boo
         const uint32_t crc = in.u32();
         if (!in.ok) e = "data end record is cut short";
         else if (crc != 0 && crc32(f.data(), pos) != crc) e = "data section CRC mismatch";
+        // Damage already found and skipped is what the CRC disagrees with; damage outside every
+        // chunk (a MessageIndex) is said, and costs nothing. Where the footer puts the data's end
+        // tells this record from chance bytes that look like one.
+        if (!e.empty() && tolerant && in.ok && next == expected_data_end_) {
+          if (lost_.empty()) warning_ = at(pos) + e + ": a damaged byte outside every chunk";
+          e.clear();
+        }
         if (e.empty()) {
           data_end_at = next;
           return {};
@@ -201,9 +274,13 @@ std::string McapReader::read_data(const std::vector<uint8_t>& f, size_t end, boo
         break;
       }
       case Op::footer: e = "footer inside the data section"; break;
-      default: break;  // message indexes, attachments: not needed to read messages
+      default: break;  // attachments and the like: not needed to read messages
     }
-    if (!e.empty()) return stop(at(pos) + e);
+    if (!e.empty()) {
+      if (was_first) return at(pos) + e;
+      if (tolerant && skip(at(pos) + e)) continue;
+      return stop(at(pos) + e);
+    }
     pos = next;
   }
   return tolerant ? stop("no data end record (the file was cut off)") : "no data end record";
@@ -262,16 +339,15 @@ std::string McapReader::read_summary(const std::vector<uint8_t>& f, uint64_t sum
   return {};
 }
 
-std::string McapReader::parse(const std::vector<uint8_t>& f, const ReadOptions& opts) {
-  clear();
-  if (f.size() < sizeof kMagic || std::memcmp(f.data(), kMagic, sizeof kMagic) != 0) return "not an MCAP file (wrong magic)";
-  const bool tail_magic = f.size() >= 2 * sizeof kMagic + kFooterRecord &&
-                          std::memcmp(f.data() + f.size() - sizeof kMagic, kMagic, sizeof kMagic) == 0;
-  if (!tail_magic) {
-    if (!opts.allow_truncated) return "truncated: no footer at the end (cut off by a crash? `flight-recorder recover` repairs it)";
-    size_t data_end = 0;
-    return read_data(f, f.size(), true, data_end);
-  }
+size_t McapReader::data_end_by_footer(const std::vector<uint8_t>& f) {
+  const size_t footer_at = f.size() - sizeof kMagic - kFooterRecord;
+  In ft(f.data() + footer_at, kFooterRecord);
+  if (static_cast<Op>(ft.u8()) != Op::footer || ft.u64() != 20) return 0;
+  const uint64_t summary_start = ft.u64();
+  return summary_start != 0 && summary_start <= footer_at ? static_cast<size_t>(summary_start) : footer_at;
+}
+
+std::string McapReader::parse_indexed(const std::vector<uint8_t>& f) {
   const size_t footer_at = f.size() - sizeof kMagic - kFooterRecord;
   In ft(f.data() + footer_at, kFooterRecord);
   const uint8_t op = ft.u8();
@@ -291,6 +367,28 @@ std::string McapReader::parse(const std::vector<uint8_t>& f, const ReadOptions& 
     has_summary_ = true;
   }
   return {};
+}
+
+std::string McapReader::parse(const std::vector<uint8_t>& f, const ReadOptions& opts) {
+  clear();
+  if (f.size() < sizeof kMagic || std::memcmp(f.data(), kMagic, sizeof kMagic) != 0) return "not an MCAP file (wrong magic)";
+  const bool tail_magic = f.size() >= 2 * sizeof kMagic + kFooterRecord &&
+                          std::memcmp(f.data() + f.size() - sizeof kMagic, kMagic, sizeof kMagic) == 0;
+  if (!tail_magic) {
+    if (!opts.allow_truncated) return "truncated: no footer at the end (cut off by a crash? `flight-recorder recover` repairs it)";
+    size_t data_end = 0;
+    return read_data(f, f.size(), true, data_end);
+  }
+  if (auto e = parse_indexed(f); e.empty() || !opts.allow_truncated) return e;
+  else {
+    // Damaged somewhere: read what can be read, chunk by chunk, as for a file cut off.
+    clear();
+    expected_data_end_ = data_end_by_footer(f);
+    size_t data_end = 0;
+    auto te = read_data(f, f.size(), true, data_end);
+    if (te.empty() && warning_.empty()) warning_ = e;
+    return te;
+  }
 }
 
 }  // namespace flight::rec
