@@ -4,7 +4,8 @@
 // Subscriptions: every topic of topic_table.cpp matching --topics (default flight/*), in this
 // process's vehicle namespace (FLIGHT_VEHICLE) or in each of --vehicles (one file for a formation).
 // Threads: DDS listener threads serialize each sample and push it to a bounded queue; one writer
-// thread owns the file. Exit codes: 0 ok, 1 bad or unreadable recording, 2 config, 4 DDS, 5 disk.
+// thread owns the file. Exit codes: 0 ok, 1 bad or unreadable recording, 2 config, 4 DDS, 5 disk, 6 recorded with
+// samples missing (dropped from a full queue, or gaps in a writer's numbers).
 #include <fnmatch.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -23,7 +24,9 @@
 #include "flight/dds/participant.hpp"
 #include "flight/dds/stop_signals.hpp"
 #include "flight/rec/mcap_writer.hpp"
+#include "gap_tracker.hpp"
 #include "idl_texts.hpp"
+#include "loss_injection.hpp"
 #include "recording_tools.hpp"
 #include "repeat_filter.hpp"
 #include "sample_queue.hpp"
@@ -216,13 +219,26 @@ int record(const RecordArgs& a) {
     return 4;
   }
   SampleQueue queue(a.queue, a.lockstep ? LogClock::simulated : LogClock::monotonic);
+  std::vector<GapTracker> gaps(streams.size());
+  const LossInjection lose = LossInjection::from_env();
+  const auto slow = std::chrono::microseconds(slow_delivery_us());
+  if (lose.count) spdlog::warn("fault injection: samples of {} from the {}th on are thrown away", lose.topic, lose.from);
+  if (slow.count()) spdlog::warn("fault injection: every delivery takes {} us longer", slow.count());
   std::vector<std::unique_ptr<Subscription>> subs;
   auto queue_sink = [&](size_t i) -> RawSink {
     const uint16_t ch = streams[i].channel;
     // The lockstep streams are stamped with simulated time; status, requests and motor feedback
     // are not stepped, so they take the simulated time at their receipt instead.
     const bool sim_stamped = a.lockstep && streams[i].type->lockstep_qos == flight::dds::QosKind::lockstep;
-    return [&queue, ch, sim_stamped](uint64_t stamp, const uint8_t* d, size_t n) { queue.push(ch, stamp, d, n, sim_stamped); };
+    const bool by_step = a.lockstep && streams[i].type->one_per_step;
+    const LossInjection* lost = lose.active_on(streams[i].channel_topic) ? &lose : nullptr;
+    return [&queue, &tracker = gaps[i], ch, sim_stamped, by_step, lost, slow, received = uint64_t{0}](
+               const SampleMeta& m, const uint8_t* d, size_t n) mutable {
+      if (slow.count()) std::this_thread::sleep_for(slow);
+      if (lost && lost->loses(++received)) return;
+      tracker.see(m.writer, m.dds_seq, by_step ? m.step : -1, m.stamp_ns);
+      queue.push(ch, m.stamp_ns, d, n, sim_stamped);
+    };
   };
   if (!subscribe_all(*participant, streams, a.lockstep, queue_sink, subs, err)) {
     spdlog::error("{}", err);
@@ -282,8 +298,24 @@ int record(const RecordArgs& a) {
       was_matched[i] = n;
     }
   }
-  // No callback may run once the queue's owner goes: close the readers, then drain.
+  // What the readers hold is what their writers were told had arrived (flight-sitl stops the
+  // publishers first, and they wait for our acknowledgments): take it before the readers go.
+  // No callback may run once the queue's owner goes: close the readers, then drain the queue.
+  for (auto& s : subs) s->drain();
   for (auto& s : subs) s->close();
+  GapStats all;
+  flight::rec::StringMap per_channel;
+  for (size_t i = 0; i < streams.size(); ++i) {
+    const GapStats g = gaps[i].stats();
+    all.gaps += g.gaps;
+    all.lost += g.lost;
+    if (g.samples == 0) continue;
+    per_channel[streams[i].channel_topic] = "samples=" + std::to_string(g.samples) + " writers=" + std::to_string(g.writers) +
+                                            " gaps=" + std::to_string(g.gaps) + " lost=" + std::to_string(g.lost);
+    if (g.gaps)
+      spdlog::error("{}: {} samples lost in {} gaps (the first before the sample stamped {} ns)", streams[i].channel_topic, g.lost,
+                    g.gaps, g.first_gap_stamp_ns);
+  }
   writer_done = true;
   writer.join();
   if (repeats) spdlog::info("dropped {} repeated lockstep messages (steps the simulator sent again)", repeats);
@@ -292,7 +324,11 @@ int record(const RecordArgs& a) {
     w.close_chunk();
     w.add_metadata("recorder_stats", {{"messages", std::to_string(w.stats().messages)},
                                       {"queue_dropped", std::to_string(queue.dropped())},
-                                      {"repeats_dropped", std::to_string(repeats)}});
+                                      {"repeats_dropped", std::to_string(repeats)},
+                                      {"gaps", std::to_string(all.gaps)},
+                                      {"lost", std::to_string(all.lost)}});
+    // Per channel, what its writers numbered and what of it never came.
+    w.add_metadata("recorder_gaps", per_channel);
   }
   const auto e = disk_failed ? disk_error : w.close();
   const auto& st = w.stats();
@@ -306,8 +342,8 @@ int record(const RecordArgs& a) {
   // CPU of the whole process (listener threads included) over the recording's wall time.
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double cpu_s = process_cpu_s();
-  spdlog::info("{}: {} messages, {} chunks, {} bytes, {} dropped, {} repeats dropped", a.out, st.messages, st.chunks, st.bytes,
-               queue.dropped(), repeats);
+  spdlog::info("{}: {} messages, {} chunks, {} bytes, {} dropped, {} repeats dropped, {} lost in {} gaps", a.out, st.messages,
+               st.chunks, st.bytes, queue.dropped(), repeats, all.lost, all.gaps);
   spdlog::info("cpu {:.2f} s in {:.2f} s: {:.1f} % of one core; {:.0f} bytes/s, {:.0f} messages/s", cpu_s, wall_s,
                wall_s > 0 ? 100.0 * cpu_s / wall_s : 0.0, wall_s > 0 ? static_cast<double>(st.bytes) / wall_s : 0.0,
                wall_s > 0 ? static_cast<double>(st.messages) / wall_s : 0.0);
@@ -317,7 +353,7 @@ int record(const RecordArgs& a) {
   const double cb_s = static_cast<double>(listener_busy_ns()) * 1e-9;
   spdlog::info("cpu split: writer thread {:.2f} s, listener callbacks {:.2f} s, Fast DDS and the rest {:.2f} s", writer_cpu_s,
                cb_s, cpu_s - writer_cpu_s - cb_s);
-  return queue.dropped() ? 6 : 0;
+  return queue.dropped() || all.gaps ? 6 : 0;
 }
 }  // namespace
 
@@ -375,7 +411,11 @@ int main(int argc, char** argv) {
     if (e.empty()) {
       std::printf("%s: kept %llu complete chunks, %llu messages\n", out.c_str(), static_cast<unsigned long long>(rr.chunks),
                   static_cast<unsigned long long>(rr.messages));
-      if (!rr.warning.empty()) std::printf("stopped at: %s\n", rr.warning.c_str());
+      if (rr.lost_chunks)
+        std::printf("lost %llu damaged chunk(s) holding %llu messages%s\n", static_cast<unsigned long long>(rr.lost_chunks),
+                    static_cast<unsigned long long>(rr.lost_messages),
+                    rr.lost_unknown ? (" (and " + std::to_string(rr.lost_unknown) + " whose count did not survive)").c_str() : "");
+      if (!rr.warning.empty()) std::printf("warning: %s\n", rr.warning.c_str());
     }
   } else if (*inf) {
     e = info(in, report);

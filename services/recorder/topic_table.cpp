@@ -127,6 +127,9 @@ class TypedSubscription : public Subscription {
  public:
   TypedSubscription(dds::Participant& p, std::unique_ptr<dds::Reader<T>> r) : p_(p), r_(std::move(r)) {}
   ~TypedSubscription() override { close(); }
+  void drain() override {
+    if (r_) r_->drain();
+  }
   void close() override { p_.close(r_); }
   [[nodiscard]] int matched() const override { return r_ ? r_->matched() : 0; }
 
@@ -136,8 +139,9 @@ class TypedSubscription : public Subscription {
 };
 
 template <typename T, typename PubSub>
-TopicType make(const char* topic, const char* type, QosKind realtime, QosKind lockstep) {
+TopicType make(const char* topic, const char* type, QosKind realtime, QosKind lockstep, bool one_per_step = false) {
   TopicType t;
+  t.one_per_step = one_per_step;
   t.topic = topic;
   t.type = type;
   t.schema_name = std::string("flight::msg::") + type;
@@ -157,16 +161,23 @@ TopicType make(const char* topic, const char* type, QosKind realtime, QosKind lo
     }
     auto ps = std::make_shared<PubSub>();
     auto payload = std::make_shared<SerializedPayload_t>(ps->m_typeSize);
-    auto r = p.reader_in<T, PubSub>(
+    auto r = p.reader_with_info_in<T, PubSub>(
         vehicle, topic_name, kind,
-        [ps, payload, sink = std::move(sink)](const T& s) {
+        [ps, payload, sink = std::move(sink)](const T& s, const eprosima::fastdds::dds::SampleInfo& info) {
           const uint64_t t0 = steady_ns();
           auto* data = const_cast<T*>(&s);
           const uint32_t need = ps->getSerializedSizeProvider(data)();
           if (payload->max_size < need) payload->reserve(need);
           payload->length = 0;
           payload->pos = 0;
-          if (ps->serialize(data, payload.get())) sink(s.stamp_ns(), payload->data, payload->length);
+          SampleMeta meta;
+          meta.stamp_ns = s.stamp_ns();
+          const auto& guid = info.sample_identity.writer_guid();
+          std::memcpy(meta.writer.data(), guid.guidPrefix.value, 12);
+          std::memcpy(meta.writer.data() + 12, guid.entityId.value, 4);
+          meta.dds_seq = info.sample_identity.sequence_number().to64long();
+          if constexpr (requires { s.step(); }) meta.step = static_cast<int64_t>(s.step());
+          if (ps->serialize(data, payload.get())) sink(meta, payload->data, payload->length);
           g_listener_busy_ns.fetch_add(steady_ns() - t0, std::memory_order_relaxed);
         },
         err);
@@ -197,14 +208,14 @@ const std::vector<TopicType>& topic_table() {
   namespace topic = flight::dds::topic;
   // QoS per topic mirrors the writers in flightd, flight-sim, flight-mocap, flight-estimator and flight-ground.
   static const std::vector<TopicType> table = {
-      make<fm::ImuSample, fm::ImuSamplePubSubType>(topic::imu_sample, "ImuSample", QosKind::sensor, QosKind::lockstep),
-      make<fm::MocapPose, fm::MocapPosePubSubType>(topic::mocap_pose, "MocapPose", QosKind::sensor, QosKind::lockstep),
+      make<fm::ImuSample, fm::ImuSamplePubSubType>(topic::imu_sample, "ImuSample", QosKind::sensor, QosKind::lockstep, true),
+      make<fm::MocapPose, fm::MocapPosePubSubType>(topic::mocap_pose, "MocapPose", QosKind::sensor, QosKind::lockstep, true),
       make<fm::StateEstimate, fm::StateEstimatePubSubType>(topic::state_estimate, "StateEstimate", QosKind::sensor,
-                                                           QosKind::lockstep),
-      make<fm::Setpoint, fm::SetpointPubSubType>(topic::setpoint, "Setpoint", QosKind::sensor, QosKind::lockstep),
-      make<fm::PlantTruth, fm::PlantTruthPubSubType>(topic::plant_truth, "PlantTruth", QosKind::sensor, QosKind::lockstep),
+                                                           QosKind::lockstep, true),
+      make<fm::Setpoint, fm::SetpointPubSubType>(topic::setpoint, "Setpoint", QosKind::sensor, QosKind::lockstep, true),
+      make<fm::PlantTruth, fm::PlantTruthPubSubType>(topic::plant_truth, "PlantTruth", QosKind::sensor, QosKind::lockstep, true),
       make<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(topic::actuator_command, "ActuatorCommand",
-                                                               QosKind::command, QosKind::lockstep),
+                                                               QosKind::command, QosKind::lockstep, true),
       make<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(topic::motor_feedback, "MotorFeedback", QosKind::sensor,
                                                            QosKind::sensor),
       make<fm::ControlRequest, fm::ControlRequestPubSubType>(topic::control_request, "ControlRequest", QosKind::request,
@@ -214,7 +225,7 @@ const std::vector<TopicType>& topic_table() {
       make<fm::ControllerStatus, fm::ControllerStatusPubSubType>(topic::controller_status, "ControllerStatus",
                                                                  QosKind::command, QosKind::command),
       make<fm::GroundSetpoint, fm::GroundSetpointPubSubType>(topic::ground_setpoint, "GroundSetpoint", QosKind::sensor,
-                                                             QosKind::lockstep),
+                                                             QosKind::lockstep, true),
   };
   return table;
 }

@@ -2,6 +2,7 @@
 // Every topic the recorder knows: its IDL type, the QoS its writers use in each time mode (a
 // reader must not ask for more than the writer offers, or it never matches), how to subscribe to
 // it as raw CDR, and how to decode a payload into named CSV columns.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -12,13 +13,24 @@
 
 namespace flight::recorder {
 
-// Called on a DDS listener thread with the sample's stamp_ns and its CDR payload (encapsulation
+// Where a sample came from: its stamp_ns, its DDS writer and that writer's sequence number, and
+// its lockstep step (-1: the type has none).
+struct SampleMeta {
+  uint64_t stamp_ns = 0;
+  std::array<uint8_t, 16> writer{};
+  uint64_t dds_seq = 0;
+  int64_t step = -1;
+};
+
+// Called on a DDS listener thread with the sample's origin and its CDR payload (encapsulation
 // header included: the bytes Fast DDS puts on the wire).
-using RawSink = std::function<void(uint64_t stamp_ns, const uint8_t* data, size_t size)>;
+using RawSink = std::function<void(const SampleMeta& meta, const uint8_t* data, size_t size)>;
 
 class Subscription {
  public:
   virtual ~Subscription() = default;
+  // Hands the sink whatever the reader holds that the listener has not delivered yet.
+  virtual void drain() = 0;
   virtual void close() = 0;
   [[nodiscard]] virtual int matched() const = 0;
 };
@@ -32,6 +44,9 @@ struct TopicType {
   std::string type;         // ImuSample (the IDL file's name)
   std::string schema_name;  // flight::msg::ImuSample
   dds::QosKind realtime_qos, lockstep_qos;
+  // In lockstep its writer sends one message per step, numbered by `step`: a step missing
+  // between two is a message lost even where DDS numbered nothing.
+  bool one_per_step = false;
   // Subscribes to the topic in vehicle namespace `vehicle` ("" : none). An empty sink takes the
   // samples and drops them (counted in discarded_samples()).
   std::function<std::unique_ptr<Subscription>(dds::Participant&, const std::string& vehicle, dds::QosKind, RawSink,

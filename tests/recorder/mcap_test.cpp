@@ -10,6 +10,7 @@
 #include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/rec/mcap_reader.hpp"
 #include "flight/rec/mcap_writer.hpp"
+#include "gap_tracker.hpp"
 #include "recording_tools.hpp"
 #include "topic_table.hpp"
 
@@ -398,6 +399,47 @@ TEST_P(CorruptChunk, AnyFlipInAChunkKeepsEveryOtherChunk) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Compressions, CorruptChunk, ::testing::Values(Compression::zstd, Compression::lz4, Compression::none));
+
+TEST(GapTracker, ContiguousWritersHaveNoGaps) {
+  flight::recorder::GapTracker t;
+  const flight::recorder::WriterGuid a{1}, b{2};
+  for (uint64_t s = 1; s <= 100; ++s) {
+    t.see(a, s, static_cast<int64_t>(s), s);
+    t.see(b, s + 7, -1, s);
+  }
+  const auto st = t.stats();
+  EXPECT_EQ(st.samples, 200u);
+  EXPECT_EQ(st.writers, 2u);
+  EXPECT_EQ(st.gaps, 0u);
+  EXPECT_EQ(st.lost, 0u);
+}
+
+TEST(GapTracker, AJumpInAWritersNumbersIsAGap) {
+  flight::recorder::GapTracker t;
+  const flight::recorder::WriterGuid a{1}, b{2};
+  t.see(a, 1, -1, 10);
+  t.see(a, 2, -1, 20);
+  t.see(b, 1, -1, 25);  // another writer's numbers are its own
+  t.see(a, 5, -1, 50);  // 3 and 4 never came
+  t.see(b, 2, -1, 55);
+  t.see(a, 6, -1, 60);
+  const auto st = t.stats();
+  EXPECT_EQ(st.gaps, 1u);
+  EXPECT_EQ(st.lost, 2u);
+  EXPECT_EQ(st.first_gap_stamp_ns, 50u);
+}
+
+TEST(GapTracker, AMissingStepIsAGapARepeatedStepIsNot) {
+  flight::recorder::GapTracker t;
+  const flight::recorder::WriterGuid a{1};
+  t.see(a, 1, 10, 0);
+  t.see(a, 2, 11, 0);
+  t.see(a, 3, 11, 0);  // step 11 sent again: a new DDS sample, an old step
+  t.see(a, 4, 13, 0);  // step 12 was never sent, although DDS numbered nothing missing
+  const auto st = t.stats();
+  EXPECT_EQ(st.gaps, 1u);
+  EXPECT_EQ(st.lost, 1u);
+}
 
 TEST(TopicTable, DecodesAGeneratedSample) {
   flight::msg::ImuSample s;

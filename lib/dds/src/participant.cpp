@@ -106,6 +106,15 @@ std::unique_ptr<Participant> Participant::create(int domain, const std::string& 
   return p;
 }
 
+std::chrono::milliseconds Participant::drain_limit() {
+  const char* env = std::getenv("FLIGHT_DDS_DRAIN_S");
+  if (!env || !*env) return kDrainLimit;
+  char* end = nullptr;
+  const double s = std::strtod(env, &end);
+  if (*end != '\0' || !(s >= 0.0 && s <= 600.0)) return kDrainLimit;
+  return std::chrono::milliseconds(static_cast<int64_t>(s * 1000.0));
+}
+
 Participant::~Participant() {
   if (participant_) {
     // The readers go first. A process's Reader objects (the listeners) usually die before its
@@ -119,7 +128,7 @@ Participant::~Participant() {
     // within one bound, so that a reader that died or hangs cannot hold up a shutdown.
     std::vector<DataWriter*> writers;
     if (publisher_) publisher_->get_datawriters(writers);
-    const auto deadline = std::chrono::steady_clock::now() + kDrainLimit;
+    const auto deadline = std::chrono::steady_clock::now() + drain_limit();
     for (DataWriter* w : writers) {
       const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) break;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -68,6 +69,8 @@ template <typename T>
 class Reader : public eprosima::fastdds::dds::DataReaderListener {
  public:
   using Callback = std::function<void(const T&)>;
+  // With the sample's SampleInfo: its writer's GUID and sequence number (the recorder's gaps).
+  using InfoCallback = std::function<void(const T&, const eprosima::fastdds::dds::SampleInfo&)>;
   int matched() const {
     eprosima::fastdds::dds::SubscriptionMatchedStatus st;
     reader_->get_subscription_matched_status(st);
@@ -75,16 +78,33 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   }
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
     if (delivery_ && delivery_->priority > 0) promote_delivery_thread(*delivery_);
-    eprosima::fastdds::dds::SampleInfo info;
-    while (r->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) callback_(sample_);
-    }
+    take_all(r);
+  }
+  // Hands over what the reader holds and the listener has not taken yet. A reader is deleted
+  // with its history: what its writers handed over (acknowledged) and it had not delivered would
+  // be lost with it, and a busy listener can be far behind.
+  void drain() {
+    if (reader_) take_all(reader_);
   }
 
  private:
   friend class Participant;
   explicit Reader(Callback cb) : callback_(std::move(cb)) {}
+  explicit Reader(InfoCallback cb) : info_callback_(std::move(cb)) {}
+  // The listener and drain() may run at once; one takes at a time, so that the callbacks stay
+  // in order and never overlap.
+  void take_all(eprosima::fastdds::dds::DataReader* r) {
+    std::lock_guard<std::mutex> l(take_);
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (info_callback_) info_callback_(sample_, info);
+      else callback_(sample_);
+    }
+  }
   Callback callback_;
+  InfoCallback info_callback_;
+  std::mutex take_;
   T sample_{};
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   const DeliveryPriority* delivery_ = nullptr;  // the participant's; it outlives its readers
@@ -95,10 +115,13 @@ class Participant {
   // name appears in discovery (e.g. "flightd"). Returns nullptr and fills err on failure, also
   // when FLIGHT_VEHICLE is set to something that is not a vehicle name.
   static std::unique_ptr<Participant> create(int domain, const std::string& name, std::string& err);
-  // Waits up to kDrainLimit, all writers together, for the readers to acknowledge what was
+  // Waits up to drain_limit(), all writers together, for the readers to acknowledge what was
   // written, then deletes every entity.
   ~Participant();
   static constexpr std::chrono::milliseconds kDrainLimit{1500};
+  // kDrainLimit, or FLIGHT_DDS_DRAIN_S seconds (0..600) when set: a launcher whose recorder must
+  // get everything (flight-sitl --record) gives its publishers as long as a loaded recorder needs.
+  static std::chrono::milliseconds drain_limit();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
@@ -132,19 +155,13 @@ class Participant {
   template <typename T, typename PubSub>
   std::unique_ptr<Reader<T>> reader_in(const std::string& vehicle, const std::string& base, QosKind kind,
                                        typename Reader<T>::Callback cb, std::string& err) {
-    const std::string topic = topic::scoped(vehicle, base);
-    auto* t = topic_for<PubSub>(topic, err);
-    if (!t) return nullptr;
-    std::unique_ptr<Reader<T>> rd(new Reader<T>(std::move(cb)));
-    rd->delivery_ = &delivery_;
-    rd->reader_ = subscriber_->create_datareader(t, reader_qos(kind), rd.get());
-    if (!rd->reader_) {
-      err = "cannot create a reader on " + topic + denied_hint("subscribe");
-      return nullptr;
-    }
-    return rd;
+    return make_reader<T, PubSub>(vehicle, base, kind, std::unique_ptr<Reader<T>>(new Reader<T>(std::move(cb))), err);
   }
-
+  template <typename T, typename PubSub>
+  std::unique_ptr<Reader<T>> reader_with_info_in(const std::string& vehicle, const std::string& base, QosKind kind,
+                                                 typename Reader<T>::InfoCallback cb, std::string& err) {
+    return make_reader<T, PubSub>(vehicle, base, kind, std::unique_ptr<Reader<T>>(new Reader<T>(std::move(cb))), err);
+  }
   // Detach a reader before its object is destroyed so that no callback runs on a dead object.
   template <typename T>
   void close(std::unique_ptr<Reader<T>>& r) {
@@ -171,6 +188,20 @@ class Participant {
 
  private:
   Participant() = default;
+  template <typename T, typename PubSub>
+  std::unique_ptr<Reader<T>> make_reader(const std::string& vehicle, const std::string& base, QosKind kind,
+                                         std::unique_ptr<Reader<T>> rd, std::string& err) {
+    const std::string topic = topic::scoped(vehicle, base);
+    auto* t = topic_for<PubSub>(topic, err);
+    if (!t) return nullptr;
+    rd->delivery_ = &delivery_;
+    rd->reader_ = subscriber_->create_datareader(t, reader_qos(kind), rd.get());
+    if (!rd->reader_) {
+      err = "cannot create a reader on " + topic + denied_hint("subscribe");
+      return nullptr;
+    }
+    return rd;
+  }
   template <typename PubSub>
   eprosima::fastdds::dds::Topic* topic_for(const std::string& name, std::string& err) {
     if (auto* existing = participant_->find_topic(name, eprosima::fastrtps::Duration_t(0, 0))) return existing;
