@@ -68,6 +68,7 @@
 #include "formation_report.hpp"
 #include "heli_flight.hpp"
 #include "process_group.hpp"
+#include "recording_check.hpp"
 
 namespace fm = flight::msg;
 namespace fs = std::filesystem;
@@ -628,6 +629,13 @@ int main(int argc, char** argv) {
   if (vehicles > 1)
     procs[0].second.insert(procs[0].second.end(), {"--vehicles", std::to_string(vehicles), "--spacing", std::to_string(spacing_m)});
   ProcessGroup recorder, group;
+  // A recorder on a loaded machine can be seconds behind when the flight ends: its publishers
+  // wait on SIGTERM for its acknowledgments (~Participant), up to a minute (a caller's own
+  // FLIGHT_DDS_DRAIN_S stands), and are given the time before they are killed.
+  if (!record_path.empty()) setenv("FLIGHT_DDS_DRAIN_S", "60", 0);
+  const double stop_grace_s =
+      record_path.empty() ? 3.0 : 5.0 + static_cast<double>(flight::dds::Participant::drain_limit().count()) * 1e-3;
+  std::string recording_stopped;  // why the recorder ended before the flight did
   // Starts every process of the flight; 0, or flight-sitl's exit code.
   auto start_processes = [&]() -> int {
     // The recorder has a group of its own: it starts first and stops last, so that it holds
@@ -787,8 +795,12 @@ int main(int argc, char** argv) {
       break;
     }
     if (const Child* c = recorder.poll()) {
-      failure = c->name + " " + describe_exit(c->status) + "; its log ends:\n" + tail_of(c->log_path, 8);
-      break;
+      // A recording that ends (its disk full) must not end the flight: it flies on, and the
+      // result says the recording is incomplete.
+      recording_stopped = "flight-recorder " + describe_exit(c->status) + " during the flight";
+      std::printf("flight-sitl: the recording stopped (%s); the flight goes on. Its log ends:\n%s", recording_stopped.c_str(),
+                  tail_of(c->log_path, 4).c_str());
+      std::fflush(stdout);
     }
     // A start can also stall where no process notices: one that never gets past creating its
     // participant cannot report anything, and flight-sim, if it is that one, never starts the
@@ -869,7 +881,8 @@ int main(int argc, char** argv) {
       break;
     }
   }
-  auto killed = group.stop();
+  // Stopped before the recorder, which gets everything they hand over while they drain.
+  auto killed = group.stop(stop_grace_s);
   // The discovery server is part of what the flight cost; the matches it made outlive it.
   discovery.stop();
   // Every child has been waited for: RUSAGE_CHILDREN is what all of them cost.
@@ -882,11 +895,15 @@ int main(int argc, char** argv) {
   if (!record_path.empty()) {
     // Reliable samples still in flight from the processes that just stopped.
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    const auto rk = recorder.stop(10.0);
+    const auto rk = recorder.stop(30.0);
     killed.insert(killed.end(), rk.begin(), rk.end());
     for (const auto& c : recorder.children())
-      if (c.exited && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) && failure.empty())
-        failure = "flight-recorder " + describe_exit(c.status) + "; its log ends:\n" + tail_of(c.log_path, 8);
+      // 6: it recorded to the end, with losses it wrote into the file (checked below).
+      if (recording_stopped.empty() && c.exited && !(WIFEXITED(c.status) && (WEXITSTATUS(c.status) == 0 || WEXITSTATUS(c.status) == 6)))
+        recording_stopped = "flight-recorder " + describe_exit(c.status);
+    if (!recording_stopped.empty() && !recorder.children().empty())
+      std::fprintf(stderr, "flight-sitl: %s; its log ends:\n%s", recording_stopped.c_str(),
+                   tail_of(recorder.children().back().log_path, 8).c_str());
   }
   close_readers();
   for (const auto& k : killed) std::fprintf(stderr, "flight-sitl: %s did not stop on SIGTERM and was killed\n", k.c_str());
@@ -991,6 +1008,25 @@ int main(int argc, char** argv) {
                   std::to_string(sim_s) + " s): the figures would be incomplete";
         break;
       }
+  // The recording must hold the whole flight, or the result says it does not.
+  nlohmann::json recording = nlohmann::json::object();
+  if (!record_path.empty()) {
+    RecordingExpectation ex;
+    ex.path = record_path;
+    ex.recorder_failure = recording_stopped;
+    // From the mission's start (the first step in lockstep, where the recorder is waited for) to
+    // the last truth this process received.
+    ex.start_ns = lockstep && !truth.empty() ? truth.front().stamp_ns : mission_t0;
+    ex.end_ns = truth.empty() ? ex.start_ns : truth.back().stamp_ns;
+    if (lockstep) {
+      ex.counts[flight::dds::topic::scoped(ns0, topic::plant_truth)] = truth.size();
+      for (const auto& w : followers) ex.counts[flight::dds::topic::scoped(w->ns, topic::plant_truth)] = w->truth.size();
+    }
+    const RecordingCheck rc = check_recording(ex);
+    recording = rc.json;
+    std::printf("recording %s: %s\n", record_path.c_str(), rc.complete ? "complete" : ("INCOMPLETE: " + rc.why).c_str());
+    if (!rc.complete && failure.empty()) failure = "recording incomplete: " + rc.why;
+  }
   // A formation: each vehicle's figures, and how close any two came (truth, all instants).
   nlohmann::json formation = nlohmann::json::object();
   std::vector<VehicleTrack> tracks;
@@ -1094,6 +1130,7 @@ int main(int argc, char** argv) {
                             {"phases", j_phases},
                             {"cpu", {{"children_s", cpu_s(ru_children)}, {"self_s", cpu_s(ru_self)}, {"vehicles", vehicles}}}};
   if (vehicles > 1) summary["formation"] = formation;
+  if (!record_path.empty()) summary["recording"] = recording;
   if (!can_if.empty()) {
     summary["motors"] = {{"interface", can_if}, {"feedback_samples", fb_count},
                          {"online_mask_throughout", fb_count > 50 ? fb_online_all : 0u}, {"online_mask_last", fb_last_online},
