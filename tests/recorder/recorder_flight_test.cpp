@@ -118,6 +118,23 @@ void expect_every_step_once(const std::map<std::string, std::vector<flight::reco
   }
 }
 
+// flight-sitl --lockstep --record on the short mission, with `env` (NAME=VALUE) set for it and
+// the processes it starts; its exit code, or -1 on a timeout.
+int fly_recorded(const std::string& dir, const std::string& file, const std::vector<std::string>& env = {},
+                 const std::vector<std::string>& extra = {}) {
+  for (const auto& kv : env) setenv(kv.substr(0, kv.find('=')).c_str(), kv.substr(kv.find('=') + 1).c_str(), 1);
+  std::vector<std::string> argv = {kBin + "flight-sitl", "--lockstep", "-q", "--mission", kMission, "--record", file,
+                                   "--json", dir + "/summary.json", "--run-dir", dir + "/run"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  const pid_t sitl = flight::test::spawn(argv, dir + "/sitl.log");
+  for (const auto& kv : env) unsetenv(kv.substr(0, kv.find('=')).c_str());
+  return sitl > 0 ? wait_exit(sitl, 240) : -1;
+}
+
+// The topics of the lockstep streams: one message per step, reliable, kept until acknowledged.
+const std::vector<std::string> kLockstepStreams = {"flight/imu_sample", "flight/mocap_pose", "flight/state_estimate",
+                                                   "flight/setpoint", "flight/plant_truth", "flight/actuator_command"};
+
 // A small tmpfs that fills up, unmounted whatever the test's outcome.
 struct SmallDisk {
   std::string dir;
@@ -158,6 +175,11 @@ TEST(RecorderFlight, LockstepFlightIsRecordedCompletelyAndInOrder) {
   expect_every_step_once(topics);
   EXPECT_FALSE(metadata_value(r, "recorder_stats", "repeats_dropped").empty());
   EXPECT_EQ(metadata_value(r, "recorder_stats", "queue_dropped"), "0");
+  // Nothing missing, and flight-sitl's check of the file agrees.
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "gaps"), "0");
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "lost"), "0");
+  EXPECT_TRUE(summary["ok"].get<bool>()) << summary["failure"];
+  EXPECT_TRUE(summary["recording"]["complete"].get<bool>()) << summary["recording"].dump(1);
   // Lockstep log time is simulated time: a lockstep stream's message is logged at its own
   // stamp, the others at the newest simulated time seen when they came; each channel in order.
   const uint16_t truth_ch = [&] {
@@ -413,4 +435,116 @@ TEST(RecorderFlight, AFormationIsRecordedInOneFileEachVehicleUnderItsNamespace) 
   const auto fitted = nlohmann::json::parse(flight::test::slurp(dir + "/fit-v2.json"));
   // The simulated vehicle is the nominal model: nothing is missing.
   EXPECT_EQ(fitted["verdict"], "no_missing_physics") << fitted.dump(1);
+}
+
+TEST(RecorderFlight, AGapInAStreamIsFoundReportedAndFailsTheFlight) {
+  // Three PlantTruth samples never reach the recorder (as if DDS had dropped them): the writer's
+  // numbers jump, the recorder says so in the file, and flight-sitl's result says so.
+  const auto dir = work_dir("gap");
+  const auto file = dir + "/flight.mcap";
+  EXPECT_EQ(fly_recorded(dir, file, {"FLIGHT_RECORDER_LOSE=flight/plant_truth:1000:3"}), 1) << flight::test::slurp(dir + "/sitl.log");
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  EXPECT_NE(out.find("result: FAILED: recording incomplete: 3 samples lost in 1 gaps (flight/plant_truth 3)"), std::string::npos) << out;
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  EXPECT_FALSE(summary["ok"].get<bool>());
+  EXPECT_TRUE(summary["mission_complete"].get<bool>());  // the flight itself was fine
+  const auto& rec = summary["recording"];
+  EXPECT_FALSE(rec["complete"].get<bool>());
+  EXPECT_EQ(rec["gaps"].get<uint64_t>(), 1u);
+  EXPECT_EQ(rec["lost"].get<uint64_t>(), 3u);
+  EXPECT_EQ(rec["topics"]["flight/plant_truth"]["lost"].get<uint64_t>(), 3u);
+  EXPECT_EQ(rec["topics"]["flight/imu_sample"]["lost"].get<uint64_t>(), 0u);
+
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "gaps"), "1");
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "lost"), "3");
+  EXPECT_NE(metadata_value(r, "recorder_gaps", "flight/plant_truth").find("gaps=1 lost=3"), std::string::npos);
+  const auto topics = decode_all(r);
+  EXPECT_EQ(topics.at("flight/plant_truth").size() + 3, summary["truth_samples"].get<size_t>());
+  std::string report;
+  ASSERT_EQ(flight::recorder::info(file, report), "");
+  EXPECT_NE(report.find("GAPS: 3 samples never reached the recorder, in 1 gaps"), std::string::npos) << report;
+  EXPECT_NE(flight::test::slurp(dir + "/run/flight-recorder.log").find("flight/plant_truth: 3 samples lost in 1 gaps"),
+            std::string::npos);
+}
+
+TEST(RecorderFlight, ARecordingWithoutTheFlightsTailFailsTheFlight) {
+  // PlantTruth stops reaching the recorder after 1499 samples: no number jumps, so only
+  // flight-sitl, which received every sample itself, can tell.
+  const auto dir = work_dir("tail");
+  const auto file = dir + "/flight.mcap";
+  EXPECT_EQ(fly_recorded(dir, file, {"FLIGHT_RECORDER_LOSE=flight/plant_truth:1500:all"}), 1) << flight::test::slurp(dir + "/sitl.log");
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["mission_complete"].get<bool>());
+  const auto failure = summary["failure"].get<std::string>();
+  EXPECT_EQ(failure.rfind("recording incomplete: ", 0), 0u) << failure;
+  EXPECT_NE(failure.find("flight/plant_truth ends"), std::string::npos) << failure;
+  EXPECT_NE(failure.find("flight/plant_truth has 1499 of the " + std::to_string(summary["truth_samples"].get<size_t>()) +
+                         " samples flight-sitl received"),
+            std::string::npos)
+      << failure;
+  // Only PlantTruth is short.
+  for (const auto& t : kLockstepStreams)
+    if (t != "flight/plant_truth") EXPECT_EQ(failure.find(t), std::string::npos) << t << ": " << failure;
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "gaps"), "0");  // what the recorder could not see
+}
+
+TEST(RecorderFlight, ShutdownWaitsUntilASlowRecorderHasEverything) {
+  // Each delivery to the recorder takes 100 us more: it falls seconds behind the lockstep flight
+  // (with ~Participant's own 1.5 s drain it lost the last 0.6 to 4 s of every stream). The
+  // publishers, stopped first, wait for its acknowledgments, so every lockstep stream is whole.
+  const auto dir = work_dir("slow");
+  const auto file = dir + "/flight.mcap";
+  const int rc = fly_recorded(dir, file, {"FLIGHT_RECORDER_SLOW_US=100"});
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  ASSERT_NE(rc, -1) << out;
+  EXPECT_EQ(out.find("did not stop on SIGTERM"), std::string::npos) << out;
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  ASSERT_TRUE(summary["mission_complete"].get<bool>()) << out;
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  const auto topics = decode_all(r);
+  ASSERT_TRUE(topics.count("flight/plant_truth"));
+  EXPECT_EQ(topics.at("flight/plant_truth").size(), summary["truth_samples"].get<size_t>());
+  expect_every_step_once(topics);
+  const auto& rec = summary["recording"];
+  const double end_s = rec["topics"]["flight/plant_truth"]["last_s"].get<double>();
+  for (const auto& t : kLockstepStreams) {
+    EXPECT_EQ(rec["topics"][t]["lost"].get<uint64_t>(), 0u) << t;
+    EXPECT_NEAR(rec["topics"][t]["last_s"].get<double>(), end_s, 0.01) << t;
+  }
+  // What a lagging recorder can still lose (ControllerStatus's writer keeps its last 32 only)
+  // is not lost silently: the result follows the recording's check.
+  EXPECT_EQ(summary["ok"].get<bool>(), rec["complete"].get<bool>()) << rec.dump(1);
+  if (!rec["complete"].get<bool>())
+    EXPECT_EQ(summary["failure"].get<std::string>().rfind("recording incomplete: ", 0), 0u) << summary["failure"];
+}
+
+TEST(RecorderFlight, AFullDiskStopsTheRecordingNotTheFlight) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  const auto dir = work_dir("sitl-diskfull");
+  SmallDisk disk(dir + "/small", "1m");
+  ASSERT_TRUE(disk.mounted) << "mount tmpfs: " << std::strerror(errno);
+  // Uncompressed, so that 1 MB is full within the flight's first seconds.
+  EXPECT_EQ(fly_recorded(dir, disk.dir + "/flight.mcap", {}, {"--record-compression", "none"}), 1)
+      << flight::test::slurp(dir + "/sitl.log");
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  EXPECT_NE(out.find("the recording stopped (flight-recorder exited with code 5 during the flight); the flight goes on"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(flight::test::slurp(dir + "/run/flight-recorder.log").find("No space left on device"), std::string::npos);
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  // The vehicle flew its whole mission and landed.
+  EXPECT_TRUE(summary["mission_complete"].get<bool>()) << out;
+  EXPECT_FALSE(summary["crashed"].get<bool>());
+  EXPECT_LT(summary["final_position_m"][2].get<double>(), 0.05);
+  EXPECT_GT(summary["truth_samples"].get<size_t>(), 2500u);
+  // And the result says what became of the recording.
+  EXPECT_FALSE(summary["ok"].get<bool>());
+  const auto failure = summary["failure"].get<std::string>();
+  EXPECT_EQ(failure.rfind("recording incomplete: flight-recorder exited with code 5 during the flight", 0), 0u) << failure;
+  EXPECT_FALSE(summary["recording"]["complete"].get<bool>());
 }
