@@ -548,3 +548,42 @@ TEST(RecorderFlight, AFullDiskStopsTheRecordingNotTheFlight) {
   EXPECT_EQ(failure.rfind("recording incomplete: flight-recorder exited with code 5 during the flight", 0), 0u) << failure;
   EXPECT_FALSE(summary["recording"]["complete"].get<bool>());
 }
+
+TEST(RecorderFlight, RecoverSalvagesTheChunksAroundACorruptOne) {
+  const auto dir = work_dir("corrupt");
+  const auto file = dir + "/flight.mcap";
+  ASSERT_EQ(fly_recorded(dir, file), 0) << flight::test::slurp(dir + "/sitl.log");
+  McapReader whole;
+  ASSERT_EQ(whole.open(file), "");
+  ASSERT_GE(whole.chunks().size(), 4u);
+  // One bit, in the middle of the second chunk's compressed records.
+  const auto& hit = whole.chunks()[1];
+  std::vector<uint8_t> b;
+  {
+    std::ifstream f(file, std::ios::binary);
+    b.assign(std::istreambuf_iterator<char>(f), {});
+  }
+  b[hit.offset + hit.length / 2] ^= 0x04;
+  {
+    std::ofstream f(dir + "/damaged.mcap", std::ios::binary);
+    f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  }
+  const pid_t rcv = flight::test::spawn({kBin + "flight-recorder", "recover", dir + "/damaged.mcap", dir + "/recovered.mcap"},
+                                        dir + "/recover.log");
+  ASSERT_EQ(wait_exit(rcv, 60), 0) << flight::test::slurp(dir + "/recover.log");
+  const auto said = flight::test::slurp(dir + "/recover.log");
+  EXPECT_NE(said.find("kept " + std::to_string(whole.chunks().size() - 1) + " complete chunks"), std::string::npos) << said;
+  EXPECT_NE(said.find("lost 1 damaged chunk(s) holding " + std::to_string(hit.messages) + " messages"), std::string::npos) << said;
+  McapReader r;
+  ASSERT_EQ(r.open(dir + "/recovered.mcap"), "");
+  // Every message of every other chunk, in order, and nothing else.
+  ASSERT_EQ(r.messages().size(), whole.messages().size() - hit.messages);
+  size_t at = 0, kept = 0;
+  for (size_t c = 0; c < whole.chunks().size(); ++c)
+    for (uint64_t i = 0; i < whole.chunks()[c].messages; ++i, ++at) {
+      if (c == 1) continue;
+      ASSERT_EQ(r.messages()[kept].data, whole.messages()[at].data) << "chunk " << c << " message " << i;
+      ++kept;
+    }
+  EXPECT_EQ(metadata_value(r, "recovered", "lost_messages"), std::to_string(hit.messages));
+}
