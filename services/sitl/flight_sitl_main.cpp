@@ -795,6 +795,17 @@ int main(int argc, char** argv) {
       break;
     }
     if (const Child* c = recorder.poll()) {
+      bool stepped = false;
+      {
+        std::lock_guard<std::mutex> l(m);
+        stepped = !truth.empty();
+      }
+      // Before the first step nothing has flown, and a lockstep flight would wait for it: a
+      // recorder that cannot even start (an unwritable path) ends the run there.
+      if (!stepped) {
+        failure = c->name + " " + describe_exit(c->status) + "; its log ends:\n" + tail_of(c->log_path, 8);
+        break;
+      }
       // A recording that ends (its disk full) must not end the flight: it flies on, and the
       // result says the recording is incomplete.
       recording_stopped = "flight-recorder " + describe_exit(c->status) + " during the flight";

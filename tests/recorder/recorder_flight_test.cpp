@@ -587,3 +587,13 @@ TEST(RecorderFlight, RecoverSalvagesTheChunksAroundACorruptOne) {
     }
   EXPECT_EQ(metadata_value(r, "recovered", "lost_messages"), std::to_string(hit.messages));
 }
+
+TEST(RecorderFlight, ARecordingThatCannotStartEndsTheRunBeforeTakeOff) {
+  // Only a recorder that ends mid-flight lets the flight go on: one that never opened its file
+  // would leave a lockstep flight waiting for its reader, and nothing has flown yet.
+  const auto dir = work_dir("sitl-unwritable");
+  EXPECT_EQ(fly_recorded(dir, "/nonexistent-dir/x.mcap"), 1);
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  EXPECT_NE(out.find("result: FAILED: flight-recorder exited with code 5"), std::string::npos) << out;
+  EXPECT_NE(out.find("cannot open for writing"), std::string::npos) << out;
+}
