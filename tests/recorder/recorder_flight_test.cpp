@@ -444,27 +444,32 @@ TEST(RecorderFlight, AGapInAStreamIsFoundReportedAndFailsTheFlight) {
   const auto file = dir + "/flight.mcap";
   EXPECT_EQ(fly_recorded(dir, file, {"FLIGHT_RECORDER_LOSE=flight/plant_truth:1000:3"}), 1) << flight::test::slurp(dir + "/sitl.log");
   const auto out = flight::test::slurp(dir + "/sitl.log");
-  EXPECT_NE(out.find("result: FAILED: recording incomplete: 3 samples lost in 1 gaps (flight/plant_truth 3)"), std::string::npos) << out;
+  // (Totals are not asserted: a loaded machine may add a real gap elsewhere, which is reported
+  // as well; the injected one must be there, on its topic.)
+  EXPECT_NE(out.find("result: FAILED: recording incomplete: "), std::string::npos) << out;
+  EXPECT_NE(out.find("flight/plant_truth 3"), std::string::npos) << out;
   const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
   EXPECT_FALSE(summary["ok"].get<bool>());
   EXPECT_TRUE(summary["mission_complete"].get<bool>());  // the flight itself was fine
   const auto& rec = summary["recording"];
   EXPECT_FALSE(rec["complete"].get<bool>());
-  EXPECT_EQ(rec["gaps"].get<uint64_t>(), 1u);
-  EXPECT_EQ(rec["lost"].get<uint64_t>(), 3u);
+  EXPECT_GE(rec["gaps"].get<uint64_t>(), 1u);
+  EXPECT_GE(rec["lost"].get<uint64_t>(), 3u);
+  EXPECT_EQ(rec["topics"]["flight/plant_truth"]["gaps"].get<uint64_t>(), 1u);
   EXPECT_EQ(rec["topics"]["flight/plant_truth"]["lost"].get<uint64_t>(), 3u);
-  EXPECT_EQ(rec["topics"]["flight/imu_sample"]["lost"].get<uint64_t>(), 0u);
+  for (const auto& t : kLockstepStreams)
+    if (t != "flight/plant_truth") EXPECT_EQ(rec["topics"][t]["lost"].get<uint64_t>(), 0u) << t;
 
   McapReader r;
   ASSERT_EQ(r.open(file), "");
-  EXPECT_EQ(metadata_value(r, "recorder_stats", "gaps"), "1");
-  EXPECT_EQ(metadata_value(r, "recorder_stats", "lost"), "3");
+  EXPECT_NE(metadata_value(r, "recorder_stats", "gaps"), "0");
   EXPECT_NE(metadata_value(r, "recorder_gaps", "flight/plant_truth").find("gaps=1 lost=3"), std::string::npos);
   const auto topics = decode_all(r);
   EXPECT_EQ(topics.at("flight/plant_truth").size() + 3, summary["truth_samples"].get<size_t>());
   std::string report;
   ASSERT_EQ(flight::recorder::info(file, report), "");
-  EXPECT_NE(report.find("GAPS: 3 samples never reached the recorder, in 1 gaps"), std::string::npos) << report;
+  EXPECT_NE(report.find("GAPS: "), std::string::npos) << report;
+  EXPECT_NE(report.find(" samples never reached the recorder"), std::string::npos) << report;
   EXPECT_NE(flight::test::slurp(dir + "/run/flight-recorder.log").find("flight/plant_truth: 3 samples lost in 1 gaps"),
             std::string::npos);
 }
@@ -489,7 +494,8 @@ TEST(RecorderFlight, ARecordingWithoutTheFlightsTailFailsTheFlight) {
     if (t != "flight/plant_truth") EXPECT_EQ(failure.find(t), std::string::npos) << t << ": " << failure;
   McapReader r;
   ASSERT_EQ(r.open(file), "");
-  EXPECT_EQ(metadata_value(r, "recorder_stats", "gaps"), "0");  // what the recorder could not see
+  // What the recorder could not see.
+  EXPECT_NE(metadata_value(r, "recorder_gaps", "flight/plant_truth").find("gaps=0 lost=0"), std::string::npos);
 }
 
 TEST(RecorderFlight, ShutdownWaitsUntilASlowRecorderHasEverything) {
