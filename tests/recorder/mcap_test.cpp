@@ -191,6 +191,28 @@ TEST(McapWriter, TickClosesAQuietChunk) {
   ASSERT_EQ(w.close(), "");
 }
 
+TEST(McapWriter, AChannelLoggedSecondsBehindTheOthersDoesNotCutAChunkPerMessage) {
+  // As in lockstep from a recorder whose reader of one topic lags: channel 1 is 3 s behind
+  // channel 0, their messages interleaved. 10 s of the leading clock are about 10 chunks.
+  const auto path = tmp("lagging.mcap");
+  McapWriter w;
+  ASSERT_EQ(w.open(path, {}), "");
+  const uint16_t s = w.add_schema("flight::msg::Test", "omgidl", "");
+  const uint16_t a = w.add_channel(s, "flight/lead", "cdr"), b = w.add_channel(s, "flight/lag", "cdr");
+  const uint8_t d[4] = {1, 2, 3, 4};
+  for (uint64_t i = 0; i < 1000; ++i) {
+    const uint64_t t = 3'000'000'000ull + i * 10'000'000ull;
+    w.write(a, t, t, d, 4);
+    w.write(b, t - 3'000'000'000ull, t, d, 4);
+  }
+  ASSERT_EQ(w.close(), "");
+  McapReader r;
+  ASSERT_EQ(r.open(path), "");
+  EXPECT_EQ(r.messages().size(), 2000u);
+  EXPECT_LE(r.chunks().size(), 12u);
+  EXPECT_GE(r.chunks().size(), 9u);
+}
+
 TEST(McapReader, CutFileKeepsEveryCompleteChunk) {
   const auto path = tmp("cut.mcap");
   ASSERT_EQ(write_file(path, Compression::zstd, 1000), "");

@@ -104,12 +104,16 @@ std::string McapWriter::add_metadata(const std::string& name, const StringMap& v
 std::string McapWriter::write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const uint8_t* data,
                               size_t size) {
   if (!error_.empty()) return error_;
-  if (chunk_open_ && (log_time_ns >= chunk_start_ + opts_.chunk_duration_ns || chunk_.b.size() + size + 31 > opts_.chunk_size)) {
+  // The span is counted from the chunk's first message, not its earliest: in lockstep a channel
+  // whose reader lags logs seconds behind the others, and every message of it would otherwise
+  // close a chunk (hundreds of tiny chunks a second from a recorder that is already behind).
+  if (chunk_open_ && (log_time_ns >= chunk_first_ + opts_.chunk_duration_ns || chunk_.b.size() + size + 31 > opts_.chunk_size)) {
     if (auto e = flush_chunk(); !e.empty()) return e;
   }
   if (!chunk_open_) {
     chunk_open_ = true;
     chunk_start_ = log_time_ns;
+    chunk_first_ = log_time_ns;
     chunk_end_ = log_time_ns;
     chunk_ticked_at_ = UINT64_MAX;
   }

@@ -95,7 +95,7 @@ class McapWriter {
   std::map<uint16_t, uint32_t> channel_seq_;
   Out chunk_;  // uncompressed records of the open chunk
   std::vector<uint8_t> packed_;  // kept between chunks: no allocation per chunk
-  uint64_t chunk_start_ = 0, chunk_end_ = 0, chunk_ticked_at_ = UINT64_MAX;
+  uint64_t chunk_start_ = 0, chunk_end_ = 0, chunk_first_ = 0, chunk_ticked_at_ = UINT64_MAX;
   bool chunk_open_ = false;
   std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_;  // channel -> (log time, offset)
   std::vector<ChunkIndexEntry> chunk_indexes_;
