@@ -10,6 +10,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -299,9 +300,17 @@ int record(const RecordArgs& a) {
     }
   }
   // What the readers hold is what their writers were told had arrived (flight-sitl stops the
-  // publishers first, and they wait for our acknowledgments): take it before the readers go.
-  // No callback may run once the queue's owner goes: close the readers, then drain the queue.
-  for (auto& s : subs) s->drain();
+  // publishers first, and they wait for our acknowledgments): deliver it before the readers go,
+  // and count what cannot be. No callback may run once the queue's owner goes: close the
+  // readers, then drain the queue.
+  const auto drain_until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (size_t i = 0; i < subs.size(); ++i) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(drain_until - std::chrono::steady_clock::now());
+    if (const uint64_t n = subs[i]->drain(std::max(left, std::chrono::milliseconds(0)))) {
+      spdlog::error("{}: {} samples received but never delivered before the recorder stopped", streams[i].channel_topic, n);
+      gaps[i].lose(n);
+    }
+  }
   for (auto& s : subs) s->close();
   GapStats all;
   flight::rec::StringMap per_channel;

@@ -53,6 +53,13 @@ class GapTracker {
     last.seq = std::max(last.seq, dds_seq);
     if (step > last.step) last.step = step;
   }
+  // Samples the reader held but never delivered (a recorder stopped while far behind).
+  void lose(uint64_t n) {
+    if (n == 0) return;
+    std::lock_guard<std::mutex> l(m_);
+    ++stats_.gaps;
+    stats_.lost += n;
+  }
   [[nodiscard]] GapStats stats() const {
     std::lock_guard<std::mutex> l(m_);
     return stats_;

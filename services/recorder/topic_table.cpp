@@ -127,9 +127,7 @@ class TypedSubscription : public Subscription {
  public:
   TypedSubscription(dds::Participant& p, std::unique_ptr<dds::Reader<T>> r) : p_(p), r_(std::move(r)) {}
   ~TypedSubscription() override { close(); }
-  void drain() override {
-    if (r_) r_->drain();
-  }
+  uint64_t drain(std::chrono::milliseconds limit) override { return r_ ? r_->drain(limit) : 0; }
   void close() override { p_.close(r_); }
   [[nodiscard]] int matched() const override { return r_ ? r_->matched() : 0; }
 

@@ -3,6 +3,7 @@
 // reader must not ask for more than the writer offers, or it never matches), how to subscribe to
 // it as raw CDR, and how to decode a payload into named CSV columns.
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -29,8 +30,9 @@ using RawSink = std::function<void(const SampleMeta& meta, const uint8_t* data, 
 class Subscription {
  public:
   virtual ~Subscription() = default;
-  // Hands the sink whatever the reader holds that the listener has not delivered yet.
-  virtual void drain() = 0;
+  // Waits up to `limit` until the sink has had every sample the reader holds; returns how many
+  // it has not.
+  virtual uint64_t drain(std::chrono::milliseconds limit) = 0;
   virtual void close() = 0;
   [[nodiscard]] virtual int matched() const = 0;
 };

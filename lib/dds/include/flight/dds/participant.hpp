@@ -5,8 +5,8 @@
 #include <chrono>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
+#include <thread>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -78,23 +78,6 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   }
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
     if (delivery_ && delivery_->priority > 0) promote_delivery_thread(*delivery_);
-    take_all(r);
-  }
-  // Hands over what the reader holds and the listener has not taken yet. A reader is deleted
-  // with its history: what its writers handed over (acknowledged) and it had not delivered would
-  // be lost with it, and a busy listener can be far behind.
-  void drain() {
-    if (reader_) take_all(reader_);
-  }
-
- private:
-  friend class Participant;
-  explicit Reader(Callback cb) : callback_(std::move(cb)) {}
-  explicit Reader(InfoCallback cb) : info_callback_(std::move(cb)) {}
-  // The listener and drain() may run at once; one takes at a time, so that the callbacks stay
-  // in order and never overlap.
-  void take_all(eprosima::fastdds::dds::DataReader* r) {
-    std::lock_guard<std::mutex> l(take_);
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
@@ -102,9 +85,25 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
       else callback_(sample_);
     }
   }
+  // Waits, up to `limit`, until the listener has taken every sample the reader holds; returns
+  // how many it had not. A reader is deleted with its history: what its writers handed over
+  // (and were told had arrived) but a busy listener had not yet delivered would go with it.
+  // Taken by the listener, not here: Fast DDS calls it holding the reader's lock, so a second
+  // taker would have to order its own lock against that one.
+  uint64_t drain(std::chrono::milliseconds limit) {
+    const auto until = std::chrono::steady_clock::now() + limit;
+    uint64_t left = 0;
+    while (reader_ && (left = reader_->get_unread_count()) > 0 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return left;
+  }
+
+ private:
+  friend class Participant;
+  explicit Reader(Callback cb) : callback_(std::move(cb)) {}
+  explicit Reader(InfoCallback cb) : info_callback_(std::move(cb)) {}
   Callback callback_;
   InfoCallback info_callback_;
-  std::mutex take_;
   T sample_{};
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   const DeliveryPriority* delivery_ = nullptr;  // the participant's; it outlives its readers
@@ -162,6 +161,7 @@ class Participant {
                                                  typename Reader<T>::InfoCallback cb, std::string& err) {
     return make_reader<T, PubSub>(vehicle, base, kind, std::unique_ptr<Reader<T>>(new Reader<T>(std::move(cb))), err);
   }
+
   // Detach a reader before its object is destroyed so that no callback runs on a dead object.
   template <typename T>
   void close(std::unique_ptr<Reader<T>>& r) {
