@@ -301,9 +301,10 @@ int record(const RecordArgs& a) {
   }
   // What the readers hold is what their writers were told had arrived (flight-sitl stops the
   // publishers first, and they wait for our acknowledgments): deliver it before the readers go,
-  // and count what cannot be. No callback may run once the queue's owner goes: close the
-  // readers, then drain the queue.
-  const auto drain_until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  // and count what cannot be (within 4 s: flight-recorder.service is killed 5 s after its
+  // SIGINT). No callback may run once the queue's owner goes: close the readers, then drain the
+  // queue.
+  const auto drain_until = std::chrono::steady_clock::now() + std::chrono::seconds(4);
   for (size_t i = 0; i < subs.size(); ++i) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(drain_until - std::chrono::steady_clock::now());
     if (const uint64_t n = subs[i]->drain(std::max(left, std::chrono::milliseconds(0)))) {
