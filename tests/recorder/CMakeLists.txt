@@ -4,6 +4,10 @@ flight_add_test(mcap_test LABEL unit
   SOURCES mcap_test.cpp
   LIBS flight_recorder_core)
 
+flight_add_test(recording_check_test LABEL unit
+  SOURCES recording_check_test.cpp
+  LIBS flight_sitl_core flight::rec)
+
 flight_add_test(recorder_flight_test LABEL integration TIMEOUT 300
   SOURCES recorder_flight_test.cpp
   LIBS flight_recorder_core flight::dds nlohmann_json::nlohmann_json)
