@@ -118,11 +118,18 @@ std::string McapReader::read_chunk(In& in, uint64_t offset, uint64_t length) {
     if (ci.compressed != ci.uncompressed) return "uncompressed chunk whose sizes disagree";
     raw.assign(body, body + ci.compressed);
   } else if (ci.compression == "zstd") {
+    // Nothing is allocated for a size the frame contradicts: a damaged chunk, or chance bytes a
+    // tolerant read tries as one, may claim up to kMaxChunk.
+    const unsigned long long framed = ZSTD_getFrameContentSize(body, ci.compressed);
+    if (framed == ZSTD_CONTENTSIZE_ERROR) return "chunk does not decompress: not a zstd frame";
+    if (framed != ZSTD_CONTENTSIZE_UNKNOWN && framed != ci.uncompressed) return "chunk decompresses to a size other than it claims";
     raw.resize(ci.uncompressed);
     const size_t n = ZSTD_decompress(raw.data(), raw.size(), body, ci.compressed);
     if (ZSTD_isError(n)) return std::string("chunk does not decompress: ") + ZSTD_getErrorName(n);
     if (n != ci.uncompressed) return "chunk decompresses to a size other than it claims";
   } else if (ci.compression == "lz4") {
+    // LZ4 cannot compress more than 255 to 1 (plus a frame's headers).
+    if (ci.uncompressed > 255 * ci.compressed + 65536) return "chunk claims more than its lz4 frame can hold";
     raw.resize(ci.uncompressed);
     if (auto e = lz4_decompress(body, ci.compressed, raw); !e.empty()) return e;
   } else {
