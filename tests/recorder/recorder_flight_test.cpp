@@ -532,9 +532,10 @@ TEST(RecorderFlight, ShutdownWaitsUntilASlowRecorderHasEverything) {
 TEST(RecorderFlight, AFullDiskStopsTheRecordingNotTheFlight) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
   const auto dir = work_dir("sitl-diskfull");
-  SmallDisk disk(dir + "/small", "1m");
+  SmallDisk disk(dir + "/small", "256k");
   ASSERT_TRUE(disk.mounted) << "mount tmpfs: " << std::strerror(errno);
-  // Uncompressed, so that 1 MB is full within the flight's first seconds.
+  // Uncompressed, so that 256 kB are full in the flight's first simulated second: a recorder
+  // seconds behind still fills it mid-flight.
   EXPECT_EQ(fly_recorded(dir, disk.dir + "/flight.mcap", {}, {"--record-compression", "none"}), 1)
       << flight::test::slurp(dir + "/sitl.log");
   const auto out = flight::test::slurp(dir + "/sitl.log");
