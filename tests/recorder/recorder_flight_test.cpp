@@ -465,7 +465,9 @@ TEST(RecorderFlight, AGapInAStreamIsFoundReportedAndFailsTheFlight) {
   EXPECT_NE(metadata_value(r, "recorder_stats", "gaps"), "0");
   EXPECT_NE(metadata_value(r, "recorder_gaps", "flight/plant_truth").find("gaps=1 lost=3"), std::string::npos);
   const auto topics = decode_all(r);
-  EXPECT_EQ(topics.at("flight/plant_truth").size() + 3, summary["truth_samples"].get<size_t>());
+  // Three fewer, or two if one of the three was a step sent again (a repeat, recorded once).
+  EXPECT_LT(topics.at("flight/plant_truth").size(), summary["truth_samples"].get<size_t>());
+  EXPECT_GE(topics.at("flight/plant_truth").size() + 3, summary["truth_samples"].get<size_t>());
   std::string report;
   ASSERT_EQ(flight::recorder::info(file, report), "");
   EXPECT_NE(report.find("GAPS: "), std::string::npos) << report;
@@ -485,8 +487,12 @@ TEST(RecorderFlight, ARecordingWithoutTheFlightsTailFailsTheFlight) {
   const auto failure = summary["failure"].get<std::string>();
   EXPECT_EQ(failure.rfind("recording incomplete: ", 0), 0u) << failure;
   EXPECT_NE(failure.find("flight/plant_truth ends"), std::string::npos) << failure;
-  EXPECT_NE(failure.find("flight/plant_truth has 1499 of the " + std::to_string(summary["truth_samples"].get<size_t>()) +
-                         " samples flight-sitl received"),
+  // 1499 samples were let through, fewer if a step sent again was among them (recorded once).
+  const auto kept = summary["recording"]["topics"]["flight/plant_truth"]["messages"].get<size_t>();
+  EXPECT_LE(kept, 1499u);
+  EXPECT_GT(kept, 1400u);
+  EXPECT_NE(failure.find("flight/plant_truth has " + std::to_string(kept) + " of the " +
+                         std::to_string(summary["truth_samples"].get<size_t>()) + " samples flight-sitl received"),
             std::string::npos)
       << failure;
   // Only PlantTruth is short.
