@@ -118,6 +118,23 @@ void expect_every_step_once(const std::map<std::string, std::vector<flight::reco
   }
 }
 
+// flight-sitl --lockstep --record on the short mission, with `env` (NAME=VALUE) set for it and
+// the processes it starts; its exit code, or -1 on a timeout.
+int fly_recorded(const std::string& dir, const std::string& file, const std::vector<std::string>& env = {},
+                 const std::vector<std::string>& extra = {}) {
+  for (const auto& kv : env) setenv(kv.substr(0, kv.find('=')).c_str(), kv.substr(kv.find('=') + 1).c_str(), 1);
+  std::vector<std::string> argv = {kBin + "flight-sitl", "--lockstep", "-q", "--mission", kMission, "--record", file,
+                                   "--json", dir + "/summary.json", "--run-dir", dir + "/run"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  const pid_t sitl = flight::test::spawn(argv, dir + "/sitl.log");
+  for (const auto& kv : env) unsetenv(kv.substr(0, kv.find('=')).c_str());
+  return sitl > 0 ? wait_exit(sitl, 240) : -1;
+}
+
+// The topics of the lockstep streams: one message per step, reliable, kept until acknowledged.
+const std::vector<std::string> kLockstepStreams = {"flight/imu_sample", "flight/mocap_pose", "flight/state_estimate",
+                                                   "flight/setpoint", "flight/plant_truth", "flight/actuator_command"};
+
 // A small tmpfs that fills up, unmounted whatever the test's outcome.
 struct SmallDisk {
   std::string dir;
@@ -158,6 +175,11 @@ TEST(RecorderFlight, LockstepFlightIsRecordedCompletelyAndInOrder) {
   expect_every_step_once(topics);
   EXPECT_FALSE(metadata_value(r, "recorder_stats", "repeats_dropped").empty());
   EXPECT_EQ(metadata_value(r, "recorder_stats", "queue_dropped"), "0");
+  // Nothing missing, and flight-sitl's check of the file agrees.
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "gaps"), "0");
+  EXPECT_EQ(metadata_value(r, "recorder_stats", "lost"), "0");
+  EXPECT_TRUE(summary["ok"].get<bool>()) << summary["failure"];
+  EXPECT_TRUE(summary["recording"]["complete"].get<bool>()) << summary["recording"].dump(1);
   // Lockstep log time is simulated time: a lockstep stream's message is logged at its own
   // stamp, the others at the newest simulated time seen when they came; each channel in order.
   const uint16_t truth_ch = [&] {
@@ -413,4 +435,178 @@ TEST(RecorderFlight, AFormationIsRecordedInOneFileEachVehicleUnderItsNamespace) 
   const auto fitted = nlohmann::json::parse(flight::test::slurp(dir + "/fit-v2.json"));
   // The simulated vehicle is the nominal model: nothing is missing.
   EXPECT_EQ(fitted["verdict"], "no_missing_physics") << fitted.dump(1);
+}
+
+TEST(RecorderFlight, AGapInAStreamIsFoundReportedAndFailsTheFlight) {
+  // Three PlantTruth samples never reach the recorder (as if DDS had dropped them): the writer's
+  // numbers jump, the recorder says so in the file, and flight-sitl's result says so.
+  const auto dir = work_dir("gap");
+  const auto file = dir + "/flight.mcap";
+  EXPECT_EQ(fly_recorded(dir, file, {"FLIGHT_RECORDER_LOSE=flight/plant_truth:1000:3"}), 1) << flight::test::slurp(dir + "/sitl.log");
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  // (Totals are not asserted: a loaded machine may add a real gap elsewhere, which is reported
+  // as well; the injected one must be there, on its topic.)
+  EXPECT_NE(out.find("result: FAILED: recording incomplete: "), std::string::npos) << out;
+  EXPECT_NE(out.find("flight/plant_truth 3"), std::string::npos) << out;
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  EXPECT_FALSE(summary["ok"].get<bool>());
+  EXPECT_TRUE(summary["mission_complete"].get<bool>());  // the flight itself was fine
+  const auto& rec = summary["recording"];
+  EXPECT_FALSE(rec["complete"].get<bool>());
+  EXPECT_GE(rec["gaps"].get<uint64_t>(), 1u);
+  EXPECT_GE(rec["lost"].get<uint64_t>(), 3u);
+  EXPECT_EQ(rec["topics"]["flight/plant_truth"]["gaps"].get<uint64_t>(), 1u);
+  EXPECT_EQ(rec["topics"]["flight/plant_truth"]["lost"].get<uint64_t>(), 3u);
+  for (const auto& t : kLockstepStreams)
+    if (t != "flight/plant_truth") EXPECT_EQ(rec["topics"][t]["lost"].get<uint64_t>(), 0u) << t;
+
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  EXPECT_NE(metadata_value(r, "recorder_stats", "gaps"), "0");
+  EXPECT_NE(metadata_value(r, "recorder_gaps", "flight/plant_truth").find("gaps=1 lost=3"), std::string::npos);
+  const auto topics = decode_all(r);
+  // Three fewer, or two if one of the three was a step sent again (a repeat, recorded once).
+  EXPECT_LT(topics.at("flight/plant_truth").size(), summary["truth_samples"].get<size_t>());
+  EXPECT_GE(topics.at("flight/plant_truth").size() + 3, summary["truth_samples"].get<size_t>());
+  std::string report;
+  ASSERT_EQ(flight::recorder::info(file, report), "");
+  EXPECT_NE(report.find("GAPS: "), std::string::npos) << report;
+  EXPECT_NE(report.find(" samples never reached the recorder"), std::string::npos) << report;
+  EXPECT_NE(flight::test::slurp(dir + "/run/flight-recorder.log").find("flight/plant_truth: 3 samples lost in 1 gaps"),
+            std::string::npos);
+}
+
+TEST(RecorderFlight, ARecordingWithoutTheFlightsTailFailsTheFlight) {
+  // PlantTruth stops reaching the recorder after 1499 samples: no number jumps, so only
+  // flight-sitl, which received every sample itself, can tell.
+  const auto dir = work_dir("tail");
+  const auto file = dir + "/flight.mcap";
+  EXPECT_EQ(fly_recorded(dir, file, {"FLIGHT_RECORDER_LOSE=flight/plant_truth:1500:all"}), 1) << flight::test::slurp(dir + "/sitl.log");
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["mission_complete"].get<bool>());
+  const auto failure = summary["failure"].get<std::string>();
+  EXPECT_EQ(failure.rfind("recording incomplete: ", 0), 0u) << failure;
+  EXPECT_NE(failure.find("flight/plant_truth ends"), std::string::npos) << failure;
+  // 1499 samples were let through, fewer if a step sent again was among them (recorded once).
+  const auto kept = summary["recording"]["topics"]["flight/plant_truth"]["messages"].get<size_t>();
+  EXPECT_LE(kept, 1499u);
+  EXPECT_GT(kept, 1400u);
+  EXPECT_NE(failure.find("flight/plant_truth has " + std::to_string(kept) + " of the " +
+                         std::to_string(summary["truth_samples"].get<size_t>()) + " samples flight-sitl received"),
+            std::string::npos)
+      << failure;
+  // Only PlantTruth is short.
+  for (const auto& t : kLockstepStreams)
+    if (t != "flight/plant_truth") EXPECT_EQ(failure.find(t), std::string::npos) << t << ": " << failure;
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  // What the recorder could not see.
+  EXPECT_NE(metadata_value(r, "recorder_gaps", "flight/plant_truth").find("gaps=0 lost=0"), std::string::npos);
+}
+
+TEST(RecorderFlight, ShutdownWaitsUntilASlowRecorderHasEverything) {
+  // Each delivery to the recorder takes 100 us more: it falls seconds behind the lockstep flight
+  // (with ~Participant's own 1.5 s drain it lost the last 0.6 to 4 s of every stream). The
+  // publishers, stopped first, wait for its acknowledgments, so every lockstep stream is whole.
+  const auto dir = work_dir("slow");
+  const auto file = dir + "/flight.mcap";
+  const int rc = fly_recorded(dir, file, {"FLIGHT_RECORDER_SLOW_US=100"});
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  ASSERT_NE(rc, -1) << out;
+  EXPECT_EQ(out.find("did not stop on SIGTERM"), std::string::npos) << out;
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  ASSERT_TRUE(summary["mission_complete"].get<bool>()) << out;
+  McapReader r;
+  ASSERT_EQ(r.open(file), "");
+  const auto topics = decode_all(r);
+  ASSERT_TRUE(topics.count("flight/plant_truth"));
+  EXPECT_EQ(topics.at("flight/plant_truth").size(), summary["truth_samples"].get<size_t>());
+  expect_every_step_once(topics);
+  const auto& rec = summary["recording"];
+  const double end_s = rec["topics"]["flight/plant_truth"]["last_s"].get<double>();
+  for (const auto& t : kLockstepStreams) {
+    EXPECT_EQ(rec["topics"][t]["lost"].get<uint64_t>(), 0u) << t;
+    EXPECT_NEAR(rec["topics"][t]["last_s"].get<double>(), end_s, 0.01) << t;
+  }
+  // What a lagging recorder can still lose (ControllerStatus's writer keeps its last 32 only)
+  // is not lost silently: the result follows the recording's check.
+  EXPECT_EQ(summary["ok"].get<bool>(), rec["complete"].get<bool>()) << rec.dump(1);
+  if (!rec["complete"].get<bool>())
+    EXPECT_EQ(summary["failure"].get<std::string>().rfind("recording incomplete: ", 0), 0u) << summary["failure"];
+}
+
+TEST(RecorderFlight, AFullDiskStopsTheRecordingNotTheFlight) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  const auto dir = work_dir("sitl-diskfull");
+  SmallDisk disk(dir + "/small", "256k");
+  ASSERT_TRUE(disk.mounted) << "mount tmpfs: " << std::strerror(errno);
+  // Uncompressed, so that 256 kB are full in the flight's first simulated second: a recorder
+  // seconds behind still fills it mid-flight.
+  EXPECT_EQ(fly_recorded(dir, disk.dir + "/flight.mcap", {}, {"--record-compression", "none"}), 1)
+      << flight::test::slurp(dir + "/sitl.log");
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  EXPECT_NE(out.find("the recording stopped (flight-recorder exited with code 5 during the flight); the flight goes on"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(flight::test::slurp(dir + "/run/flight-recorder.log").find("No space left on device"), std::string::npos);
+  const auto summary = nlohmann::json::parse(flight::test::slurp(dir + "/summary.json"));
+  // The vehicle flew its whole mission and landed.
+  EXPECT_TRUE(summary["mission_complete"].get<bool>()) << out;
+  EXPECT_FALSE(summary["crashed"].get<bool>());
+  EXPECT_LT(summary["final_position_m"][2].get<double>(), 0.05);
+  EXPECT_GT(summary["truth_samples"].get<size_t>(), 2500u);
+  // And the result says what became of the recording.
+  EXPECT_FALSE(summary["ok"].get<bool>());
+  const auto failure = summary["failure"].get<std::string>();
+  EXPECT_EQ(failure.rfind("recording incomplete: flight-recorder exited with code 5 during the flight", 0), 0u) << failure;
+  EXPECT_FALSE(summary["recording"]["complete"].get<bool>());
+}
+
+TEST(RecorderFlight, RecoverSalvagesTheChunksAroundACorruptOne) {
+  const auto dir = work_dir("corrupt");
+  const auto file = dir + "/flight.mcap";
+  ASSERT_EQ(fly_recorded(dir, file), 0) << flight::test::slurp(dir + "/sitl.log");
+  McapReader whole;
+  ASSERT_EQ(whole.open(file), "");
+  ASSERT_GE(whole.chunks().size(), 4u);
+  // One bit, in the middle of the second chunk's compressed records.
+  const auto& hit = whole.chunks()[1];
+  std::vector<uint8_t> b;
+  {
+    std::ifstream f(file, std::ios::binary);
+    b.assign(std::istreambuf_iterator<char>(f), {});
+  }
+  b[hit.offset + hit.length / 2] ^= 0x04;
+  {
+    std::ofstream f(dir + "/damaged.mcap", std::ios::binary);
+    f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  }
+  const pid_t rcv = flight::test::spawn({kBin + "flight-recorder", "recover", dir + "/damaged.mcap", dir + "/recovered.mcap"},
+                                        dir + "/recover.log");
+  ASSERT_EQ(wait_exit(rcv, 60), 0) << flight::test::slurp(dir + "/recover.log");
+  const auto said = flight::test::slurp(dir + "/recover.log");
+  EXPECT_NE(said.find("kept " + std::to_string(whole.chunks().size() - 1) + " complete chunks"), std::string::npos) << said;
+  EXPECT_NE(said.find("lost 1 damaged chunk(s) holding " + std::to_string(hit.messages) + " messages"), std::string::npos) << said;
+  McapReader r;
+  ASSERT_EQ(r.open(dir + "/recovered.mcap"), "");
+  // Every message of every other chunk, in order, and nothing else.
+  ASSERT_EQ(r.messages().size(), whole.messages().size() - hit.messages);
+  size_t at = 0, kept = 0;
+  for (size_t c = 0; c < whole.chunks().size(); ++c)
+    for (uint64_t i = 0; i < whole.chunks()[c].messages; ++i, ++at) {
+      if (c == 1) continue;
+      ASSERT_EQ(r.messages()[kept].data, whole.messages()[at].data) << "chunk " << c << " message " << i;
+      ++kept;
+    }
+  EXPECT_EQ(metadata_value(r, "recovered", "lost_messages"), std::to_string(hit.messages));
+}
+
+TEST(RecorderFlight, ARecordingThatCannotStartEndsTheRunBeforeTakeOff) {
+  // Only a recorder that ends mid-flight lets the flight go on: one that never opened its file
+  // would leave a lockstep flight waiting for its reader, and nothing has flown yet.
+  const auto dir = work_dir("sitl-unwritable");
+  EXPECT_EQ(fly_recorded(dir, "/nonexistent-dir/x.mcap"), 1);
+  const auto out = flight::test::slurp(dir + "/sitl.log");
+  EXPECT_NE(out.find("result: FAILED: flight-recorder exited with code 5"), std::string::npos) << out;
+  EXPECT_NE(out.find("cannot open for writing"), std::string::npos) << out;
 }
