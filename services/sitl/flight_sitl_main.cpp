@@ -193,13 +193,8 @@ void set_arg(std::vector<std::string>& args, const std::string& flag, const std:
 
 int main(int argc, char** argv) {
   CLI::App app{"flight-sitl: fly a simulated vehicle through every flightd process"};
-  const fs::path data = data_dir();
-  if (data.empty()) {
-    std::fprintf(stderr, "flight-sitl: cannot find its models, missions and config (looked beside %s, in ../share/flight, "
-                         "/usr/share/flight and %s); set FLIGHT_DATA_DIR\n",
-                 self_dir().c_str(), FLIGHT_SOURCE_DEPLOY_DIR);
-    return 2;
-  }
+  const fs::path found = data_dir();
+  const fs::path data = found.empty() ? self_dir() / "../../deploy" : found;
   std::string model = (data / "models/quadrotor.yaml").string();
   std::string mission_path = (data / "missions/default.yaml").string();
   std::string config = (data / "config/flightd.yaml").string();
@@ -291,6 +286,16 @@ int main(int argc, char** argv) {
   app.add_option("--safety-distance", safety_m, "with --vehicles: the separation under which the summary reports a violation, m")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  // Options may name every file; a default that is not there is the one to explain.
+  for (const std::string* f : {&model, &mission_path, &config})
+    if (!fs::exists(*f)) {
+      std::fprintf(stderr, "flight-sitl: %s does not exist%s\n", f->c_str(),
+                   found.empty() ? "; its data (models, missions, config) was found neither beside this program, in "
+                                   "../share/flight, /usr/share/flight nor in the source tree it was built from: set "
+                                   "FLIGHT_DATA_DIR or name the file"
+                                 : "");
+      return 2;
+    }
   // Everything started from here stops when this process dies, however it dies.
   setenv(flight::dds::kStopWithParentEnv, std::to_string(getpid()).c_str(), 1);
   if (vehicles > 1) {
