@@ -285,6 +285,35 @@ TEST(SafetyEnvelope, AControllerThatCrashesOrExitsInFlightIsLandedByTheFallback)
   }
 }
 
+// The same crash in a hover at 1 m: what the vehicle loses between the crash and the fallback's
+// hold (the fallback takes over in the cycle of the crash).
+TEST(SafetyEnvelope, ACrashInTheHoverCostsCentimetres) {
+  fd::PluginGuard::install();
+  fd::PluginGuard::prepare_thread();
+  auto p = load(fault("segv_hover"));
+  ASSERT_NE(p, nullptr);
+  EnvelopeFlight flight(config());
+  flight.core().set_plugin(p.get());
+  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
+  flight.setpoint(0, 0, 1);
+  Flown f = flight.fly(5.9);
+  ASSERT_LT(f.fallback_at_s, 0.0);
+  ASSERT_NEAR(flight.plant().state().position_m.z(), 1.0, 0.02) << "hovering before the crash";
+  // From the crash on: the lowest point during the hold (the landing starts 2 s later).
+  double lowest = 1.0;
+  for (int i = 0; i < 1000; ++i) {
+    f = flight.fly(0.002, f);
+    lowest = std::min(lowest, flight.plant().state().position_m.z());
+  }
+  ASSERT_GE(f.fallback_at_s, 0.0);
+  EXPECT_TRUE(contains(f.fallback_event, "SIGSEGV"));
+  ::testing::Test::RecordProperty("height_lost_m", std::to_string(1.0 - lowest));
+  EXPECT_LT(1.0 - lowest, 0.05) << "height lost in the 2 s after the crash";
+  f = flight.fly(30.0, f);
+  expect_landed_by_fallback(f);
+  (void)p.release();
+}
+
 TEST(SafetyEnvelope, ASlowControllerIsTakenOverByTheWatchdog) {
   auto p = load(fault("slow"));
   ASSERT_NE(p, nullptr);

@@ -13,6 +13,7 @@
  *   EXIT_CREATE   create() calls exit(0)
  *   CLIMB         steers toward a reference 0.5 m/s higher every second: a fly-away upward
  *   GROUNDED      asks for no thrust at all: the vehicle never leaves the ground
+ *   SEGV_HOVER    step() number 3001 dereferences NULL (6 s in: hovering)
  * FAULT_INNER_PLUGIN is the path of pid_cascade.so (a compile definition). */
 #include <dlfcn.h>
 #include <math.h>
@@ -37,6 +38,7 @@
 #define EXIT_CREATE 11
 #define CLIMB 12
 #define GROUNDED 13
+#define SEGV_HOVER 14
 
 struct flight_plugin_instance {
   void* lib;
@@ -79,6 +81,7 @@ static int32_t w_step(flight_plugin_instance* w, const flight_plugin_input* in, 
   if (w->calls == 1) w->first_stamp_ns = in->stamp_ns;
   const double t = (double)(in->stamp_ns - w->first_stamp_ns) * 1e-9;
   if (FAULT_MODE == SEGV_STEP && w->calls == 101) crash();
+  if (FAULT_MODE == SEGV_HOVER && w->calls == 3001) crash();
   if (FAULT_MODE == EXIT_STEP && w->calls == 101) exit(0);
   if (FAULT_MODE == SLOW && w->calls > 200) {
     const struct timespec nap = {0, 50 * 1000 * 1000};
