@@ -54,8 +54,17 @@ bool ControllerSwitch::offer(const LoadedPlugin* c, const SwapPolicy& policy, ui
     return false;
   }
   policy_ = policy;
-  candidate_ = c;
   swap_id_ = id;
+  begin_shadow(c);
+  current_ = SwapReport{};
+  current_.id = id;
+  copy_name(current_.from, active_);
+  copy_name(current_.to, c);
+  return true;
+}
+
+void ControllerSwitch::begin_shadow(const LoadedPlugin* c) {
+  candidate_ = c;
   watch_on_flight_ = false;
   phase_ = Phase::shadow;
   cycles_in_phase_ = 0;
@@ -63,11 +72,6 @@ bool ControllerSwitch::offer(const LoadedPlugin* c, const SwapPolicy& policy, ui
   watch_ = Watch{};
   err_before_max_ = 0.0;
   missed_at_offer_ = missed_total_;
-  current_ = SwapReport{};
-  current_.id = id;
-  copy_name(current_.from, active_);
-  copy_name(current_.to, c);
-  return true;
 }
 
 int32_t ControllerSwitch::timed_step(const LoadedPlugin* p, const flight_plugin_input& in, flight_plugin_output& out,
@@ -137,16 +141,10 @@ int32_t ControllerSwitch::step(const flight_plugin_input& in, const flight_plugi
     // Swapped in on the ground, flying now: the controller that flew before takes the first
     // shadow_cycles while the new one runs in its shadow, then the switch and its window, as for
     // a swap in flight. Nothing a swap on the ground skips is skipped.
-    watch_on_flight_ = false;
-    candidate_ = active_;
+    const LoadedPlugin* fresh = active_;
     active_ = previous_;
     previous_ = nullptr;
-    phase_ = Phase::shadow;
-    cycles_in_phase_ = 0;
-    shadow_started_ = false;
-    watch_ = Watch{};
-    err_before_max_ = 0.0;
-    missed_at_offer_ = missed_total_;
+    begin_shadow(fresh);
   }
   const double err = tracking_error(in, policy_.motor_voltage);
   if (phase_ == Phase::shadow) {

@@ -113,6 +113,8 @@ class ControllerSwitch {
     double step_max_ns = 0.0;
   };
 
+  // The candidate starts its shadow run: the phase, its counters and its watch from nothing.
+  void begin_shadow(const LoadedPlugin* c);
   int32_t timed_step(const LoadedPlugin* p, const flight_plugin_input& in, flight_plugin_output& out, double& ns);
   bool usable(int32_t rc, const flight_plugin_output& out, uint32_t expected_count) const;
   // Returns the reason to give up on the candidate/new controller, or nullptr.

@@ -105,6 +105,12 @@ class EnvelopeFlight {
     core_.apply(arm, t_);
     ASSERT_TRUE(core_.armed()) << core_.last_event().text;
   }
+  // The controller flies, armed on the ground, toward a position setpoint.
+  void start(const fd::LoadedPlugin* p, double x, double y, double z) {
+    core_.set_plugin(p);
+    ASSERT_NO_FATAL_FAILURE(settle_and_arm());
+    setpoint(x, y, z);
+  }
   void setpoint(double x, double y, double z) {
     fd::CommandEvent sp;
     sp.kind = fd::CommandEvent::setpoint;
@@ -163,9 +169,7 @@ TEST(SafetyEnvelope, AbsurdOutputFromTheStartIsTakenOverBeforeTheVehicleClimbs) 
   auto p = load(fault("huge_initial"));
   ASSERT_NE(p, nullptr);
   EnvelopeFlight flight(config());
-  flight.core().set_plugin(p.get());
-  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-  flight.setpoint(0, 0, 1);
+  ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
   const Flown f = flight.fly(30.0);
   expect_landed_by_fallback(f);
   EXPECT_TRUE(contains(f.fallback_event, "what the rotors can give"));
@@ -178,9 +182,7 @@ TEST(SafetyEnvelope, AbsurdOutputAfterAWhileIsTakenOverWithinCentimetres) {
   auto p = load(fault("huge_later"));
   ASSERT_NE(p, nullptr);
   EnvelopeFlight flight(config());
-  flight.core().set_plugin(p.get());
-  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-  flight.setpoint(0, 0, 1);
+  ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
   const Flown f = flight.fly(30.0);
   expect_landed_by_fallback(f);
   // Step 401 is 0.8 s into the climb; the rollback of a swap's window allowed 4.3 m.
@@ -191,9 +193,7 @@ TEST(SafetyEnvelope, AControllerThatDriftsAwayIsStoppedAtTheFence) {
   auto p = load(fault("drift"));
   ASSERT_NE(p, nullptr);
   EnvelopeFlight flight(config());
-  flight.core().set_plugin(p.get());
-  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-  flight.setpoint(0, 0, 1);
+  ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
   const Flown f = flight.fly(60.0);
   expect_landed_by_fallback(f);
   EXPECT_TRUE(contains(f.fallback_event, "geofence"));
@@ -206,9 +206,7 @@ TEST(SafetyEnvelope, AFlyAwayUpwardIsStoppedAtTheCeiling) {
   auto p = load(fault("climb"));
   ASSERT_NE(p, nullptr);
   EnvelopeFlight flight(config());
-  flight.core().set_plugin(p.get());
-  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-  flight.setpoint(0, 0, 1);
+  ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
   const Flown f = flight.fly(60.0);
   expect_landed_by_fallback(f);
   EXPECT_TRUE(contains(f.fallback_event, "altitude"));
@@ -223,9 +221,7 @@ TEST(SafetyEnvelope, TiltAndSpeedBeyondTheEnvelopeHandOverAndTheFallbackRecovers
     fd::CoreConfig cfg = config();
     cfg.envelope.max_speed_mps = 3.0;
     EnvelopeFlight flight(cfg);
-    flight.core().set_plugin(p.get());
-    ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-    flight.setpoint(0, 0, 1.5);
+    ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1.5));
     Flown f = flight.fly(5.0);
     ASSERT_LT(f.fallback_at_s, 0.0) << "a healthy hover must not trip the envelope: " << f.fallback_event;
     // A blow no controller was asked for: 70 degrees of roll, or 4 m/s sideways (the limit is 3).
@@ -242,9 +238,7 @@ TEST(SafetyEnvelope, NonFiniteOutputIsLandedByTheFallbackNotDroppedBlind) {
   auto p = load(fault("nan_later"));
   ASSERT_NE(p, nullptr);
   EnvelopeFlight flight(config());
-  flight.core().set_plugin(p.get());
-  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-  flight.setpoint(0, 0, 1);
+  ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
   const Flown f = flight.fly(30.0);
   expect_landed_by_fallback(f);
   EXPECT_TRUE(contains(f.fallback_event, "unusable"));
@@ -265,9 +259,7 @@ TEST(SafetyEnvelope, AControllerThatCrashesOrExitsInFlightIsLandedByTheFallback)
     auto p = load(fault(name));
     ASSERT_NE(p, nullptr);
     EnvelopeFlight flight(config());
-    flight.core().set_plugin(p.get());
-    ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-    flight.setpoint(0, 0, 1);
+    ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
     const Flown f = flight.fly(30.0);
     expect_landed_by_fallback(f);
     EXPECT_TRUE(contains(f.fallback_event, "controller crashed in step()"));
@@ -293,9 +285,7 @@ TEST(SafetyEnvelope, ACrashInTheHoverCostsCentimetres) {
   auto p = load(fault("segv_hover"));
   ASSERT_NE(p, nullptr);
   EnvelopeFlight flight(config());
-  flight.core().set_plugin(p.get());
-  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-  flight.setpoint(0, 0, 1);
+  ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
   Flown f = flight.fly(5.9);
   ASSERT_LT(f.fallback_at_s, 0.0);
   ASSERT_NEAR(flight.plant().state().position_m.z(), 1.0, 0.02) << "hovering before the crash";
@@ -338,9 +328,7 @@ TEST(SafetyEnvelope, LateCyclesInARowHandOverInRealTimeOnly) {
     fd::CoreConfig cfg = config();
     cfg.watchdog_on = realtime;
     EnvelopeFlight flight(cfg);
-    flight.core().set_plugin(p.get());
-    ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-    flight.setpoint(0, 0, 1);
+    ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
     Flown f = flight.fly(3.0);
     flight.core().set_overruns_in_a_row(cfg.watchdog.max_overruns - 1);
     f = flight.fly(0.1, f);
@@ -362,9 +350,7 @@ TEST(SafetyEnvelope, TheFallbackHoldsInsideTheFenceThenLandsThere) {
   auto p = load(FLIGHT_PID_CASCADE_SO);
   ASSERT_NE(p, nullptr);
   EnvelopeFlight flight(config());
-  flight.core().set_plugin(p.get());
-  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-  flight.setpoint(2.0, 0, 2);
+  ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 2.0, 0, 2));
   Flown f = flight.fly(10.0);
   ASSERT_LT(f.fallback_at_s, 0.0) << f.fallback_event;
   flight.plant().state().position_m.x() = 3.5;
@@ -378,9 +364,7 @@ TEST(SafetyEnvelope, MissionsAndSetpointsOutsideTheFenceAreRefused) {
   auto p = load(FLIGHT_PID_CASCADE_SO);
   ASSERT_NE(p, nullptr);
   EnvelopeFlight flight(config());
-  flight.core().set_plugin(p.get());
-  ASSERT_NO_FATAL_FAILURE(flight.settle_and_arm());
-  flight.setpoint(0, 0, 1);
+  ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
   (void)flight.fly(3.0);
   flight.setpoint(10, 0, 1);
   EXPECT_TRUE(contains(flight.core().command_reply().text, "setpoint refused: outside the geofence"));
