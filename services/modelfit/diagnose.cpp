@@ -122,6 +122,15 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
   residual(r, fm::ModelEffects{}, res0);
   const Weights w = noise_floor(r, res0);
   for (int c = 0; c < r.channels; ++c) out.noise_floor[r.names[static_cast<size_t>(c)]] = w.sigma[static_cast<size_t>(c)];
+  out.sources = r.sources;
+  // Back from the floor to the sensor: the force is m times the mean of two readings, the torque
+  // J times the difference of two over the sample period.
+  for (int a = 0; a < 3; ++a) {
+    if (r.sources.force == "accelerometer")
+      out.accel_noise_mps2[a] = w.sigma[static_cast<size_t>(a)] * std::sqrt(2.0) / nominal.mass_kg;
+    if (r.sources.torque == "gyro")
+      out.gyro_noise_radps[a] = w.sigma[static_cast<size_t>(kForceChannels + a)] * r.mean_dt / (std::sqrt(2.0) * nominal.inertia_kgm2[a]);
+  }
   const size_t win = std::max<size_t>(1, static_cast<size_t>(std::lround(opts.window_s / r.mean_dt)));
   out.mismatch = locate(r, res0, w, opts.window_s, opts.threshold);
 

@@ -15,6 +15,7 @@
 //   - some parameter differs from its nominal value by more than 3 standard errors.
 // When nothing joins, the verdict is "no_missing_physics".
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -68,6 +69,11 @@ struct Diagnosis {
   std::vector<Candidate> candidates;
   std::vector<std::string> channels;
   std::map<std::string, double> rmse_before, rmse_after, noise_floor;
+  // Where the force and torque channels came from; with the IMU, its noise per sample as the
+  // noise floor counts it (body axes; NaN for a channel not from the IMU).
+  ChannelSources sources;
+  Eigen::Vector3d accel_noise_mps2 = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d gyro_noise_radps = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   // 1 - RMSE after / RMSE before of the held-out windowed residual in noise-floor units: over the
   // mismatch segments (improvement), and over every channel and the whole flight (improvement_whole).
   double improvement = 0.0, improvement_whole = 0.0;

@@ -61,9 +61,10 @@ Weights noise_floor(const Replay& r, const std::vector<double>& res) {
   for (size_t c = 0; c < nc; ++c) {
     std::vector<double> d;
     double ms = 0.0;
-    for (size_t k = 0; k + 1 < r.n; ++k) {
-      if (!r.valid[k] || !r.valid[k + 1]) continue;
-      d.push_back(res[c * r.n + k + 1] - res[c * r.n + k]);
+    const size_t lag = c < r.noise_lag.size() ? static_cast<size_t>(r.noise_lag[c]) : 1;
+    for (size_t k = 0; k + lag < r.n; ++k) {
+      if (!r.valid[k] || !r.valid[k + lag]) continue;
+      d.push_back(res[c * r.n + k + lag] - res[c * r.n + k]);
       const double m = r.measured(static_cast<int>(c), k);
       ms += m * m;
     }

@@ -15,8 +15,8 @@ struct Weights {
   std::vector<double> sigma;  // per channel: noise floor
 };
 
-// Per-channel noise floor of a residual: the robust spread of its sample-to-sample changes
-// (1.4826 MAD / sqrt 2), which a smooth systematic error hardly touches.
+// Per-channel noise floor of a residual: the robust spread of its changes over the channel's
+// noise lag (1.4826 MAD / sqrt 2), which a smooth systematic error hardly touches.
 Weights noise_floor(const Replay& r, const std::vector<double>& res);
 
 struct FitResult {

@@ -30,6 +30,14 @@ std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, R
   r.wrench_measured.resize(r.n);
   r.valid.resize(r.n);
   const Eigen::Vector3d j = nominal.inertia_kgm2;
+  const Eigen::Vector3d g_up(0, 0, nominal.gravity_mps2);
+  const bool accel = log.accel.size() == log.size(), gyro = log.gyro.size() == log.size();
+  if (accel) r.sources.force = "accelerometer";
+  if (gyro) r.sources.torque = "gyro";
+  // Per interval: specific force and body rates as the state's differences imply them, and as
+  // the IMU read them; the biases are what separates the two on average.
+  std::vector<Eigen::Vector3d> f_state(r.n), w_state(r.n), f_imu(accel ? r.n : 0), w_imu(gyro ? r.n : 0), w_att(gyro ? r.n : 0);
+  std::vector<uint8_t> in_air(r.n);
   size_t uniform = 0;  // intervals within a flight (not the gap before another)
   for (size_t k = 0; k < r.n; ++k) {
     const double h = log.t[k + 1] - log.t[k];
@@ -40,20 +48,42 @@ std::string make_replay(const FlightLog& log, const fm::VehicleModel& nominal, R
     const Eigen::Vector3d v = 0.5 * (log.velocity[k] + log.velocity[k + 1]);
     r.v_body[k] = q.conjugate() * v;
     r.q_mid[k] = q;
-    const Eigen::Vector3d a = (log.velocity[k + 1] - log.velocity[k]) / h;
-    const Eigen::Vector3d f = nominal.mass_kg * (q.conjugate() * (a + Eigen::Vector3d(0, 0, nominal.gravity_mps2)));
-    const Eigen::Vector3d w = 0.5 * (log.omega[k] + log.omega[k + 1]);
-    const Eigen::Vector3d dw = (log.omega[k + 1] - log.omega[k]) / h;
-    r.omega_mid[k] = w;
-    const Eigen::Vector3d tau = j.cwiseProduct(dw) + w.cross(j.cwiseProduct(w));
-    r.wrench_measured[k] << f, tau;
-    r.valid[k] = log.airborne[k] && log.airborne[k + 1] && r.z_mid[k] > kContactHeight_m && f.allFinite() &&
-                 tau.allFinite() && !log.starts_flight(k + 1);
+    f_state[k] = q.conjugate() * ((log.velocity[k + 1] - log.velocity[k]) / h + g_up);
+    w_state[k] = 0.5 * (log.omega[k] + log.omega[k + 1]);
+    if (accel) f_imu[k] = 0.5 * (log.accel[k] + log.accel[k + 1]);
+    if (gyro) {
+      w_imu[k] = 0.5 * (log.gyro[k] + log.gyro[k + 1]);
+      w_att[k] = rates_between(log.attitude[k], log.attitude[k + 1], h);
+    }
+    in_air[k] = log.airborne[k] && log.airborne[k + 1] && r.z_mid[k] > kContactHeight_m && !log.starts_flight(k + 1);
     if (!log.starts_flight(k + 1)) {
       r.mean_dt += h;
       ++uniform;
     }
   }
+  auto minus = [](const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+    std::vector<Eigen::Vector3d> d(a.size());
+    for (size_t k = 0; k < a.size(); ++k) d[k] = a[k] - b[k];
+    return d;
+  };
+  // In the air only: on the ground the contact's forces act and a landing's impact is not in the
+  // velocity the accelerometer saw.
+  if (accel) r.sources.accel_bias = mean_offset(minus(f_imu, f_state), r.dt, in_air);
+  if (gyro) r.sources.gyro_bias = mean_offset(minus(w_imu, w_att), r.dt, in_air);
+  for (size_t k = 0; k < r.n; ++k) {
+    const double h = r.dt[k];
+    const Eigen::Vector3d f = nominal.mass_kg * (accel ? Eigen::Vector3d(f_imu[k] - r.sources.accel_bias.value) : f_state[k]);
+    const Eigen::Vector3d w = gyro ? Eigen::Vector3d(w_imu[k] - r.sources.gyro_bias.value) : w_state[k];
+    const Eigen::Vector3d dw = gyro ? Eigen::Vector3d((log.gyro[k + 1] - log.gyro[k]) / h)
+                                    : Eigen::Vector3d((log.omega[k + 1] - log.omega[k]) / h);
+    r.omega_mid[k] = w;
+    const Eigen::Vector3d tau = j.cwiseProduct(dw) + w.cross(j.cwiseProduct(w));
+    r.wrench_measured[k] << f, tau;
+    r.valid[k] = in_air[k] && f.allFinite() && tau.allFinite();
+  }
+  r.noise_lag.assign(static_cast<size_t>(r.channels), 1);
+  for (int c = 0; c < kForceChannels && accel; ++c) r.noise_lag[static_cast<size_t>(c)] = 2;
+  for (int c = kForceChannels; c < kWrenchChannels && gyro; ++c) r.noise_lag[static_cast<size_t>(c)] = 2;
   r.mean_dt /= static_cast<double>(std::max<size_t>(1, uniform));
   r.measured_all.resize(static_cast<size_t>(r.channels) * r.n);
   for (int c = 0; c < r.channels; ++c)

@@ -13,6 +13,12 @@ nlohmann::json numbers(const std::map<std::string, double>& m) {
   for (const auto& [k, v] : m) o[k] = number(v);
   return o;
 }
+nlohmann::json vector3(const Eigen::Vector3d& v) { return nlohmann::json::array({number(v.x()), number(v.y()), number(v.z())}); }
+
+nlohmann::json bias(const ImuBias& b) {
+  return {{"value", vector3(b.value)}, {"stderr", vector3(b.stderr_)}, {"over_s", number(b.span_s)},
+          {"from", "mean difference to the state's own differences in the air (body axes)"}};
+}
 }  // namespace
 
 nlohmann::json to_json(const Diagnosis& d) {
@@ -42,6 +48,15 @@ nlohmann::json to_json(const Diagnosis& d) {
   }
   j["verdict"] = d.missing_physics ? "missing_physics" : "no_missing_physics";
   j["noise_floor"] = numbers(d.noise_floor);
+  j["channels"] = {{"force", d.sources.force}, {"torque", d.sources.torque}};
+  if (d.sources.force == "accelerometer") {
+    j["channels"]["accel_bias_mps2"] = bias(d.sources.accel_bias);
+    j["channels"]["accel_noise_mps2"] = vector3(d.accel_noise_mps2);
+  }
+  if (d.sources.torque == "gyro") {
+    j["channels"]["gyro_bias_radps"] = bias(d.sources.gyro_bias);
+    j["channels"]["gyro_noise_radps"] = vector3(d.gyro_noise_radps);
+  }
   j["candidates"] = nlohmann::json::array();
   for (const auto& c : d.candidates)
     j["candidates"].push_back({{"round", c.round}, {"name", c.name}, {"bic_gain", number(c.bic_gain)},

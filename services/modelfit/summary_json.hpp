@@ -1,6 +1,8 @@
 #pragma once
-// The JSON summary of a diagnosis. Stable keys: mismatch, effects, heldout, verdict, and from
-// flight-fit coverage and warnings; the rest (candidates, noise_floor) is evidence and may grow.
+// The JSON summary of a diagnosis. Stable keys: mismatch, effects, heldout, verdict, channels
+// (force: accelerometer or velocity_difference, torque: gyro or rate_difference, with the IMU's
+// estimated biases and noise), and from flight-fit coverage and warnings; the rest (candidates,
+// noise_floor) is evidence and may grow.
 #include <nlohmann/json.hpp>
 
 #include "diagnose.hpp"

@@ -36,3 +36,7 @@ flight_add_test(modelfit_several_flights_test LABEL unit TIMEOUT 600
 flight_add_test(modelfit_csv_test LABEL unit
   SOURCES csv_source_test.cpp
   LIBS flight_modelfit_core flight::model)
+
+flight_add_test(modelfit_imu_test LABEL unit TIMEOUT 600
+  SOURCES imu_channels_test.cpp
+  LIBS flight_modelfit_core flight::model)

@@ -28,6 +28,13 @@ struct SyntheticOptions {
   double speed_noise = 0.5;       // rad/s
   double position_noise = 0.0005; // m
   bool record_speeds = true;
+  // The IMU as flight-sim publishes it: the plant's specific force over its last physics step and
+  // its body rates, each with white noise (flight-sim's defaults) and a constant bias. Off, the
+  // log and its noise draws are what they were before the IMU was recorded.
+  bool record_imu = false;
+  double accel_noise = 0.02;  // m/s^2
+  double gyro_noise = 0.002;  // rad/s
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero(), gyro_bias = Eigen::Vector3d::Zero();
   uint64_t seed = 1;
 };
 
@@ -123,6 +130,11 @@ inline FlightLog synthetic_flight(const model::VehicleModel& truth, const Synthe
       log.speed.push_back(sp);
     }
     log.airborne.push_back(plant.landed() ? 0 : 1);
+    if (o.record_imu) {
+      const Eigen::Vector3d na(n01(rng), n01(rng), n01(rng)), ng(n01(rng), n01(rng), n01(rng));
+      log.accel.push_back(plant.specific_force() + o.accel_bias + o.accel_noise * na);
+      log.gyro.push_back(s.omega_radps + o.gyro_bias + o.gyro_noise * ng);
+    }
     for (int i = 0; i < o.substeps; ++i) plant.step(dt / o.substeps, cmd);
   }
   return log;
