@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
   mf::McapSourceOptions src;
   mf::DiagnoseOptions opts;
   bool no_speeds = false;
+  std::string imu = "auto";
   app.add_option("recordings", recordings,
                  "MCAP recording(s) (flight-recorder), or CSVs with --columns; with several, the effects are fitted on "
                  "all and each flight is predicted by a fit on the others");
@@ -101,6 +102,10 @@ int main(int argc, char** argv) {
   app.add_flag("--estimate", src.use_estimate, "take the state from flight/state_estimate, not the plant truth");
   app.add_option("--vehicle", src.vehicle, "the vehicle namespace to read from a recording of several (a formation: v0, v1, ...)");
   app.add_flag("--no-speeds", no_speeds, "ignore recorded rotor speeds (drive the model from the commands)");
+  app.add_option("--imu", imu,
+                 "force and rate channels from the recorded IMU: auto (with the estimate or a CSV's columns, not with the "
+                 "simulator's truth), on, off (the state's differences)")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_option("--folds", opts.folds, "time blocks of the cross-validation of one recording (several: one block per flight)")
       ->check(CLI::Range(2, 20));
   app.add_option("--window", opts.window_s, "averaging window of the systematic residual, s");
@@ -135,6 +140,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "flight-fit: note: %s already has effects enabled; the diagnosis starts from the nominal part\n",
                  model_path.c_str());
   src.use_speeds = !no_speeds;
+  src.imu = imu == "on" ? mf::McapSourceOptions::Imu::on : imu == "off" ? mf::McapSourceOptions::Imu::off
+                                                                          : mf::McapSourceOptions::Imu::automatic;
   std::vector<mf::FlightLog> flights(recordings.size());
   std::vector<mf::SourceReport> sources(recordings.size());
   for (size_t i = 0; i < recordings.size(); ++i) {
@@ -142,6 +149,7 @@ int main(int argc, char** argv) {
                                                : mf::load_csv(recordings[i], columns, flights[i], sources[i]);
     if (!loaded.empty()) return std::fprintf(stderr, "flight-fit: %s\n", loaded.c_str()), 2;
     if (no_speeds) flights[i].speed.clear();
+    if (imu == "off") flights[i].accel.clear(), flights[i].gyro.clear();
     if (auto e = mf::usable_error(flights[i], nominal.rotor_count); !e.empty())
       return std::fprintf(stderr, "flight-fit: %s: %s\n", recordings[i].c_str(), e.c_str()), 2;
     for (const auto& w : sources[i].warnings) std::fprintf(stderr, "flight-fit: warning: %s: %s\n", recordings[i].c_str(), w.c_str());

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -11,6 +12,7 @@
 
 #include "flight/dds/topics.hpp"
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
+#include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
 #include "flight/msg/StateEstimatePubSubTypes.h"
@@ -56,9 +58,12 @@ using Sample = TimedState;
 // a missing step ends the usable stretch there rather than bridging a gap.
 void join_on_step(const std::map<uint64_t, Sample>& state, const std::map<uint64_t, Rotors>& commands,
                   const std::map<uint64_t, Rotors>& speeds, const std::map<uint64_t, uint64_t>& step_of_stamp,
-                  bool want_speeds, bool estimate, FlightLog& out) {
+                  const std::map<uint64_t, TimedImu>& imu, bool want_speeds, bool estimate, FlightLog& out) {
   out = FlightLog{};
   bool use_speeds = want_speeds && !speeds.empty();
+  // The IMU sample of a step is the one the step's state was computed with; a lost one leaves its
+  // sample out of the fit, and with many lost the IMU is not used (as the speeds).
+  const bool use_imu = !imu.empty() && imu.size() >= state.size() * 95 / 100;
   std::map<uint64_t, Rotors> speed_by_step;
   if (use_speeds)
     for (const auto& [stamp, r] : speeds)
@@ -89,6 +94,14 @@ void join_on_step(const std::map<uint64_t, Sample>& state, const std::map<uint64
     }
     if (last && step != *last + 1) break;
     last = step;
+    bool imu_missing = false;
+    if (use_imu) {
+      const auto i = imu.find(step);
+      imu_missing = i == imu.end();
+      const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      out.accel.push_back(imu_missing ? nan : i->second.accel);
+      out.gyro.push_back(imu_missing ? nan : i->second.gyro);
+    }
     out.t.push_back(s.t);
     out.position.push_back(s.p);
     out.velocity.push_back(s.v);
@@ -96,7 +109,7 @@ void join_on_step(const std::map<uint64_t, Sample>& state, const std::map<uint64
     out.omega.push_back(s.w);
     out.command.push_back(c->second);
     if (use_speeds) out.speed.push_back(held_speed);
-    out.airborne.push_back(s.airborne && !speed_missing ? 1 : 0);
+    out.airborne.push_back(s.airborne && !speed_missing && !imu_missing ? 1 : 0);
   }
 }
 
@@ -136,10 +149,13 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
   bool has_truth = false;
   for (const auto& [id, t] : topics) has_truth |= t == topic::plant_truth;
   const bool estimate = opts.use_estimate || !has_truth;
+  const bool want_imu = opts.imu == McapSourceOptions::Imu::on || (opts.imu == McapSourceOptions::Imu::automatic && estimate);
   std::map<uint64_t, Sample> state;          // by step
   std::map<uint64_t, Rotors> commands;       // by step
   std::map<uint64_t, Rotors> speeds;         // by stamp
   std::map<uint64_t, uint64_t> step_of_stamp;
+  std::map<uint64_t, TimedImu> imu_by_step;
+  std::vector<TimedImu> timed_imu;
   // The same streams on their own times, for a recording whose steps do not pair (real time).
   std::vector<Sample> timed_states;
   std::vector<TimedRotors> timed_commands, timed_speeds;
@@ -185,6 +201,15 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
       commands[c.step()] = r;
       timed_commands.push_back({static_cast<double>(c.stamp_ns()) * 1e-9, r});
       rotors_commanded = std::max(rotors_commanded, static_cast<int>(c.count()));
+    } else if (tp == topic::imu_sample && want_imu) {
+      fm::ImuSample s;
+      if (!decode<fm::ImuSample, fm::ImuSamplePubSubType>(m, s)) return path + ": an ImuSample does not decode";
+      TimedImu x;
+      x.t = static_cast<double>(s.sample_stamp_ns() != 0 ? s.sample_stamp_ns() : s.stamp_ns()) * 1e-9;
+      x.accel = Eigen::Vector3d(s.accel_mps2()[0], s.accel_mps2()[1], s.accel_mps2()[2]);
+      x.gyro = Eigen::Vector3d(s.gyro_radps()[0], s.gyro_radps()[1], s.gyro_radps()[2]);
+      imu_by_step[s.step()] = x;  // real time says step 0 for all: too few to be used by step
+      timed_imu.push_back(x);
     } else if (tp == topic::motor_feedback && opts.use_speeds) {
       fm::MotorFeedback f;
       if (!decode<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(m, f)) return path + ": a MotorFeedback does not decode";
@@ -201,7 +226,7 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
   std::vector<double> step_t;
   std::vector<uint8_t> step_air;
   for (const auto& [step, s] : state) step_t.push_back(s.t), step_air.push_back(s.airborne ? 1 : 0);
-  join_on_step(state, commands, speeds, step_of_stamp, opts.use_speeds, estimate, out);
+  join_on_step(state, commands, speeds, step_of_stamp, imu_by_step, opts.use_speeds, estimate, out);
   report.join = "step";
   report.airborne_s = airborne_seconds(step_t, step_air);
   report.used_s = out.check().empty() ? airborne_seconds(out.t, out.airborne) : 0.0;
@@ -209,8 +234,8 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
     FlightLog timed;
     SourceReport by_time;
     by_time.warnings = report.warnings;
-    if (join_on_time(timed_states, timed_commands, opts.use_speeds ? timed_speeds : std::vector<TimedRotors>{}, timed,
-                     by_time).empty() &&
+    if (join_on_time(timed_states, timed_commands, opts.use_speeds ? timed_speeds : std::vector<TimedRotors>{}, timed_imu,
+                     timed, by_time).empty() &&
         timed.check().empty() && by_time.fraction() > report.fraction()) {
       out = std::move(timed);
       report = std::move(by_time);
@@ -219,6 +244,8 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
     }
   }
   out.rotors = rotors_commanded;
+  if (!timed_imu.empty() && out.accel.empty())
+    report.warnings.push_back("the IMU samples cover too little of the flight: forces and rates come from the state's differences");
   if (auto e = out.check(); !e.empty()) return path + ": " + e;
   return coverage_error(path, report);
 }
@@ -233,6 +260,8 @@ std::string write_mcap(const FlightLog& log, const std::string& path) {
   const uint16_t c_truth = w.add_channel(s_truth, topic::plant_truth, "cdr");
   const uint16_t c_cmd = w.add_channel(s_cmd, topic::actuator_command, "cdr");
   const uint16_t c_fb = w.add_channel(s_fb, topic::motor_feedback, "cdr");
+  const bool imu = log.accel.size() == log.size() && log.gyro.size() == log.size();
+  const uint16_t c_imu = imu ? w.add_channel(w.add_schema("flight::msg::ImuSample", "omgidl", ""), topic::imu_sample, "cdr") : 0;
   for (size_t k = 0; k < log.size(); ++k) {
     const auto ns = static_cast<uint64_t>(std::llround(log.t[k] * 1e9));
     fm::PlantTruth s;
@@ -263,6 +292,18 @@ std::string write_mcap(const FlightLog& log, const std::string& path) {
       f.count(4);
       for (size_t i = 0; i < 8; ++i) f.rotor_speed_radps()[i] = log.speed[k][i];
       if (auto e = put(c_fb, encode<fm::MotorFeedback, fm::MotorFeedbackPubSubType>(f)); !e.empty()) return e;
+    }
+    if (imu) {
+      fm::ImuSample m;
+      m.stamp_ns(ns);
+      m.sample_stamp_ns(ns);
+      m.seq(static_cast<uint32_t>(k));
+      m.step(k);
+      for (size_t i = 0; i < 3; ++i) {
+        m.accel_mps2()[i] = log.accel[k][static_cast<int>(i)];
+        m.gyro_radps()[i] = log.gyro[k][static_cast<int>(i)];
+      }
+      if (auto e = put(c_imu, encode<fm::ImuSample, fm::ImuSamplePubSubType>(m)); !e.empty()) return e;
     }
   }
   return w.close();

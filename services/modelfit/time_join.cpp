@@ -1,7 +1,9 @@
 #include "time_join.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace flight::modelfit {
 
@@ -13,27 +15,43 @@ constexpr double kMinHold_s = 0.05;
 // Periods of its own stream a held value stays trusted.
 constexpr double kHoldPeriods = 5.0;
 // Below this share of airborne samples with a fresh rotor speed, speeds are not used at all:
-// filling the holes from the commands would mix two models of the motor.
+// filling the holes from the commands would mix two models of the motor. The same share holds
+// for the IMU: filling its holes from the state's differences would mix two noise floors.
 constexpr double kMinSpeedShare = 0.95;
+// How far from a state, in periods of the IMU's stream, its nearest sample may be.
+constexpr double kImuNearPeriods = 1.5;
 
-enum class Gap : uint8_t { none, states, command, speed };
+enum class Gap : uint8_t { none, states, command, speed, imu };
 
 const char* why(Gap g) {
   switch (g) {
     case Gap::states: return "no state recorded";
     case Gap::command: return "no fresh actuator command";
     case Gap::speed: return "no fresh motor feedback";
+    case Gap::imu: return "no IMU sample near it";
     default: return "";
   }
 }
 
 template <typename T>
-double max_hold(const std::vector<T>& s) {
+double median_period(const std::vector<T>& s) {
   std::vector<double> d;
   for (size_t k = 1; k < s.size(); ++k) d.push_back(s[k].t - s[k - 1].t);
-  if (d.empty()) return kMinHold_s;
+  if (d.empty()) return 0.0;
   std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-  return std::max(kMinHold_s, kHoldPeriods * d[d.size() / 2]);
+  return d[d.size() / 2];
+}
+
+template <typename T>
+double max_hold(const std::vector<T>& s) {
+  return std::max(kMinHold_s, kHoldPeriods * median_period(s));
+}
+
+// The sample nearest to t, or end() when none is within `near`.
+std::vector<TimedImu>::const_iterator nearest(const std::vector<TimedImu>& s, double t, double near) {
+  auto it = std::lower_bound(s.begin(), s.end(), t, [](const TimedImu& r, double x) { return r.t < x; });
+  if (it != s.begin() && (it == s.end() || t - std::prev(it)->t < it->t - t)) it = std::prev(it);
+  return it != s.end() && std::abs(it->t - t) <= near ? it : s.end();
 }
 
 // The last value stamped at or before t.
@@ -72,13 +90,15 @@ void by_time(std::vector<TimedRotors>& s) {
 }  // namespace
 
 std::string join_on_time(std::vector<TimedState> states, std::vector<TimedRotors> commands,
-                         std::vector<TimedRotors> speeds, FlightLog& out, SourceReport& report) {
+                         std::vector<TimedRotors> speeds, std::vector<TimedImu> imu, FlightLog& out,
+                         SourceReport& report) {
   std::stable_sort(states.begin(), states.end(), [](const TimedState& a, const TimedState& b) { return a.t < b.t; });
   // A state sent again (a lost acknowledgment) repeats its time: keep the first.
   states.erase(std::unique(states.begin(), states.end(), [](const TimedState& a, const TimedState& b) { return a.t == b.t; }),
                states.end());
   by_time(commands);
   by_time(speeds);
+  std::stable_sort(imu.begin(), imu.end(), [](const TimedImu& a, const TimedImu& b) { return a.t < b.t; });
   if (states.size() < 2 || commands.empty()) return "nothing to join on time";
   const double state_gap = max_hold(states), command_hold = max_hold(commands);
   const double speed_hold = speeds.empty() ? 0.0 : max_hold(speeds);
@@ -87,8 +107,10 @@ std::string join_on_time(std::vector<TimedState> states, std::vector<TimedRotors
 
   std::vector<Gap> gap(n, Gap::none);
   std::vector<Rotors> cmd(n), spd(n);
-  std::vector<uint8_t> fresh_speed(n, 0);
-  size_t airborne_samples = 0, with_speed = 0;
+  std::vector<uint8_t> fresh_speed(n, 0), fresh_imu(n, 0);
+  std::vector<TimedImu> imu_at(n);
+  const double imu_near = kImuNearPeriods * median_period(imu);
+  size_t airborne_samples = 0, with_speed = 0, with_imu = 0;
   for (size_t k = 0; k < n; ++k) {
     const double a = states[k].t, b = k + 1 < n ? states[k + 1].t : a;
     if (b - a > state_gap) gap[k] = Gap::states;
@@ -102,7 +124,8 @@ std::string join_on_time(std::vector<TimedState> states, std::vector<TimedRotors
     if (!speeds.empty())
       if (const auto it = held_at(speeds, a); it != speeds.end() && a - it->t <= speed_hold) spd[k] = it->r, fresh_speed[k] = 1;
     if (!fresh_speed[k] && states[k].has_rotor) spd[k] = states[k].rotor, fresh_speed[k] = 1;  // the simulator's feedback is its truth
-    if (states[k].airborne) ++airborne_samples, with_speed += fresh_speed[k];
+    if (const auto it = nearest(imu, a, imu_near); it != imu.end()) imu_at[k] = *it, fresh_imu[k] = 1;
+    if (states[k].airborne) ++airborne_samples, with_speed += fresh_speed[k], with_imu += fresh_imu[k];
   }
   const bool use_speeds = !speeds.empty() && airborne_samples > 0 &&
                           static_cast<double>(with_speed) >= kMinSpeedShare * static_cast<double>(airborne_samples);
@@ -116,6 +139,11 @@ std::string join_on_time(std::vector<TimedState> states, std::vector<TimedRotors
         if (gap[k] == Gap::none) gap[k] = Gap::speed;
       }
   }
+  const bool use_imu = !imu.empty() && airborne_samples > 0 &&
+                       static_cast<double>(with_imu) >= kMinSpeedShare * static_cast<double>(airborne_samples);
+  if (use_imu)
+    for (size_t k = 0; k < n; ++k)
+      if (!fresh_imu[k] && gap[k] == Gap::none) gap[k] = Gap::imu;
 
   out = FlightLog{};
   std::vector<uint8_t> in_air(n);
@@ -129,6 +157,11 @@ std::string join_on_time(std::vector<TimedState> states, std::vector<TimedRotors
     out.omega.push_back(s.w);
     out.command.push_back(cmd[k]);
     if (use_speeds) out.speed.push_back(spd[k]);
+    if (use_imu) {
+      const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      out.accel.push_back(fresh_imu[k] ? imu_at[k].accel : nan);
+      out.gyro.push_back(fresh_imu[k] ? imu_at[k].gyro : nan);
+    }
     out.airborne.push_back(s.airborne && gap[k] == Gap::none ? 1 : 0);
   }
   report.join = "time";
@@ -150,7 +183,10 @@ std::string join_on_time(std::vector<TimedState> states, std::vector<TimedRotors
       longest = run;
       char buf[200];
       std::snprintf(buf, sizeof buf, "%.2f s from t = %.2f s with %s (a hold is trusted for %.3f s)", run, run_from, why(run_why),
-                    run_why == Gap::states ? state_gap : run_why == Gap::speed ? speed_hold : command_hold);
+                    run_why == Gap::states ? state_gap
+                    : run_why == Gap::speed ? speed_hold
+                    : run_why == Gap::imu   ? imu_near
+                                            : command_hold);
       report.unusable = buf;
     }
   }

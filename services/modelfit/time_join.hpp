@@ -27,9 +27,19 @@ struct TimedRotors {
   Rotors r{};
 };
 
+struct TimedImu {
+  double t = 0.0;  // when measured
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero(), gyro = Eigen::Vector3d::Zero();
+};
+
 // Fills out (times relative to the first state) and the report's coverage; the result may be
 // short of kMinCoverage, which the caller judges. Returns an error only when nothing joins.
+// Each state gets the IMU sample nearest to it, if one is within a period and a half of the
+// IMU's own: the IMU is read at a state's time, not held (a held specific force would be a
+// stale one), and a state without one is left out. With too few such states (the threshold of
+// the rotor speeds) the IMU is not used at all.
 std::string join_on_time(std::vector<TimedState> states, std::vector<TimedRotors> commands,
-                         std::vector<TimedRotors> speeds, FlightLog& out, SourceReport& report);
+                         std::vector<TimedRotors> speeds, std::vector<TimedImu> imu, FlightLog& out,
+                         SourceReport& report);
 
 }  // namespace flight::modelfit

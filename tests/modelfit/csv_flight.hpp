@@ -29,14 +29,18 @@ inline void write_csv(const FlightLog& log, const std::string& path, size_t rows
   if (rows == 0 || rows > log.size()) rows = log.size();
   for (size_t k = 0; k < rows; ++k) {
     const auto& q = log.attitude[k];
-    const Eigen::Vector3d f_body = q.conjugate() * Eigen::Vector3d(0, 0, 9.81);
+    // Without a recorded IMU, a resting accelerometer's reading: right only in hover, and the
+    // diagnosis would take it for the force.
+    const bool imu = log.accel.size() == log.size() && log.gyro.size() == log.size();
+    const Eigen::Vector3d f_body = imu ? log.accel[k] : Eigen::Vector3d(q.conjugate() * Eigen::Vector3d(0, 0, 9.81));
+    const Eigen::Vector3d gyro = imu ? log.gyro[k] : log.omega[k];
     const std::vector<double> v = {log.t[k],          log.position[k].x(), log.position[k].y(), log.position[k].z(),
                                    q.x(),             q.y(),               q.z(),               q.w(),
                                    log.velocity[k].x(), log.velocity[k].y(), log.velocity[k].z(), log.omega[k].x(),
                                    log.omega[k].y(),  log.omega[k].z(),    log.command[k][0],   log.command[k][1],
                                    log.command[k][2], log.command[k][3],   log.speed[k][0],     log.speed[k][1],
                                    log.speed[k][2],   log.speed[k][3],     f_body.x(),          f_body.y(),
-                                   f_body.z(),        log.omega[k].x(),    log.omega[k].y(),    log.omega[k].z(),
+                                   f_body.z(),        gyro.x(),            gyro.y(),            gyro.z(),
                                    16.0 - 0.01 * log.t[k]};
     for (size_t i = 0; i < v.size(); ++i) {
       std::ostringstream cell;

@@ -86,6 +86,9 @@ TEST(FlightFitCli, JsonWriteModelAndReport) {
   EXPECT_GT(j["coverage"]["fraction"].get<double>(), 0.99);
   EXPECT_EQ(j["recordings"][0]["coverage"]["used_s"], j["coverage"]["used_s"]);
   EXPECT_TRUE(j["warnings"].empty());
+  // No IMU in this recording: the channels are the state's differences, and the JSON says so.
+  EXPECT_EQ(j["channels"]["force"], "velocity_difference");
+  EXPECT_EQ(j["channels"]["torque"], "rate_difference");
 
   fm::VehicleModel fitted;
   ASSERT_EQ(fm::load_vehicle_model((dir / "fitted.yaml").string(), fitted), "");
@@ -192,5 +195,29 @@ TEST(FlightFitCli, TruncatedMcapIsWarnedOrRefused) {
   const FitRun stub = fit(cut("stub.mcap", 0.05), dir);
   EXPECT_NE(stub.rc, 0) << stub.output;
   EXPECT_EQ(stub.output.find("\"verdict\""), std::string::npos) << stub.output;
+  fs::remove_all(dir);
+}
+
+TEST(FlightFitCli, CsvAccelerometerColumnsMakeTheForceChannel) {
+  const auto dir = work_dir();
+  mf::test::SyntheticOptions so;
+  so.duration_s = 20.0;
+  so.record_imu = true;
+  so.accel_bias = {0.0, 0.1, -0.2};
+  mf::test::write_csv(mf::test::synthetic_flight(fm::VehicleModel{}, so), (dir / "imu.csv").string());
+  mf::test::write_text((dir / "map.yaml").string(), mf::test::column_map());
+  const std::string args = (dir / "imu.csv").string() + " --columns " + (dir / "map.yaml").string() + " --json ";
+  const FitRun with = fit(args + (dir / "with.json").string(), dir);
+  ASSERT_EQ(with.rc, 0) << with.output;
+  const FitRun off = fit(args + (dir / "off.json").string() + " --imu off", dir);
+  ASSERT_EQ(off.rc, 0) << off.output;
+  const auto j = nlohmann::json::parse(slurp(dir / "with.json")), k = nlohmann::json::parse(slurp(dir / "off.json"));
+  EXPECT_EQ(j["channels"]["force"], "accelerometer");
+  EXPECT_EQ(j["channels"]["torque"], "gyro");
+  EXPECT_NEAR(j["channels"]["accel_bias_mps2"]["value"][2].get<double>(), -0.2, 0.01);
+  EXPECT_EQ(k["channels"]["force"], "velocity_difference");
+  EXPECT_EQ(k["channels"]["torque"], "rate_difference");
+  // The accelerometer's floor is far below that of the 500 Hz velocity's differences.
+  EXPECT_LT(j["noise_floor"]["force_x"].get<double>(), 0.2 * k["noise_floor"]["force_x"].get<double>());
   fs::remove_all(dir);
 }

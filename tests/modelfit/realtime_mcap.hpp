@@ -9,6 +9,7 @@
 
 #include "flight/dds/topics.hpp"
 #include "flight/msg/ActuatorCommandPubSubTypes.h"
+#include "flight/msg/ImuSamplePubSubTypes.h"
 #include "flight/msg/MotorFeedbackPubSubTypes.h"
 #include "flight/msg/PlantTruthPubSubTypes.h"
 #include "flight/rec/mcap_writer.hpp"
@@ -48,6 +49,8 @@ inline std::string write_realtime_mcap(const FlightLog& log, const std::string& 
   const uint16_t c_truth = w.add_channel(w.add_schema("flight::msg::PlantTruth", "omgidl", ""), topic::plant_truth, "cdr");
   const uint16_t c_cmd = w.add_channel(w.add_schema("flight::msg::ActuatorCommand", "omgidl", ""), topic::actuator_command, "cdr");
   const uint16_t c_fb = w.add_channel(w.add_schema("flight::msg::MotorFeedback", "omgidl", ""), topic::motor_feedback, "cdr");
+  const bool imu = log.accel.size() == log.size() && log.gyro.size() == log.size();
+  const uint16_t c_imu = imu ? w.add_channel(w.add_schema("flight::msg::ImuSample", "omgidl", ""), topic::imu_sample, "cdr") : 0;
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> jitter(-o.jitter_s, o.jitter_s), u(0.0, 1.0);
   const double clock0 = 1234.5;  // a monotonic clock does not start at the flight
@@ -61,6 +64,20 @@ inline std::string write_realtime_mcap(const FlightLog& log, const std::string& 
     const uint64_t t_state = ns(log.t[k] + dt);
     const uint64_t t_cmd = ns(log.t[k] + jitter(rng));
     auto put = [&](uint16_t ch, uint64_t t, const std::vector<uint8_t>& b) { return w.write(ch, t, t, b.data(), b.size()); };
+    // The IMU sampled when the state was (flight-sim stamps both with the step's time), step 0
+    // as in real time, and never lost: a lost state must not take its IMU sample with it.
+    if (imu) {
+      msg::ImuSample m;
+      m.stamp_ns(t_state);
+      m.sample_stamp_ns(t_state);
+      m.step(0);
+      for (size_t i = 0; i < 3; ++i) {
+        const auto j = static_cast<int>(i);
+        m.accel_mps2()[i] = mix(log.accel[k], log.accel[k2])[j];
+        m.gyro_radps()[i] = mix(log.gyro[k], log.gyro[k2])[j];
+      }
+      if (auto e = put(c_imu, t_state, rt_detail::encode<msg::ImuSample, msg::ImuSamplePubSubType>(m)); !e.empty()) return e;
+    }
     if (u(rng) >= o.drop_state) {
       msg::PlantTruth s;
       s.stamp_ns(t_state);
