@@ -3,6 +3,7 @@
 // their noise in the noise floor; a concealed effect comes out at least as well as from the
 // velocity's differences, and the JSON says which source each channel used. Without an IMU the
 // channels are the state's differences, as before.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -144,9 +145,12 @@ TEST(ImuChannels, DragFromTheAccelerometerAtLeastAsWellAsFromVelocity) {
   EXPECT_LT(e_imu, 0.05);
   EXPECT_GE(d_imu.improvement, 0.5);
   EXPECT_GE(d_imu.improvement, d_vel.improvement);
+  const auto drag_of = [](const mf::Diagnosis& d) {
+    return *std::find_if(d.effects.begin(), d.effects.end(), [](const mf::NamedEffect& e) { return e.name == "quadratic_drag"; });
+  };
   if (std::isfinite(e_vel))
     for (const auto& [k, v] : expected) {
-      const double se_vel = d_vel.effects[0].stderr_.at(k), se_imu = d_imu.effects[0].stderr_.at(k);
+      const double se_vel = drag_of(d_vel).stderr_.at(k), se_imu = d_imu.effects[0].stderr_.at(k);
       EXPECT_LE(std::abs(d_imu.effects[0].params.at(k) - v), se_vel) << k;
       EXPECT_LT(se_imu, 0.2 * se_vel) << k;
     }
