@@ -323,8 +323,7 @@ bool FlightCore::judge_output(int64_t now_ns, const flight_plugin_output& out, c
 }
 
 void FlightCore::fallback_output(int64_t now_ns, const mission::Reference& ref, CycleOutput& o) {
-  const double dt = last_fallback_step_ns_ > 0 ? std::clamp(seconds(now_ns - last_fallback_step_ns_), 0.2 * cfg_.period_s, 5.0 * cfg_.period_s)
-                                              : cfg_.period_s;
+  const double dt = clamped_dt(now_ns, last_fallback_step_ns_);
   last_fallback_step_ns_ = now_ns;
   const auto& q = est_.attitude_q;
   const auto w = fallback_.step(Eigen::Vector3d(est_.position_m.data()), Eigen::Vector3d(est_.velocity_mps.data()),
@@ -356,6 +355,24 @@ void FlightCore::plugin_crashed(int64_t now_ns, const char* where, int cause) {
   enter_fallback(now_ns, why);
 }
 
+bool FlightCore::arming_refused(int64_t now_ns) {
+  if (!switch_.active()) event("arming refused: no controller loaded");
+  else if (plugins_dead()) event("arming refused: a controller crashed in this flightd; restart it");
+  else if (now_ns < arm_not_before_ns_)
+    event("arming refused: flightd is still listening for another controller of this vehicle (%.1f s)",
+          seconds(arm_not_before_ns_ - now_ns));
+  else if (!estimate_ok(now_ns)) event("arming refused: no valid estimate");
+  else return false;
+  return true;
+}
+
+double FlightCore::clamped_dt(int64_t now_ns, int64_t last_ns) const {
+  // dt from stamps, clamped (PX4's rate controller does the same): a late cycle must not make
+  // an integrator jump, a duplicated stamp must not divide by zero.
+  const double dt = last_ns > 0 ? seconds(now_ns - last_ns) : cfg_.period_s;
+  return std::clamp(dt, 0.2 * cfg_.period_s, 5.0 * cfg_.period_s);
+}
+
 void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
   in_apply_ = true;
   apply_command(ev, now_ns);
@@ -367,23 +384,7 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
   switch (ev.kind) {
     case CommandEvent::arm:
     case CommandEvent::start_mission:
-      if (!switch_.active()) {
-        event("arming refused: no controller loaded");
-        return;
-      }
-      if (plugins_dead()) {
-        event("arming refused: a controller crashed in this flightd; restart it");
-        return;
-      }
-      if (now_ns < arm_not_before_ns_) {
-        event("arming refused: flightd is still listening for another controller of this vehicle (%.1f s)",
-              seconds(arm_not_before_ns_ - now_ns));
-        return;
-      }
-      if (!estimate_ok(now_ns)) {
-        event("arming refused: no valid estimate");
-        return;
-      }
+      if (arming_refused(now_ns)) return;
       if (mode_ == Mode::disarmed) {
         origin_ = est_.position_m;
         hold_ = origin_;
@@ -494,10 +495,7 @@ flight_plugin_input FlightCore::make_input(int64_t now_ns, const mission::Refere
   in.struct_size = sizeof(in);
   in.flags = FLIGHT_INPUT_ARMED | (on_ground ? FLIGHT_INPUT_ON_GROUND : 0u);
   in.stamp_ns = now_ns;
-  const double dt = last_step_ns_ > 0 ? seconds(now_ns - last_step_ns_) : cfg_.period_s;
-  // dt from stamps, clamped (PX4's rate controller does the same): a late cycle must not make
-  // an integrator jump, a duplicated stamp must not divide by zero.
-  in.dt_s = std::clamp(dt, 0.2 * cfg_.period_s, 5.0 * cfg_.period_s);
+  in.dt_s = clamped_dt(now_ns, last_step_ns_);
   for (int i = 0; i < 3; ++i) {
     in.position_m[i] = est_.position_m[i];
     in.velocity_mps[i] = est_.velocity_mps[i];

@@ -179,6 +179,10 @@ class FlightCore {
   void event(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
   void apply_command(const CommandEvent& ev, int64_t now_ns);
   void enter_failsafe(int64_t now_ns, const char* why);
+  // Both vehicles' reasons not to arm now (each with its event): true when refused.
+  bool arming_refused(int64_t now_ns);
+  // The loop period's dt from two stamps, bounded to [0.2, 5] periods.
+  [[nodiscard]] double clamped_dt(int64_t now_ns, int64_t last_ns) const;
   // The fallback controller takes over from the plugin; why is the event text.
   void enter_fallback(int64_t now_ns, const char* why);
   // Envelope and watchdog on this cycle's estimate and timing: true when the fallback took over.

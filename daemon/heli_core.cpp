@@ -41,21 +41,9 @@ bool FlightCore::heli_command(const CommandEvent& ev, int64_t now_ns) {
   switch (ev.kind) {
     case CommandEvent::arm:
     case CommandEvent::start_mission:
-      if (!switch_.active()) {
-        event("arming refused: no controller loaded");
-        return true;
-      }
-      if (!estimate_ok(now_ns)) {
-        event("arming refused: no valid estimate");
-        return true;
-      }
+      if (arming_refused(now_ns)) return true;
       if (ev.kind == CommandEvent::start_mission && !ev.attitude_steps) {
         event("mission refused: a 2-DOF helicopter flies a pitch/yaw step file (kind attitude_steps)");
-        return true;
-      }
-      if (mode_ == Mode::disarmed && now_ns < arm_not_before_ns_) {
-        event("arming refused: flightd is still listening for another controller of this vehicle (%.1f s)",
-              static_cast<double>(arm_not_before_ns_ - now_ns) * 1e-9);
         return true;
       }
       if (mode_ == Mode::disarmed) {
@@ -65,11 +53,12 @@ bool FlightCore::heli_command(const CommandEvent& ev, int64_t now_ns) {
         hold_yaw_ = heli_yaw();
         mission_complete_ = false;
         consecutive_plugin_errors_ = 0;
-        if (plugins_dead() || !PluginGuard::run([&] {
+        if (!PluginGuard::run([&] {
               if (const LoadedPlugin* p = switch_.active()) p->entry().reset(p->instance());
             })) {
-          if (!plugins_dead()) ++counters_.plugin_crashes;
-          event("arming refused: a controller crashed in this flightd; restart it");
+          ++counters_.plugin_crashes;
+          event("arming refused: the controller crashed in reset() (%s); restart flightd",
+                PluginGuard::cause_name(PluginGuard::last_cause()));
           return true;
         }
         mode_ = Mode::armed_idle;
