@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <fcntl.h>
 #include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -274,11 +276,10 @@ TEST(RecorderFlight, AStartThatStalledIsMadeAgainAndRecordedOnce) {
 TEST(RecorderFlight, DiskFullMidFlightIsAClearErrorTheFlightGoesOnAndTheFileRecovers) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
   const auto dir = work_dir("diskfull");
-  SmallDisk disk(dir + "/small", "1m");
+  SmallDisk disk(dir + "/small", "64m");
   ASSERT_TRUE(disk.mounted) << "mount tmpfs: " << std::strerror(errno);
   const auto file = disk.dir + "/flight.mcap";
-  const std::string domain = std::to_string(150 + (getpid() + 17) % 50);
-  // Uncompressed, so that the flight fills 1 MB within its first seconds.
+  const std::string domain = std::to_string(flight::test::leased_domain(150, 199));
   const pid_t rec = flight::test::spawn({kBin + "flight-recorder", "record", "--out", file, "--lockstep", "--compression", "none",
                                          "--chunk-seconds", "0.25", "--domain", domain},
                                         dir + "/recorder.log");
@@ -287,6 +288,53 @@ TEST(RecorderFlight, DiskFullMidFlightIsAClearErrorTheFlightGoesOnAndTheFileReco
                                           "--json", dir + "/summary.json", "--run-dir", dir + "/run"},
                                          dir + "/sitl.log");
   ASSERT_GT(sitl, 0);
+  // The disk fills at a moment the test chooses, not when discovery happens to be done: once
+  // every lockstep stream is in the file. A recorder that matched a writer late still gets its
+  // history (transient-local, keep-all), but later in the file; a disk that filled on its own
+  // could cut the file before that. Until then the simulator (the flight's clock) runs in short
+  // slices with pauses between, so that the flight cannot end while discovery is still going on
+  // however slow the machine; then, paused, the disk is filled to the last byte.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto waited = [&] { return std::chrono::steady_clock::now() - t0 > std::chrono::seconds(120); };
+  pid_t sim = -1;
+  while (sim <= 0 && !waited() && waitpid(sitl, nullptr, WNOHANG) == 0) {
+    sim = flight::test::child_named(sitl, "flight-sim");
+    if (sim <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_GT(sim, 0) << flight::test::slurp(dir + "/sitl.log");
+  // A failed assertion below leaves the simulator running, not stopped for ever.
+  struct Resume {
+    pid_t pid;
+    ~Resume() { kill(pid, SIGCONT); }
+  } resume{sim};
+  ASSERT_EQ(kill(sim, SIGSTOP), 0);
+  bool all_in = false;
+  while (!all_in && !waited()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    McapReader cut;
+    if (complete_chunks(file) >= 2 && cut.open(file, {.allow_truncated = true}).empty()) {
+      std::set<std::string> seen;
+      for (const auto& m : cut.messages()) seen.insert(cut.channels().at(m.channel_id).topic);
+      all_in = std::all_of(kLockstepStreams.begin(), kLockstepStreams.end(), [&](const std::string& t) { return seen.count(t) > 0; });
+    }
+    if (all_in) break;
+    kill(sim, SIGCONT);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    kill(sim, SIGSTOP);
+  }
+  ASSERT_TRUE(all_in) << "the recorder never held every lockstep stream\n" << flight::test::slurp(dir + "/recorder.log");
+  // SIGSTOP is asynchronous: the simulator is stopped once /proc says so.
+  while (flight::test::process_state(sim) != 'T' && !waited()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  {
+    const int fd = open((disk.dir + "/filler").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ASSERT_GE(fd, 0) << std::strerror(errno);
+    const std::vector<char> block(4096, 0);
+    while (write(fd, block.data(), block.size()) > 0) {
+    }
+    EXPECT_EQ(errno, ENOSPC);
+    close(fd);
+  }
+  ASSERT_EQ(kill(sim, SIGCONT), 0);
   const int rec_rc = wait_exit(rec, 120);
   const int sitl_rc = wait_exit(sitl, 240);
   const auto rec_log = flight::test::slurp(dir + "/recorder.log");

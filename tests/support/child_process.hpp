@@ -8,7 +8,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 #include <iterator>
@@ -35,6 +37,33 @@ inline pid_t spawn(const std::vector<std::string>& argv, const std::string& out_
   const int rc = posix_spawnp(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   return rc == 0 ? pid : -1;
+}
+
+// The pid of `parent`'s child whose program is `name` (its comm), or -1.
+inline pid_t child_named(pid_t parent, const std::string& name) {
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream f(e.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(f)), {});
+    // pid (comm) state ppid ...: comm may hold spaces, so it ends at the last ')'.
+    const auto open_paren = stat.find('('), close_paren = stat.rfind(')');
+    if (open_paren == std::string::npos || close_paren == std::string::npos) continue;
+    const std::string comm = stat.substr(open_paren + 1, close_paren - open_paren - 1);
+    char state = 0;
+    long ppid = 0;
+    if (std::sscanf(stat.c_str() + close_paren + 1, " %c %ld", &state, &ppid) != 2) continue;
+    if (ppid == parent && comm == name.substr(0, 15)) return static_cast<pid_t>(std::stol(pid));
+  }
+  return -1;
+}
+
+// A process's state letter from /proc (R, S, T for stopped, Z, ...), or 0 when it is gone.
+inline char process_state(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(f)), {});
+  const auto close_paren = stat.rfind(')');
+  return close_paren != std::string::npos && close_paren + 2 < stat.size() ? stat[close_paren + 2] : 0;
 }
 
 inline std::string slurp(const std::string& path) {
