@@ -5,7 +5,8 @@ find_package(Ceres REQUIRED)
 # Everything but main, so that the tests drive the same code.
 add_library(flight_modelfit_core STATIC
   flight_log.cpp replay.cpp catalogue.cpp effect_fit.cpp mismatch.cpp diagnose.cpp tf_fit.cpp
-  mcap_source.cpp time_join.cpp imu_channels.cpp csv_source.cpp rotor_spikes.cpp source_report.cpp summary_json.cpp report.cpp)
+  mcap_source.cpp time_join.cpp imu_channels.cpp csv_source.cpp rotor_spikes.cpp source_report.cpp summary_json.cpp
+  summary_text.cpp report.cpp)
 target_include_directories(flight_modelfit_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flight_modelfit_core
   PUBLIC flight::model nlohmann_json::nlohmann_json

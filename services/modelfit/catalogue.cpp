@@ -71,6 +71,44 @@ void add_second_catalogue(const fm::VehicleModel& m, std::vector<EffectSpec>& c)
                always, {}});
 }
 
+// Ranges a real vehicle of the model's size can have, where they are narrower than the fit's
+// bounds. The fit keeps its wide bounds (a start must be able to travel), but an effect whose
+// parameter ends outside these is refused: on the nominal plant, flown through the stack with
+// yaw steps, rotor_gyro was named with J_r = 1.5e-8 kg m^2, a thousandth of any real rotor's.
+void set_plausible_ranges(const fm::VehicleModel& m, std::vector<EffectSpec>& c) {
+  const double pi = 3.14159265358979323846;
+  const double n = std::max(2, m.rotor_count), arm = m.arm_length_m, mass = m.mass_kg;
+  // Rotors that do not overlap: radius at most arm sin(pi / n).
+  const double r_max = arm * std::sin(pi / n);
+  auto range = [&](const std::string& effect, const std::string& param, double lo, double hi, const std::string& why) {
+    for (auto& e : c)
+      if (e.name == effect)
+        for (auto& p : e.params)
+          if (p.name == param) {
+            p.plausible_lower = lo;
+            p.plausible_upper = hi;
+            p.plausible_why = why;
+          }
+  };
+  // A rotor (propeller and motor bell) of 0.2-5 % of the vehicle's mass and a radius of 0.3-1
+  // r_max: between a thin rod m R^2 / 12 about its centre at the small end and a disc m R^2 / 2.
+  range("rotor_gyro", "rotor_inertia_kgm2", 0.002 * mass * std::pow(0.3 * r_max, 2) / 12.0, 0.05 * mass * r_max * r_max / 2.0,
+        "a rotor of 0.2-5 % of the mass and radius up to arm sin(pi/n)");
+  // A centre of gravity 0.15 arm off the rotors' centre already needs opposite rotors at 1.9 : 1.
+  for (const char* axis : {"x_m", "y_m"}) range("cog_offset", axis, -0.15 * arm, 0.15 * arm, "within 0.15 arm of the rotors' centre");
+  // A model 25 % too heavy at most, a payload at most what the rotors can lift at 80 % speed.
+  const double lift = n * m.k_thrust * std::pow(0.8 * m.rotor_speed_max_radps, 2) / m.gravity_mps2;
+  range("mass_error", "payload_kg", -0.25 * mass, std::clamp(lift - mass, 0.0, 2.0 * mass),
+        "-25 % of the mass to what the rotors lift at 80 % speed");
+  range("ground_effect", "rotor_radius_m", 0.2 * r_max, 1.5 * r_max, "0.2-1.5 times arm sin(pi/n)");
+  // Rotor drag of multirotors is 0.1-1 1/s; a quadratic drag area at most C_D 1.5 on the frame's span.
+  for (const char* axis : {"dx_per_s", "dy_per_s", "dz_per_s"}) range("rotor_drag", axis, 0.0, 3.0, "at most 3 1/s");
+  for (const char* axis : {"cd_area_x_m2", "cd_area_y_m2", "cd_area_z_m2"})
+    range("quadratic_drag", axis, 0.0, 1.5 * 4.0 * arm * arm, "at most C_D 1.5 on (2 arm)^2");
+  for (const char* tau : {"tau_up_s", "tau_down_s"}) range("motor_lag", tau, 1e-3, 0.25, "a rotor settles within 0.25 s");
+  range("weak_motor", "gain", 0.3, 1.3, "one motor at 30-130 % of its command");
+}
+
 }  // namespace
 
 std::vector<EffectSpec> catalogue(const fm::VehicleModel& m) {
@@ -133,6 +171,7 @@ std::vector<EffectSpec> catalogue(const fm::VehicleModel& m) {
     // other merely trades against it.
     if (e.name == "weak_motor" || e.name == "cog_offset") e.group = "torque_imbalance";
   }
+  set_plausible_ranges(m, c);
   auto alike = [&](const std::string& a, const std::string& b) {
     for (auto& e : c) {
       if (e.name == a) e.look_alikes.push_back(b);

@@ -3,6 +3,7 @@
 // bounds, where a fit starts, the formula in words, and how its parameters map onto the model file's
 // `effects:` section (lib/model effects.hpp holds the formulas themselves).
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,12 @@ struct ParamSpec {
   // Held at its start value, not fitted: a choice (which motor) made by trying each start, or a
   // constant that only sets a unit (a battery's voltage).
   bool fixed = false;
+  // What a real vehicle of this size can have (from the model file's mass, arm and rotor count),
+  // narrower than the fit's bounds where physics says so: a fit outside it has found something
+  // else, and the effect is not named. plausible_why says where the range comes from.
+  double plausible_lower = -std::numeric_limits<double>::infinity();
+  double plausible_upper = std::numeric_limits<double>::infinity();
+  std::string plausible_why = {};
 };
 
 struct EffectSpec {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 
@@ -102,6 +103,75 @@ double windowed_ms(const Replay& r, const std::vector<double>& res, const Weight
   return total;
 }
 
+// Why the parameters of the effects `add` (from `at` in p) are not what a vehicle of this size
+// can have, or "" when they are.
+std::string implausible(const std::vector<const EffectSpec*>& add, const std::vector<double>& p, size_t at) {
+  for (const auto* e : add)
+    for (const auto& ps : e->params) {
+      const double v = p[at++];
+      if (ps.fixed || (v >= ps.plausible_lower && v <= ps.plausible_upper)) continue;
+      char b[300];
+      std::snprintf(b, sizeof b, "%s.%s = %.4g is outside what this vehicle can have [%.3g, %.3g] (%s)", e->name.c_str(),
+                    ps.name.c_str(), v, ps.plausible_lower, ps.plausible_upper, ps.plausible_why.c_str());
+      return b;
+    }
+  return {};
+}
+
+// The largest, over channels, 99th percentile of a change's windowed magnitude, in units of that
+// window's noise (the floor over sqrt(window): white noise averaged). The percentile, not the
+// RMS, so that a brief effect (a take-off, a gust) is judged where it acts; `where` gets the channel.
+double change_over_noise(const Replay& r, const std::vector<double>& change, const Weights& w, size_t win, std::string* where) {
+  double best = 0.0;
+  for (int c = 0; c < r.channels; ++c) {
+    const auto cc = static_cast<size_t>(c);
+    const std::vector<double> x(change.begin() + static_cast<std::ptrdiff_t>(cc * r.n),
+                                change.begin() + static_cast<std::ptrdiff_t>((cc + 1) * r.n));
+    const auto s = window_mean(x, r.valid, win);
+    std::vector<double> mag;
+    for (size_t k = 0; k < r.n; ++k)
+      if (r.valid[k]) mag.push_back(std::abs(s[k]));
+    if (mag.empty() || !(w.sigma[cc] > 0)) continue;
+    const auto q = mag.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(mag.size() - 1));
+    std::nth_element(mag.begin(), q, mag.end());
+    const double m = *q / (w.sigma[cc] / std::sqrt(static_cast<double>(win)));
+    if (m > best) {
+      best = m;
+      if (where) *where = r.names[cc];
+    }
+  }
+  return best;
+}
+
+// The first channel and held-out block in which the candidate's windowed residual has a larger
+// RMS than without it by more than the channel's noise floor; "" when there is none. The sum
+// over blocks and channels can improve while one channel of one flight gets much worse (a thrust
+// gain that fits the others and ruins the vertical force of the one held out).
+std::string channel_worse(const Replay& r, const Folds& folds, const std::vector<double>& smooth_new,
+                          const std::vector<double>& smooth_cur, const Weights& w) {
+  for (int b = 0; b < folds.count; ++b)
+    for (int c = 0; c < r.channels; ++c) {
+      const auto cc = static_cast<size_t>(c);
+      double ms_new = 0.0, ms_cur = 0.0;
+      size_t n = 0;
+      for (size_t k = 0; k < r.n; ++k) {
+        if (!r.valid[k] || folds.of[k] != b) continue;
+        ms_new += smooth_new[cc * r.n + k] * smooth_new[cc * r.n + k];
+        ms_cur += smooth_cur[cc * r.n + k] * smooth_cur[cc * r.n + k];
+        ++n;
+      }
+      if (n == 0) continue;
+      const double rms_new = std::sqrt(ms_new / static_cast<double>(n)), rms_cur = std::sqrt(ms_cur / static_cast<double>(n));
+      if (rms_new - rms_cur > w.sigma[cc]) {
+        char s[300];
+        std::snprintf(s, sizeof s, "makes %s worse on held-out %s %d: windowed RMS %.3g -> %.3g, more than its noise floor %.3g",
+                      r.names[cc].c_str(), r.log->flights() >= 2 ? "flight" : "block", b + 1, rms_cur, rms_new, w.sigma[cc]);
+        return s;
+      }
+    }
+  return {};
+}
+
 }  // namespace
 
 void keep_freed_memory() {
@@ -151,6 +221,7 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
       Candidate c;
       c.name = e.name;
       c.note = "not a candidate: " + why;
+      c.rule = "not_identifiable";
       out.candidates.push_back(c);
     }
 
@@ -235,6 +306,7 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         c.note = "not a candidate alone yet: needs one of";
         for (const auto& n : e.needs_one_of) c.note += " " + n;
         c.note += " in the set";
+        c.rule = "needs_another";
         out.candidates.push_back(c);
         for (const auto& n : e.needs_one_of)
           for (const auto& other : cat)
@@ -278,6 +350,7 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         if (accepted_any || validated >= opts.max_validated) {
           c.note = accepted_any ? "lower BIC gain than the effect accepted in this round"
                                 : "not cross-validated (" + std::to_string(opts.max_validated) + " were)";
+          c.rule = accepted_any ? "lower_bic_than_accepted" : "not_validated";
           out.candidates.push_back(c);
           continue;
         }
@@ -300,13 +373,41 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
         }
         if (t.bic_gain <= 0.0) {
           c.note = "BIC does not improve";
+          c.rule = "bic";
           out.candidates.push_back(c);
           continue;
         }
         if (!at_bound.empty()) {
           c.note = "the fit ends on the physical bound of " + at_bound;
+          c.rule = "bound";
           out.candidates.push_back(c);
           continue;
+        }
+        if (auto why = implausible(t.add, t.fit.params, at); !why.empty()) {
+          c.note = why;
+          c.rule = "implausible";
+          out.candidates.push_back(c);
+          continue;
+        }
+        // What the candidate changes, with the others as this fit left them: too small to matter
+        // is not a discovery, however many samples make it significant.
+        {
+          const std::vector<double> without(t.fit.params.begin(), t.fit.params.begin() + static_cast<std::ptrdiff_t>(at));
+          std::vector<double> res_with, res_without;
+          residual(r, effects_of(set, t.fit.params), res_with);
+          residual(r, effects_of(current, without), res_without);
+          for (size_t i = 0; i < res_with.size(); ++i) res_with[i] -= res_without[i];
+          std::string where;
+          c.margin = change_over_noise(r, res_with, w, win, &where);
+          if (c.margin < opts.noise_margin) {
+            char b[200];
+            std::snprintf(b, sizeof b, "what it changes (largest on %s) is %.2f times the windowed noise, under the margin %.1f",
+                          where.c_str(), c.margin, opts.noise_margin);
+            c.note = b;
+            c.rule = "noise_margin";
+            out.candidates.push_back(c);
+            continue;
+          }
         }
         ++validated;
         progress("round " + std::to_string(round) + ": cross-validating " + c.name, static_cast<double>(round) / opts.max_effects);
@@ -318,20 +419,23 @@ std::string diagnose(const FlightLog& log, const fm::VehicleModel& nominal, cons
           if (g > 0) ++c.blocks_improved;
           if (g < -need) ++c.blocks_worse;
         }
-        std::vector<double> per_new, per_cur;
-        windowed_ms(r, cv.residual, w, win, &per_new, nullptr);
-        windowed_ms(r, cv_cur.residual, w, win, &per_cur, nullptr);
+        std::vector<double> per_new, per_cur, smooth_new, smooth_cur;
+        windowed_ms(r, cv.residual, w, win, &per_new, &smooth_new);
+        windowed_ms(r, cv_cur.residual, w, win, &per_cur, &smooth_cur);
+        const std::string worse = channel_worse(r, folds, smooth_new, smooth_cur, w);
         // The channel the candidate helps most: an effect that shows on one axis (drag on x and y)
         // must not be judged by the channels it leaves alone.
         c.window_gain = -1.0;
         for (size_t ch = 0; ch < per_new.size(); ++ch)
           if (per_cur[ch] > 0) c.window_gain = std::max(c.window_gain, 1.0 - (per_new[ch] * per_new[ch]) / (per_cur[ch] * per_cur[ch]));
-        if (c.cv_gain <= need) c.note = "held-out chi-square does not improve by more than the BIC penalty";
-        else if (c.blocks_worse > 1) c.note = "makes more than one held-out block worse";
-        else if (c.window_gain < opts.min_window_gain) c.note = "the held-out systematic residual hardly changes";
-        else if (c.max_z < 3.0) c.note = "no parameter differs from nominal by 3 standard errors";
+        if (c.cv_gain <= need) c.note = "held-out chi-square does not improve by more than the BIC penalty", c.rule = "held_out_chi2";
+        else if (c.blocks_worse > 1) c.note = "makes more than one held-out block worse", c.rule = "blocks_worse";
+        else if (!worse.empty()) c.note = worse, c.rule = "channel_worse";
+        else if (c.window_gain < opts.min_window_gain)
+          c.note = "the held-out systematic residual hardly changes", c.rule = "systematic_residual";
+        else if (c.max_z < 3.0) c.note = "no parameter differs from nominal by 3 standard errors", c.rule = "significance";
         else if (t.add.size() > 1 && z_last < 3.0)
-          c.note = "no parameter of " + t.add.back()->name + " differs from nominal by 3 standard errors";
+          c.note = "no parameter of " + t.add.back()->name + " differs from nominal by 3 standard errors", c.rule = "significance";
         else c.accepted = true;
         out.candidates.push_back(c);
         if (!c.accepted) continue;

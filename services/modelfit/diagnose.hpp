@@ -12,7 +12,16 @@
 //   - on some channel, the mean square of the held-out residual averaged over the detection window
 //     (its systematic part) falls by at least min_window_gain: fitting noise can win a little
 //     chi-square but cannot do that,
-//   - some parameter differs from its nominal value by more than 3 standard errors.
+//   - some parameter differs from its nominal value by more than 3 standard errors,
+// and it is not a false discovery:
+//   - what it changes in some channel (force, torque, rotor speed), averaged over the detection
+//     window, clears that window's noise (floor / sqrt(window)) by noise_margin at its 99th
+//     percentile: an effect too small to matter is not named however significant it is,
+//   - every parameter lies in the range a vehicle of the model's size can have (catalogue's
+//     plausible range) and none ends on a bound of the fit,
+//   - no channel, on any held-out block or flight, gets worse by more than its noise floor (RMS of
+//     the windowed residual).
+// Each refused candidate carries the rule that refused it (Candidate::rule).
 // When nothing joins, the verdict is "no_missing_physics".
 #include <functional>
 #include <limits>
@@ -33,6 +42,7 @@ struct DiagnoseOptions {
   double window_s = 0.1;       // averaging window of the systematic residual
   double threshold = 4.0;      // mismatch: times the averaged noise floor
   double min_window_gain = 0.2;
+  double noise_margin = 3.0;   // the effect's windowed change against the windowed noise
   // Candidates cross-validated per round, in BIC order, until one is accepted. With twelve effects
   // several look-alikes of an effect already named can outscore (in BIC) a real one that is
   // weaker: three per round left the rotor drag of slow real flights untested.
@@ -54,7 +64,12 @@ struct Candidate {
   int blocks_worse = 0;
   double window_gain = 0.0;    // largest fraction of a channel's held-out windowed mean square removed
   double max_z = 0.0;          // largest |param - nominal| / stderr
+  double margin = 0.0;         // largest 99th-percentile windowed change / windowed noise, over channels
   bool accepted = false;
+  // Why it was not named, as a stable key (empty when accepted): not_identifiable, needs_another,
+  // lower_bic_than_accepted, not_validated, bic, bound, implausible, noise_margin, held_out_chi2,
+  // blocks_worse, channel_worse, systematic_residual, significance.
+  std::string rule;
   std::string note;
   std::map<std::string, double> params;
 };

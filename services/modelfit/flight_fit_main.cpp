@@ -20,6 +20,7 @@
 #include "report.hpp"
 #include "source_report.hpp"
 #include "summary_json.hpp"
+#include "summary_text.hpp"
 #include "tf_fit.hpp"
 
 namespace mf = flight::modelfit;
@@ -96,10 +97,14 @@ int main(int argc, char** argv) {
                  "all and each flight is predicted by a fit on the others");
   app.add_option("--columns", columns, "column map (YAML) of a CSV recording, e.g. deploy/models/columns/nanobench.yaml");
   app.add_option("--model", model_path, "nominal vehicle model file");
-  app.add_option("--json", json_path, "write the JSON summary here");
+  app.add_option("--json", json_path, "write the JSON summary to this file (- : stdout)");
   app.add_option("--write-model", write_model, "write the model file with the fitted effects enabled");
   app.add_option("--report", report_dir, "write an HTML report and its numbers into this directory");
-  app.add_flag("--estimate", src.use_estimate, "take the state from flight/state_estimate, not the plant truth");
+  bool truth = false;
+  app.add_flag("--truth", truth,
+               "take the state from flight/plant_truth (the simulator's own checks); by default it comes from "
+               "flight/state_estimate whenever the recording has one, as on a real vehicle");
+  app.add_flag("--estimate", src.use_estimate, "insist on flight/state_estimate (the default when it is recorded)");
   app.add_option("--vehicle", src.vehicle, "the vehicle namespace to read from a recording of several (a formation: v0, v1, ...)");
   app.add_flag("--no-speeds", no_speeds, "ignore recorded rotor speeds (drive the model from the commands)");
   app.add_option("--imu", imu,
@@ -140,6 +145,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "flight-fit: note: %s already has effects enabled; the diagnosis starts from the nominal part\n",
                  model_path.c_str());
   src.use_speeds = !no_speeds;
+  src.estimate_when_recorded = !truth;
+  if (truth && src.use_estimate) return std::fprintf(stderr, "flight-fit: --truth and --estimate exclude each other\n"), 2;
   src.imu = imu == "on" ? mf::McapSourceOptions::Imu::on : imu == "off" ? mf::McapSourceOptions::Imu::off
                                                                           : mf::McapSourceOptions::Imu::automatic;
   std::vector<mf::FlightLog> flights(recordings.size());
@@ -177,15 +184,25 @@ int main(int argc, char** argv) {
   // A verdict drawn from data with holes says so next to it.
   mf::SourceReport all;
   all.join = sources.front().join;
+  all.state = sources.front().state;
   j["warnings"] = nlohmann::json::array();
   for (size_t i = 0; i < recordings.size(); ++i) {
     all.airborne_s += sources[i].airborne_s, all.used_s += sources[i].used_s;
     if (sources[i].join != all.join) all.join = "mixed";
+    if (sources[i].state != all.state) all.state = "mixed";
     for (const auto& w : sources[i].warnings) j["warnings"].push_back(recordings[i] + ": " + w);
   }
   j["coverage"] = mf::coverage_json(all);
-  std::cout << j.dump(2) << '\n';
-  if (int rc = write_json(j, json_path)) return rc;
+  // The terminal gets the summary; the JSON goes to a file, or to stdout with --json - (and the
+  // summary then to stderr, so that a pipe gets JSON only).
+  const std::string text = mf::summary_text(d, all);
+  if (json_path == "-") {
+    std::fputs(text.c_str(), stderr);
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::fputs(text.c_str(), stdout);
+    if (int rc = write_json(j, json_path)) return rc;
+  }
   if (!write_model.empty()) {
     auto fitted = nominal;
     fitted.effects = d.fitted;

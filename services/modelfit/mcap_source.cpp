@@ -146,9 +146,10 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
   std::map<uint16_t, std::string> topics;
   for (const auto& [id, c] : reader.channels())
     if (const auto name = topic::split_scoped(c.topic); name.vehicle == vehicle) topics[id] = name.topic;
-  bool has_truth = false;
-  for (const auto& [id, t] : topics) has_truth |= t == topic::plant_truth;
-  const bool estimate = opts.use_estimate || !has_truth;
+  bool has_truth = false, has_estimate = false;
+  for (const auto& [id, t] : topics) has_truth |= t == topic::plant_truth, has_estimate |= t == topic::state_estimate;
+  const bool estimate = opts.use_estimate || !has_truth || (opts.estimate_when_recorded && has_estimate);
+  report.state = estimate ? topic::state_estimate : topic::plant_truth;
   const bool want_imu = opts.imu == McapSourceOptions::Imu::on || (opts.imu == McapSourceOptions::Imu::automatic && estimate);
   std::map<uint64_t, Sample> state;          // by step
   std::map<uint64_t, Rotors> commands;       // by step
@@ -234,6 +235,7 @@ std::string load_mcap(const std::string& path, const McapSourceOptions& opts, Fl
     FlightLog timed;
     SourceReport by_time;
     by_time.warnings = report.warnings;
+    by_time.state = report.state;
     if (join_on_time(timed_states, timed_commands, opts.use_speeds ? timed_speeds : std::vector<TimedRotors>{}, timed_imu,
                      timed, by_time).empty() &&
         timed.check().empty() && by_time.fraction() > report.fraction()) {

@@ -14,6 +14,9 @@ namespace flight::modelfit {
 
 struct McapSourceOptions {
   bool use_estimate = false;  // state from the estimator instead of the plant truth
+  // The state from the estimator whenever the recording has one, else the truth: what flight-fit
+  // does unless told --truth, as a real vehicle records no truth and the estimate is what it has.
+  bool estimate_when_recorded = false;
   bool use_speeds = true;     // measured rotor speeds when recorded
   // The IMU (flight/imu_sample) for the force and rate channels. automatic: with the estimate,
   // which is what a vehicle records, and not with the simulator's truth, whose states are exact

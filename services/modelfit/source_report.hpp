@@ -18,6 +18,7 @@ inline constexpr double kMinUsable_s = 3.0;
 
 struct SourceReport {
   std::string join;          // "step" (lockstep), "time" (real time) or "rows" (CSV)
+  std::string state = "recorded state";  // where the states came from (an MCAP's topic)
   double airborne_s = 0.0;   // time in the air the recording covers
   double used_s = 0.0;       // of that, intervals the diagnosis can use
   std::string unusable;      // the longest airborne stretch left out, and why (empty: none)

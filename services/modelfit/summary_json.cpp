@@ -62,12 +62,12 @@ nlohmann::json to_json(const Diagnosis& d) {
     j["candidates"].push_back({{"round", c.round}, {"name", c.name}, {"bic_gain", number(c.bic_gain)},
                                {"cv_gain", number(c.cv_gain)}, {"blocks_improved", c.blocks_improved}, {"blocks_worse", c.blocks_worse},
                                {"window_gain", number(c.window_gain)}, {"max_z", number(c.max_z)},
-                               {"accepted", c.accepted}, {"note", c.note}, {"params", numbers(c.params)}});
+                               {"accepted", c.accepted}, {"rule", c.rule}, {"margin", number(c.margin)}, {"note", c.note}, {"params", numbers(c.params)}});
   return j;
 }
 
 nlohmann::json coverage_json(const SourceReport& r) {
-  nlohmann::json j = {{"join", r.join}, {"airborne_s", r.airborne_s}, {"used_s", r.used_s}, {"fraction", r.fraction()}};
+  nlohmann::json j = {{"join", r.join}, {"state", r.state}, {"airborne_s", r.airborne_s}, {"used_s", r.used_s}, {"fraction", r.fraction()}};
   if (!r.unusable.empty()) j["longest_unused"] = r.unusable;
   return j;
 }

@@ -83,6 +83,7 @@ TEST(FlightFitCli, JsonWriteModelAndReport) {
   EXPECT_LT(j["heldout"]["rmse_after"]["force_z"].get<double>(), j["heldout"]["rmse_before"]["force_z"].get<double>());
   EXPECT_FALSE(j["mismatch"].empty());
   EXPECT_EQ(j["coverage"]["join"], "step");
+  EXPECT_EQ(j["coverage"]["state"], "flight/plant_truth");  // the only state this recording has
   EXPECT_GT(j["coverage"]["fraction"].get<double>(), 0.99);
   EXPECT_EQ(j["recordings"][0]["coverage"]["used_s"], j["coverage"]["used_s"]);
   EXPECT_TRUE(j["warnings"].empty());
@@ -98,6 +99,22 @@ TEST(FlightFitCli, JsonWriteModelAndReport) {
   EXPECT_TRUE(fs::exists(dir / "report" / "index.html"));
   const auto html = slurp(dir / "report" / "index.html");
   EXPECT_NE(html.find("<svg"), std::string::npos);
+  // The terminal gets a short summary for a person, not the JSON: the verdict, the effect with
+  // its parameter and error, the channels.
+  const auto terminal = slurp(dir / "stdout.txt");
+  EXPECT_NE(terminal.find("verdict: missing physics"), std::string::npos) << terminal;
+  EXPECT_NE(terminal.find("mass_error: payload_kg 0.1"), std::string::npos) << terminal;
+  EXPECT_NE(terminal.find(" ± "), std::string::npos) << terminal;
+  EXPECT_NE(terminal.find("force_z"), std::string::npos) << terminal;
+  EXPECT_EQ(terminal.find("\"verdict\""), std::string::npos) << terminal;
+  EXPECT_LT(terminal.size(), 3000u) << terminal;
+  // --json - puts the JSON alone on stdout, the summary on stderr.
+  const std::string piped = std::string(FLIGHT_FIT) + " " + (dir / "flight.mcap").string() + " --model " + FLIGHT_SOURCE_DIR +
+                            "/deploy/models/quadrotor.yaml --json - > " + (dir / "piped.json").string() + " 2> " +
+                            (dir / "piped.txt").string();
+  ASSERT_EQ(std::system(piped.c_str()), 0) << slurp(dir / "piped.txt");
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir / "piped.json"))["verdict"], "missing_physics");
+  EXPECT_NE(slurp(dir / "piped.txt").find("verdict: missing physics"), std::string::npos);
   // The residual against the regime variable of a mismatch, and predicted against recorded with
   // one scatter per channel.
   EXPECT_NE(html.find("Residual against the regime"), std::string::npos);
@@ -134,6 +151,7 @@ TEST(FlightFitCli, RealTimeRecordingSaysItsCoverage) {
   ASSERT_EQ(ok.rc, 0) << ok.output;
   const auto j = nlohmann::json::parse(slurp(dir / "fit.json"));
   EXPECT_EQ(j["coverage"]["join"], "time");
+  EXPECT_EQ(j["coverage"]["state"], "flight/plant_truth");
   EXPECT_GE(j["coverage"]["fraction"].get<double>(), 0.8);
   EXPECT_GT(j["coverage"]["airborne_s"].get<double>(), 20.0);
   EXPECT_EQ(j["verdict"], "no_missing_physics");

@@ -44,7 +44,8 @@ int wait_exit(pid_t pid, double timeout_s) {
 }
 
 // Flies the truth model and returns the recording's path.
-std::string fly(const fm::VehicleModel& truth, const std::string& name, int seed = 1) {
+std::string fly(const fm::VehicleModel& truth, const std::string& name, int seed = 1,
+                const std::string& mission = std::string(FLIGHT_SOURCE_DIR) + "/tests/modelfit/fit_mission.yaml") {
   const auto dir = fs::temp_directory_path() / ("flight-fit-sitl-" + std::to_string(getpid())) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -52,7 +53,7 @@ std::string fly(const fm::VehicleModel& truth, const std::string& name, int seed
   std::ofstream(model) << fm::format_vehicle_model(truth);
   const auto file = (dir / "flight.mcap").string();
   const pid_t sitl = flight::test::spawn(
-      {kBin + "flight-sitl", "--lockstep", "-q", "--mission", std::string(FLIGHT_SOURCE_DIR) + "/tests/modelfit/fit_mission.yaml",
+      {kBin + "flight-sitl", "--lockstep", "-q", "--mission", mission,
        "--model", model, "--seed", std::to_string(seed), "--record", file, "--run-dir", (dir / "run").string()},
       (dir / "sitl.log").string());
   EXPECT_GT(sitl, 0);
@@ -204,6 +205,37 @@ TEST(SitlFitNominal, NominalPlantHasNoMissingPhysicsOverTenSeeds) {
       for (const auto& e : d.effects) named += e.name + " ";
       EXPECT_FALSE(d.missing_physics) << "seed " << seed << (estimate ? " (estimate)" : " (truth)") << " named: " << named;
       std::printf("SUITE|stack_none_seed_%d%s|no effect in the truth plant|%s|-|-\n", seed, estimate ? "_estimate" : "",
+                  named.empty() ? "(none)" : named.c_str());
+    }
+    if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());
+  }
+}
+
+TEST(SitlFitNominal, YawStepsAreNoMissingPhysics) {
+  // The nominal plant on a mission with yaw steps: from the truth, the replay leaves a small yaw
+  // torque while the rotors change speed, which rotor_gyro fits with J_r ~ 1.4e-8 kg m^2 (with
+  // BIC, cross-validation and z all in favour). A rotor of this vehicle has 4e-7 to 6e-4: the
+  // plausibility rule refuses it, by name. From the estimate and the IMU nothing comes close.
+  fm::VehicleModel nominal;
+  ASSERT_EQ(fm::load_vehicle_model(kNominal, nominal), "");
+  for (int seed = 1; seed <= 2; ++seed) {
+    const auto file = fly(nominal, "yaw-" + std::to_string(seed), seed, std::string(FLIGHT_SOURCE_DIR) + "/tests/modelfit/fit_yaw_mission.yaml");
+    ASSERT_FALSE(file.empty()) << "seed " << seed;
+    for (const bool estimate : {false, true}) {
+      mf::FlightLog log;
+      mf::McapSourceOptions src;
+      src.use_estimate = estimate;
+      ASSERT_EQ(mf::load_mcap(file, src, log), "");
+      mf::Diagnosis d;
+      ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
+      std::string named;
+      for (const auto& e : d.effects) named += e.name + " ";
+      EXPECT_FALSE(d.missing_physics) << "seed " << seed << (estimate ? " (estimate)" : " (truth)") << " named: " << named;
+      for (const auto& c : d.candidates)
+        if (c.name == "rotor_gyro" && c.rule == "implausible") {
+          EXPECT_NE(c.note.find("outside what this vehicle can have"), std::string::npos);
+        }
+      std::printf("SUITE|stack_yaw_none_seed_%d%s|no effect in the truth plant, yaw steps|%s|-|-\n", seed, estimate ? "_estimate" : "",
                   named.empty() ? "(none)" : named.c_str());
     }
     if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());
