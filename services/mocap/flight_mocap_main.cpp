@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
 
   std::string err;
   flight::dds::stop_on_signals(g_stop);
+  // Before the participant: the threads Fast DDS starts inherit the policy.
+  if (rt_priority > 0 && !lockstep) flight::dds::run_process_in_real_time({rt_priority, [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); }});
   auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-mocap", err);
   if (!participant) {
     spdlog::error("{}", err);

@@ -124,7 +124,14 @@ struct SimVehicle {
   std::mutex latest_m;
   Command latest;
   int64_t latest_ns = 0;
+  Command before_latest;  // real time: the command in effect until `latest` arrived
   Command cmd;
+  // Real time: this step's integration starts with cmd_before and switches to cmd at cmd_from_ns,
+  // when it arrived. Taking the newest command for the whole step, from its start, applied it up
+  // to a step before it existed: the rotors answered faster than their lag, and flight-fit found
+  // a motor lag 3.5 % short in every real-time flight of the nominal plant.
+  Command cmd_before;
+  int64_t cmd_from_ns = 0;
   bool reported_crash = false;
   std::mt19937_64 rng;
   fm::ImuSample imu;
@@ -257,6 +264,8 @@ int main(int argc, char** argv) {
     std::ofstream(marker) << "hung\n";
     while (true) pause();
   }
+  // Before the participant: the threads Fast DDS starts inherit the policy.
+  if (rt_priority > 0 && !lockstep) flight::dds::run_process_in_real_time({rt_priority, report_rt});
   auto participant = flight::dds::Participant::create(flight::dds::domain_id(domain), "flight-sim", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -299,6 +308,7 @@ int main(int argc, char** argv) {
             x.mailbox.put(m.step(), c);
           } else {
             std::lock_guard<std::mutex> l(x.latest_m);
+            x.before_latest = x.latest;
             x.latest = c;
             x.latest_ns = flight::rt::monotonic_ns();
           }
@@ -562,11 +572,26 @@ int main(int argc, char** argv) {
         SimVehicle& x = *xp;
         std::lock_guard<std::mutex> l(x.latest_m);
         x.cmd = x.latest;
-        if (flight::rt::monotonic_ns() - x.latest_ns > static_cast<int64_t>(command_timeout_s * 1e9)) x.cmd = Command{};
+        x.cmd_before = x.before_latest;
+        x.cmd_from_ns = x.latest_ns;
+        if (flight::rt::monotonic_ns() - x.latest_ns > static_cast<int64_t>(command_timeout_s * 1e9)) x.cmd = x.cmd_before = Command{};
       }
     }
+    const bool causal = !lockstep && !escs;
     for (auto& xp : world)
-      for (int i = 0; i < substeps; ++i) xp->plant->step(h, xp->cmd.rotor);
+      for (int i = 0; i < substeps; ++i) {
+        SimVehicle& x = *xp;
+        // Real time: a command acts from when it arrived, splitting the substep it arrived in.
+        const double into = causal ? static_cast<double>(x.cmd_from_ns - t_ns) * 1e-9 - i * h : 0.0;
+        if (into >= h) {
+          x.plant->step(h, x.cmd_before.rotor);
+        } else if (into > 0.0) {
+          x.plant->step(into, x.cmd_before.rotor);
+          x.plant->step(h - into, x.cmd.rotor);
+        } else {
+          x.plant->step(h, x.cmd.rotor);
+        }
+      }
   }
   for (auto& xp : world) {
     xp->mailbox.close();

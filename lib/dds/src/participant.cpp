@@ -40,6 +40,12 @@ void promote_delivery_thread(const DeliveryPriority& d) {
   if (d.report) d.report(r.ok, "DDS delivery thread " + std::to_string(gettid()) + ": " + r.message);
 }
 
+void run_process_in_real_time(const DeliveryPriority& d) {
+  if (d.priority <= 0) return;
+  const auto r = rt::configure_sched_fifo(d.priority);
+  if (d.report) d.report(r.ok, "every thread of this process: " + r.message);
+}
+
 void Participant::deliver_in_real_time(DeliveryPriority d) {
   const auto locked = rt::lock_memory();
   if (d.report) d.report(locked.ok, locked.message);

@@ -43,6 +43,12 @@ struct DeliveryPriority {
 };
 // Promotes the calling thread once (a thread_local flag); cheap after the first call.
 void promote_delivery_thread(const DeliveryPriority& d);
+// Called before Participant::create on the thread that creates it: that thread SCHED_FIFO at
+// d.priority, so that every thread Fast DDS starts from it (events, discovery, shared-memory
+// listeners, flow controllers) inherits the policy. Promoting only the delivery threads left the
+// others SCHED_OTHER; under a CPU load of 8 they held the locks a real-time thread then waited
+// on (a 98 ms stall of the simulator's step loop, "estimate stale" in 3 of 10 loaded flights).
+void run_process_in_real_time(const DeliveryPriority& d);
 
 template <typename T>
 class Writer {
