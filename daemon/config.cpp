@@ -146,8 +146,9 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
       if (!parse_trigger(t, c.trigger)) return path + ": trigger must be timer or estimate";
     }
     if (const auto rt = root["rt"]) {
-      known_keys(rt, "rt.", {"priority", "cpu", "lock_memory"});
+      known_keys(rt, "rt.", {"priority", "dds_priority", "cpu", "lock_memory"});
       read(rt, "priority", "rt.", c.rt_priority);
+      read(rt, "dds_priority", "rt.", c.dds_priority);
       read(rt, "cpu", "rt.", c.rt_cpu);
       read(rt, "lock_memory", "rt.", c.lock_memory);
     }
@@ -234,6 +235,8 @@ std::string validate(const DaemonConfig& c) {
   if (!(c.loop_rate_hz >= 10.0 && c.loop_rate_hz <= 2000.0)) return "loop_rate_hz must be in [10, 2000]";
   if (!(c.status_rate_hz > 0.0 && c.status_rate_hz <= c.loop_rate_hz)) return "status_rate_hz must be in (0, loop_rate_hz]";
   if (c.rt_priority < 1 || c.rt_priority > 99) return "rt.priority must be in [1, 99]";
+  if (c.dds_priority < -1 || (c.dds_priority >= 0 && c.dds_priority >= c.rt_priority))
+    return "rt.dds_priority must be in [0, rt.priority): the control thread must stay above the threads that feed it";
   // Past a second, a frozen estimate is flown long enough to lose the vehicle (a 1e9 s timeout
   // kept a vehicle flying on an estimator that had died).
   if (!(c.estimate_timeout_s >= 0.005 && c.estimate_timeout_s <= 1.0)) return "failsafe.estimate_timeout_s must be in [0.005, 1]";

@@ -1,6 +1,7 @@
 #pragma once
 // flightd's configuration file (/etc/flight/flightd.yaml; deploy/config/flightd.yaml documents
 // every key). Command-line flags override single keys, so that flight-sitl can reuse one file.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 
@@ -19,7 +20,12 @@ struct DaemonConfig {
   double loop_rate_hz = 500.0;
   TimeMode time_mode = TimeMode::realtime;
   LoopTrigger trigger = LoopTrigger::timer;
-  int rt_priority = 80;                // SCHED_FIFO priority of the control thread only
+  int rt_priority = 80;                // SCHED_FIFO priority of the control thread
+  // SCHED_FIFO priority of every other thread (Fast DDS's, which deliver the estimate to the
+  // loop), below the control thread's; 0 leaves them SCHED_OTHER; -1: rt_priority - 10. Real
+  // time only.
+  int dds_priority = -1;
+  [[nodiscard]] int dds_priority_or_default() const { return dds_priority >= 0 ? dds_priority : std::max(0, rt_priority - 10); }
   int rt_cpu = -1;                     // CPU to pin the control thread to, -1: none
   bool lock_memory = true;
 

@@ -7,6 +7,8 @@
 // thread owns the file. Exit codes: 0 ok, 1 bad or unreadable recording, 2 config, 4 DDS, 5 disk, 6 recorded with
 // samples missing (dropped from a full queue, or gaps in a writer's numbers).
 #include <fnmatch.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -49,6 +51,7 @@ struct RecordArgs {
   std::string out, compression = "zstd", model, controller, params;
   std::vector<std::string> topics{"flight/*"}, metadata, vehicles;
   int domain = 0;
+  int rt_priority = 0;
   bool lockstep = false, discard = false;
   double chunk_seconds = 1.0;
   size_t queue = 65536;
@@ -214,6 +217,12 @@ int record(const RecordArgs& a) {
 
   std::string err;
   flight::dds::stop_on_signals(g_stop);
+  // Real time: Fast DDS's threads (discovery, delivery) at SCHED_FIFO, so that a loaded machine
+  // does not delay the match with a writer until its first samples are gone; the writer thread,
+  // which compresses, goes back to SCHED_OTHER below.
+  if (a.rt_priority > 0 && !a.lockstep)
+    flight::dds::run_process_in_real_time(
+        {a.rt_priority, [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); }});
   auto participant = flight::dds::Participant::create(domain, "flight-recorder", err);
   if (!participant) {
     spdlog::error("{}", err);
@@ -251,6 +260,10 @@ int record(const RecordArgs& a) {
   uint64_t repeats = 0;        // the writer thread's until it is joined
   double writer_cpu_s = 0.0;   // likewise
   std::thread writer([&] {
+    if (a.rt_priority > 0) {
+      sched_param other{};
+      pthread_setschedparam(pthread_self(), SCHED_OTHER, &other);
+    }
     struct AtExit {
       double& out;
       ~AtExit() {
@@ -384,6 +397,9 @@ int main(int argc, char** argv) {
   rec->add_flag("--discard", ra.discard,
                 "subscribe as for recording but drop every sample and write nothing: the Fast DDS baseline of the recorder's CPU");
   rec->add_option("--domain", ra.domain, "DDS domain id (FLIGHT_DOMAIN_ID overrides)");
+  rec->add_option("--rt-priority", ra.rt_priority,
+                  "real time: Fast DDS's threads at this SCHED_FIFO priority (the writer thread stays SCHED_OTHER); 0: none")
+      ->check(CLI::Range(0, 98));
   rec->add_flag("--lockstep", ra.lockstep, "subscribe with the lockstep QoS (reliable, transient-local)");
   rec->add_option("--topics", ra.topics, "topic names or glob patterns")->capture_default_str();
   rec->add_option("--vehicles", ra.vehicles,

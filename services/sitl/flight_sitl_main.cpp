@@ -663,6 +663,8 @@ int main(int argc, char** argv) {
       if (!params.empty()) rargs.insert(rargs.end(), {"--params", params});
       if (!record_compression.empty()) rargs.insert(rargs.end(), {"--compression", record_compression});
       if (lockstep) rargs.push_back("--lockstep");
+      // Below the sensor path: it must not delay the flight, only keep up with it.
+      else if (sensor_priority > 10) rargs.insert(rargs.end(), {"--rt-priority", std::to_string(sensor_priority - 10)});
       // A formation goes into one file, each vehicle's topics under its namespace.
       if (vehicles > 1) {
         rargs.push_back("--vehicles");
