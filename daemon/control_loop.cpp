@@ -164,7 +164,7 @@ void ControlLoop::rt_main() {
   pthread_setname_np(pthread_self(), "flightd-control");
   PluginGuard::prepare_thread();  // before mlockall, so its stack is locked with the rest
   if (cfg_.time_mode == TimeMode::realtime) {
-    // Only this thread becomes SCHED_FIFO; DDS, logging and the service thread stay SCHED_OTHER.
+    // This thread runs above every other (which run at rt.dds_priority in real time, or SCHED_OTHER).
     std::string msg;
     if (cfg_.lock_memory) {
       const auto m = rt::lock_memory();
@@ -367,13 +367,13 @@ void ControlLoop::run_lockstep() {
 void ControlLoop::publisher_main() {
   pthread_setname_np(pthread_self(), "flightd-publish");
   if (cfg_.time_mode == TimeMode::realtime && cfg_.rt_cpu >= 0) {
-    // On the control thread's CPU, at SCHED_OTHER. The control thread wakes this one at the end of
+    // On the control thread's CPU, below it (at rt.dds_priority). The control thread wakes this one at the end of
     // every cycle (sem_post), and waking a thread on another CPU takes an inter-processor
     // interrupt inside the cycle: on a 2-vCPU VM 16-32 us of the ~25 us cycle, against 4-8 us for
     // a wake-up on the same CPU. Here it runs in the slack after the cycle, when the control
     // thread sleeps, and the control thread preempts it whenever it has to run.
     const auto a = rt::set_thread_affinity(cfg_.rt_cpu);
-    if (a.ok) spdlog::info("publisher thread: on CPU {} beside the control thread, SCHED_OTHER", cfg_.rt_cpu);
+    if (a.ok) spdlog::info("publisher thread: on CPU {} beside the control thread, below it", cfg_.rt_cpu);
     else spdlog::warn("publisher thread: {}", a.message);
   }
   const auto status_period_ns = static_cast<int64_t>(1e9 / cfg_.status_rate_hz);

@@ -1,5 +1,8 @@
 #include "plugin_manager.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <chrono>
 #include <algorithm>
 #include <filesystem>
@@ -191,6 +194,12 @@ void PluginManager::drain_loop() {
 }
 
 void PluginManager::run() {
+  // Loading a plugin runs its code (constructors, create()) and the vetting process inherits this
+  // thread's policy: both at SCHED_OTHER, so that a plugin that spins cannot take a CPU from the
+  // real-time threads flightd's other threads run at.
+  pthread_setname_np(pthread_self(), "flightd-plugins");
+  sched_param other{};
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &other);
   while (true) {
     Job job;
     {

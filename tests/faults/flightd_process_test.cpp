@@ -320,6 +320,7 @@ TEST_F(FlightdProcess, StaysUpWithoutPluginWhenAskedAndStopsOnSigterm) {
 struct ThreadInfo {
   std::string name;
   int policy = -1;
+  int priority = 0;
   std::vector<int> cpus;
 };
 std::map<pid_t, ThreadInfo> threads_of(pid_t pid) {
@@ -331,6 +332,8 @@ std::map<pid_t, ThreadInfo> threads_of(pid_t pid) {
     t.name = flight::faults::read_file((entry.path() / "comm").string());
     if (!t.name.empty() && t.name.back() == '\n') t.name.pop_back();
     t.policy = sched_getscheduler(tid);
+    sched_param sp{};
+    if (sched_getparam(tid, &sp) == 0) t.priority = sp.sched_priority;
     cpu_set_t set;
     CPU_ZERO(&set);
     if (sched_getaffinity(tid, sizeof set, &set) == 0)
@@ -341,12 +344,15 @@ std::map<pid_t, ThreadInfo> threads_of(pid_t pid) {
   return out;
 }
 
-TEST_F(FlightdProcess, InRealTimeOnlyTheControlThreadIsFifoAndThePublisherSharesItsCpu) {
+TEST_F(FlightdProcess, InRealTimeTheControlThreadIsAboveTheRestAndThePublisherSharesItsCpu) {
   // The last CPU, as a vehicle would keep one core for the loop.
   const int cpu = std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - 1);
   std::string text = config(plugin_block(std::string(FLIGHT_PID_CASCADE_SO), ""));
   const std::string any_cpu = "  cpu: -1\n";
   text.replace(text.find(any_cpu), any_cpu.size(), "  cpu: " + std::to_string(cpu) + "\n");
+  const std::string priority = "  priority: 10\n";
+  ASSERT_NE(text.find(priority), std::string::npos);
+  text.replace(text.find(priority), priority.size(), priority + "  dds_priority: 5\n");
   Flightd p({"-c", write_config(text)}, dir_.file("out.txt"));
   ASSERT_TRUE(p.started()) << p.spawn_error();
   const auto by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
@@ -364,13 +370,21 @@ TEST_F(FlightdProcess, InRealTimeOnlyTheControlThreadIsFifoAndThePublisherShares
       ++control;
       EXPECT_EQ(t.policy, privileged ? SCHED_FIFO : SCHED_OTHER) << p.output();
       EXPECT_EQ(t.cpus, std::vector<int>{cpu});
+      EXPECT_EQ(t.priority, privileged ? 10 : 0);
     } else if (t.name == "flightd-publish") {
       ++publisher;
-      EXPECT_EQ(t.policy, SCHED_OTHER);
+      EXPECT_EQ(t.policy, privileged ? SCHED_FIFO : SCHED_OTHER);
+      EXPECT_EQ(t.priority, privileged ? 5 : 0);
       EXPECT_EQ(t.cpus, std::vector<int>{cpu});
+    } else if (t.name == "flightd-plugins") {
+      // Loads and vets plugins, whose code must not run at real-time priority.
+      EXPECT_EQ(t.policy, SCHED_OTHER);
     } else {
-      // DDS, logging, the service thread: never real-time.
-      EXPECT_EQ(t.policy, SCHED_OTHER) << "thread " << tid << " (" << t.name << ")";
+      // DDS, logging, the service thread: below the control thread (rt.dds_priority, by default
+      // rt.priority - 10), so that a loaded machine's SCHED_OTHER work cannot hold up the
+      // estimate on its way in or the command on its way out.
+      EXPECT_EQ(t.policy, privileged ? SCHED_FIFO : SCHED_OTHER) << "thread " << tid << " (" << t.name << ")";
+      EXPECT_EQ(t.priority, privileged ? 5 : 0) << "thread " << tid << " (" << t.name << ")";
     }
   }
   EXPECT_EQ(control, 1);
