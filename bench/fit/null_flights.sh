@@ -32,7 +32,7 @@ def named(f):
     except Exception:
         return "no verdict"
     return " ".join(e["name"] for e in j["effects"]) or "-"
-print(f"{tag:<14} {mode:<9} {mission.replace('fit_', '').replace('mission', 'plain'):<8} {named('estimate.json'):<40} {named('truth.json'):<40}")
+print(f"{tag:<14} {mode:<9} {('yaw' if 'yaw' in mission else 'plain'):<8} {named('estimate.json'):<40} {named('truth.json'):<40}")
 PY
 }
 for i in $(seq 1 "$lockstep"); do
