@@ -110,6 +110,7 @@ std::string load_csv(const std::string& csv_path, const std::string& map_path, F
 std::string load_csv(const std::string& csv_path, const std::string& map_path, FlightLog& out, SourceReport& report) {
   report = SourceReport{};
   report.join = "rows";
+  report.state = "the CSV's state columns";
   std::ifstream f(csv_path);
   if (!f) return "cannot open " + csv_path;
   YAML::Node root;
