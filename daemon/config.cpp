@@ -235,7 +235,7 @@ std::string validate(const DaemonConfig& c) {
   if (!(c.loop_rate_hz >= 10.0 && c.loop_rate_hz <= 2000.0)) return "loop_rate_hz must be in [10, 2000]";
   if (!(c.status_rate_hz > 0.0 && c.status_rate_hz <= c.loop_rate_hz)) return "status_rate_hz must be in (0, loop_rate_hz]";
   if (c.rt_priority < 1 || c.rt_priority > 99) return "rt.priority must be in [1, 99]";
-  if (c.dds_priority < -1 || (c.dds_priority >= 0 && c.dds_priority >= c.rt_priority))
+  if (c.dds_priority < 0 || c.dds_priority >= c.rt_priority)
     return "rt.dds_priority must be in [0, rt.priority): the control thread must stay above the threads that feed it";
   // Past a second, a frozen estimate is flown long enough to lose the vehicle (a 1e9 s timeout
   // kept a vehicle flying on an estimator that had died).

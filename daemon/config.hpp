@@ -1,7 +1,6 @@
 #pragma once
 // flightd's configuration file (/etc/flight/flightd.yaml; deploy/config/flightd.yaml documents
 // every key). Command-line flags override single keys, so that flight-sitl can reuse one file.
-#include <algorithm>
 #include <cstdint>
 #include <string>
 
@@ -22,10 +21,10 @@ struct DaemonConfig {
   LoopTrigger trigger = LoopTrigger::timer;
   int rt_priority = 80;                // SCHED_FIFO priority of the control thread
   // SCHED_FIFO priority of every other thread (Fast DDS's, which deliver the estimate to the
-  // loop), below the control thread's; 0 leaves them SCHED_OTHER; -1: rt_priority - 10. Real
-  // time only.
-  int dds_priority = -1;
-  [[nodiscard]] int dds_priority_or_default() const { return dds_priority >= 0 ? dds_priority : std::max(0, rt_priority - 10); }
+  // loop), below the control thread's; 0 (the default) leaves them SCHED_OTHER. Real time only.
+  // Not the default: with flightd's DDS threads at SCHED_FIFO 70 every flightctl call took 1.5 s
+  // instead of 0.48 (a swap 2.06 s instead of 0.65), on an idle machine.
+  int dds_priority = 0;
   int rt_cpu = -1;                     // CPU to pin the control thread to, -1: none
   bool lock_memory = true;
 

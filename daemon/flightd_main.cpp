@@ -272,13 +272,11 @@ int run(int argc, char** argv) {
   std::string err;
   const int dom = flight::dds::domain_id(cfg.domain_id);
   flight::dds::stop_on_signals(g_stop);
-  // In real time every thread but the control loop's runs at rt.dds_priority, set before the
-  // participant so that Fast DDS's threads inherit it: under a CPU load of 8 the SCHED_OTHER
-  // thread that hands the estimate to the loop, and the ones that announce flightd's topics,
-  // were what fell behind.
-  if (cfg.time_mode == TimeMode::realtime && cfg.dds_priority_or_default() > 0)
+  // With rt.dds_priority, every thread but the control loop's runs at that SCHED_FIFO priority in
+  // real time, set before the participant so that Fast DDS's threads inherit it.
+  if (cfg.time_mode == TimeMode::realtime && cfg.dds_priority > 0)
     flight::dds::run_process_in_real_time(
-        {cfg.dds_priority_or_default(), [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); }});
+        {cfg.dds_priority, [](bool ok, const std::string& m) { ok ? spdlog::info("{}", m) : spdlog::warn("{}", m); }});
   auto participant = flight::dds::Participant::create(dom, "flightd", err);
   if (!participant) {
     spdlog::error("{}", err);

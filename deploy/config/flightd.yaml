@@ -14,7 +14,7 @@ trigger: estimate            # timer | estimate
 status_rate_hz: 10           # ControllerStatus publication rate
 rt:
   priority: 80               # SCHED_FIFO priority of the control thread (1..99)
-  dds_priority: 70           # every other thread (Fast DDS's), below priority; real time only; 0: SCHED_OTHER
+  dds_priority: 0            # SCHED_FIFO for every other thread (Fast DDS's), below priority; 0: SCHED_OTHER
   cpu: -1                    # pin the control thread to this CPU; -1: no pinning
   lock_memory: true          # mlockall(MCL_CURRENT | MCL_FUTURE)
 plugin:

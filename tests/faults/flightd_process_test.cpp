@@ -380,9 +380,8 @@ TEST_F(FlightdProcess, InRealTimeTheControlThreadIsAboveTheRestAndThePublisherSh
       // Loads and vets plugins, whose code must not run at real-time priority.
       EXPECT_EQ(t.policy, SCHED_OTHER);
     } else {
-      // DDS, logging, the service thread: below the control thread (rt.dds_priority, by default
-      // rt.priority - 10), so that a loaded machine's SCHED_OTHER work cannot hold up the
-      // estimate on its way in or the command on its way out.
+      // DDS, logging, the service thread: below the control thread, at rt.dds_priority (set here;
+      // the default leaves them SCHED_OTHER).
       EXPECT_EQ(t.policy, privileged ? SCHED_FIFO : SCHED_OTHER) << "thread " << tid << " (" << t.name << ")";
       EXPECT_EQ(t.priority, privileged ? 5 : 0) << "thread " << tid << " (" << t.name << ")";
     }
