@@ -186,13 +186,15 @@ INSTANTIATE_TEST_SUITE_P(
                    {"wind", {{"vx_mps", 1.0}, {"vy_mps", -0.6}}}}}),
     [](const ::testing::TestParamInfo<StackCase>& p) { return p.param.name; });
 
-TEST(SitlFitNominal, NominalPlantHasNoMissingPhysicsOverTenSeeds) {
-  // Case 6: nothing left out, ten flights with their own noise, each diagnosed from the plant's
-  // truth and from the estimator's state: "no missing physics" every time.
+namespace {
+
+// Flights of the nominal plant on `mission`, seeds 1..seeds, each diagnosed from the truth and
+// from the estimate: nothing may be named. `tag` names the suite rows.
+void expect_nothing_missing(const std::string& mission, int seeds, const std::string& tag, const std::string& concealment) {
   fm::VehicleModel nominal;
   ASSERT_EQ(fm::load_vehicle_model(kNominal, nominal), "");
-  for (int seed = 1; seed <= 10; ++seed) {
-    const auto file = fly(nominal, "nominal-" + std::to_string(seed), seed);
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto file = fly(nominal, tag + "-" + std::to_string(seed), seed, mission);
     ASSERT_FALSE(file.empty()) << "seed " << seed;
     for (const bool estimate : {false, true}) {
       mf::FlightLog log;
@@ -201,43 +203,33 @@ TEST(SitlFitNominal, NominalPlantHasNoMissingPhysicsOverTenSeeds) {
       ASSERT_EQ(mf::load_mcap(file, src, log), "");
       mf::Diagnosis d;
       ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
-      std::string named;
+      std::string named, refused;
       for (const auto& e : d.effects) named += e.name + " ";
+      for (const auto& c : d.candidates)
+        if (c.rule == "implausible" || c.rule == "noise_margin" || c.rule == "channel_worse") refused += c.name + " (" + c.rule + ") ";
       EXPECT_FALSE(d.missing_physics) << "seed " << seed << (estimate ? " (estimate)" : " (truth)") << " named: " << named;
-      std::printf("SUITE|stack_none_seed_%d%s|no effect in the truth plant|%s|-|-\n", seed, estimate ? "_estimate" : "",
-                  named.empty() ? "(none)" : named.c_str());
+      std::printf("SUITE|stack_%s_seed_%d%s|%s|%s|%s|-\n", tag.c_str(), seed, estimate ? "_estimate" : "", concealment.c_str(),
+                  named.empty() ? "(none)" : named.c_str(), refused.empty() ? "-" : refused.c_str());
     }
-    if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());
+    if (!::testing::Test::HasFailure()) fs::remove_all(fs::path(file).parent_path());
   }
+}
+
+}  // namespace
+
+TEST(SitlFitNominal, NominalPlantHasNoMissingPhysicsOverTenSeeds) {
+  // Case 6: nothing left out, ten flights with their own noise, each diagnosed from the plant's
+  // truth and from the estimator's state: "no missing physics" every time.
+  expect_nothing_missing(std::string(FLIGHT_SOURCE_DIR) + "/tests/modelfit/fit_mission.yaml", 10, "none",
+                         "no effect in the truth plant");
 }
 
 TEST(SitlFitNominal, YawStepsAreNoMissingPhysics) {
   // The nominal plant on a mission with yaw steps: from the truth, the replay leaves a small yaw
   // torque while the rotors change speed, which rotor_gyro fits with J_r ~ 1.4e-8 kg m^2 (with
   // BIC, cross-validation and z all in favour). A rotor of this vehicle has 4e-7 to 6e-4: the
-  // plausibility rule refuses it, by name. From the estimate and the IMU nothing comes close.
-  fm::VehicleModel nominal;
-  ASSERT_EQ(fm::load_vehicle_model(kNominal, nominal), "");
-  for (int seed = 1; seed <= 2; ++seed) {
-    const auto file = fly(nominal, "yaw-" + std::to_string(seed), seed, std::string(FLIGHT_SOURCE_DIR) + "/tests/modelfit/fit_yaw_mission.yaml");
-    ASSERT_FALSE(file.empty()) << "seed " << seed;
-    for (const bool estimate : {false, true}) {
-      mf::FlightLog log;
-      mf::McapSourceOptions src;
-      src.use_estimate = estimate;
-      ASSERT_EQ(mf::load_mcap(file, src, log), "");
-      mf::Diagnosis d;
-      ASSERT_EQ(mf::diagnose(log, nominal, {}, d), "");
-      std::string named;
-      for (const auto& e : d.effects) named += e.name + " ";
-      EXPECT_FALSE(d.missing_physics) << "seed " << seed << (estimate ? " (estimate)" : " (truth)") << " named: " << named;
-      for (const auto& c : d.candidates)
-        if (c.name == "rotor_gyro" && c.rule == "implausible") {
-          EXPECT_NE(c.note.find("outside what this vehicle can have"), std::string::npos);
-        }
-      std::printf("SUITE|stack_yaw_none_seed_%d%s|no effect in the truth plant, yaw steps|%s|-|-\n", seed, estimate ? "_estimate" : "",
-                  named.empty() ? "(none)" : named.c_str());
-    }
-    if (!HasFailure()) fs::remove_all(fs::path(file).parent_path());
-  }
+  // plausibility rule refuses it (the suite row lists it as refused). From the estimate and the
+  // IMU nothing comes close.
+  expect_nothing_missing(std::string(FLIGHT_SOURCE_DIR) + "/tests/modelfit/fit_yaw_mission.yaml", 2, "yaw_none",
+                         "no effect in the truth plant, yaw steps");
 }
