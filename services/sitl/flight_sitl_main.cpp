@@ -42,6 +42,8 @@
 #include <map>
 #include <mutex>
 #include <thread>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -377,6 +379,7 @@ int main(int argc, char** argv) {
   // FLIGHT_DOMAIN_ID if set, else the first free id of 10..39 on this host.
   // A stalled start may move the flight to a fresh domain, but only a domain this process chose.
   const bool own_domain = domain < 0 && std::getenv("FLIGHT_DOMAIN_ID") == nullptr;
+  int flight_lock_fd = -1;  // held to the end: one flight-sitl per chosen domain on this host
   auto lease = std::make_unique<flight::dds::DomainLease>(10, 39);
   if (domain < 0) domain = flight::dds::domain_id(lease->domain());
   if (domain < 0) {
@@ -732,8 +735,21 @@ int main(int argc, char** argv) {
     return 0;
   };
   // On a domain the caller chose, another flight may be there already (a second flight-sitl on
-  // the same --domain): its writers match this process's readers within discovery. Two flights on
-  // one domain fly on each other's estimates and commands, so this one refuses to start.
+  // the same --domain). Two flights on one domain fly on each other's estimates and commands, so
+  // this one refuses to start. On this host a lock file says so at once, even for two launchers
+  // started at the same instant (each listening for the other's writers, both had heard nothing
+  // and both flew); from another host, its writers match this process's readers within discovery.
+  if (!own_domain) {
+    const std::string lock_path = "/tmp/flight-sitl-domain-" + std::to_string(domain) + ".lock";
+    flight_lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (flight_lock_fd >= 0 && flock(flight_lock_fd, LOCK_EX | LOCK_NB) != 0) {
+      std::fprintf(stderr,
+                   "flight-sitl: another flight-sitl on this host is flying on DDS domain %d (it holds %s): refusing to fly "
+                   "a second one on it; choose another --domain\n",
+                   domain, lock_path.c_str());
+      return 4;
+    }
+  }
   if (!own_domain && !discovery_server) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
     while (std::chrono::steady_clock::now() < until && !g_stop.load()) {

@@ -1,7 +1,7 @@
 # Whole-stack flights through flight-sitl (several processes): label integration, and faults for
 # the one that kills a process.
 flight_add_test(sitl_flight_test LABEL integration SOURCES sitl_flight_test.cpp
-  LIBS nlohmann_json::nlohmann_json TIMEOUT 600 RUN_SERIAL)
+  LIBS nlohmann_json::nlohmann_json flight::dds TIMEOUT 600 RUN_SERIAL)
 target_compile_definitions(sitl_flight_test PRIVATE FLIGHT_SITL="$<TARGET_FILE:flight-sitl>"
   FLIGHT_FAULT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/faults/plugins")
 add_dependencies(sitl_flight_test flight-sitl flight-sim flight-mocap flight-estimator flightd flight_plugin_pid_cascade

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
+#include "test_domain.hpp"
 
 namespace fs = std::filesystem;
 
@@ -245,4 +246,47 @@ TEST(LockstepFlightFaults, AControllerThatCrashesOrExitsInFlightDoesNotLoseTheVe
     EXPECT_TRUE(crashed_event) << r.output;
     EXPECT_NE(r.summary["failure"].get<std::string>().find("fallback controller took over"), std::string::npos) << r.output;
   }
+}
+
+// Two launchers started at the same instant on one domain the caller chose: one flies, the other
+// refuses at once with the reason and starts nothing (no process of its own left behind). Each
+// used to listen 2 s for the other's writers, hear nothing, and fly: two flights on one domain.
+TEST(LockstepFlightFaults, TwoLaunchersOnOneChosenDomainFlyOnce) {
+  const int domain = flight::test::leased_domain(110, 129);
+  ASSERT_GE(domain, 0);
+  pid_t sitl[2];
+  fs::path dir[2];
+  for (int i = 0; i < 2; ++i) {
+    dir[i] = fs::temp_directory_path() / ("flight-sitl-test-" + std::to_string(getpid()) + "-twice-" + std::to_string(i));
+    fs::create_directories(dir[i]);
+  }
+  for (int i = 0; i < 2; ++i)
+    sitl[i] = spawn({FLIGHT_SITL, "--lockstep", "--quiet", "--domain", std::to_string(domain), "--mission",
+                     std::string(FLIGHT_SOURCE_DIR) + "/tests/recorder/short_mission.yaml", "--run-dir", dir[i].string(),
+                     "--timeout", "300"},
+                    (dir[i] / "out.txt").string());
+  ASSERT_GT(sitl[0], 0);
+  ASSERT_GT(sitl[1], 0);
+  // The one that refuses does so before it starts anything: it never has a child.
+  int code[2] = {-1, -1};
+  size_t most_children[2] = {0, 0};
+  for (int left = 2; left > 0;) {
+    for (int i = 0; i < 2; ++i) {
+      if (code[i] != -1) continue;
+      most_children[i] = std::max(most_children[i], children_of(sitl[i]).size());
+      int st = 0;
+      if (waitpid(sitl[i], &st, WNOHANG) == sitl[i]) {
+        code[i] = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+        --left;
+      }
+    }
+    usleep(20 * 1000);
+  }
+  const int flew = code[0] == 0 ? 0 : 1, refused = 1 - flew;
+  EXPECT_EQ(code[flew], 0) << slurp((dir[flew] / "out.txt").string());
+  EXPECT_EQ(code[refused], 4) << slurp((dir[refused] / "out.txt").string());
+  EXPECT_NE(slurp((dir[refused] / "out.txt").string()).find("refusing to fly a second one on it"), std::string::npos)
+      << slurp((dir[refused] / "out.txt").string());
+  EXPECT_EQ(most_children[refused], 0u);
+  EXPECT_EQ(most_children[flew], 4u);
 }
