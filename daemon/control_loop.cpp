@@ -400,14 +400,22 @@ void ControlLoop::publisher_main() {
     // The publisher is the snapshot buffer's one reader; others get a copy under a plain mutex,
     // which the RT thread never touches.
     LoopSnapshot s;
+    bool swap_changed = false;
     if (snapshots_.read(s)) {
       std::lock_guard<std::mutex> lock(snapshot_mutex_);
       latest_snapshot_ = s;
+      // A swap's settling goes out at once, not at the next status period: in lockstep at 20x
+      // real time a swap began and settled between two 10 Hz statuses, and the one that said it
+      // settled was never sent (8 of 24 in one run of SwapFlight).
+      swap_changed = s.last_swap.seq != status_swap_seq_ || s.last_swap.final != status_swap_final_;
     }
     const int64_t now = rt::monotonic_ns();
-    if (now >= next_status) {
-      next_status = now + status_period_ns;
-      status_sink_(snapshot());
+    if (now >= next_status || swap_changed) {
+      if (now >= next_status) next_status = now + status_period_ns;
+      const LoopSnapshot out = snapshot();
+      status_swap_seq_ = out.last_swap.seq;
+      status_swap_final_ = out.last_swap.final;
+      status_sink_(out);
     }
     if (publisher_stop_.load()) break;
   }

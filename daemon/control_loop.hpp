@@ -169,6 +169,9 @@ class ControlLoop {
   int64_t last_mocap_stamp_ns_ = 0;  // RT thread: count each mocap sample once
   int late_in_a_row_ = 0;            // RT thread: cycles that ended past their deadline, in a row
   uint64_t published_event_seq_ = 0;
+  // The publisher thread's: the swap report the last status carried.
+  uint64_t status_swap_seq_ = 0;
+  bool status_swap_final_ = false;
   Mode published_mode_ = Mode::disarmed;
 
   std::atomic<bool> stop_{false};
