@@ -213,10 +213,13 @@ TEST_F(SwapAgainstStack, TwoHundredSwapsLeakNothing) {
   EXPECT_LE(fds_end, fds_warm);
   // A library dlopen()ed per swap and never closed would add mappings every time.
   EXPECT_LE(maps_end, maps_warm);
-  // Loose on purpose: RSS also carries the allocator's and Fast DDS's churn from 100 flightctl
-  // clients (one measured CI run grew 6.7 MB over swaps 20..200, another shrank 3 MB). The
-  // instance count and the mappings above are the exact checks.
-  EXPECT_LT(rss_end - rss_warm, 6144) << "RSS grew from " << rss_warm << " to " << rss_end << " kB";
+  // RSS is a coarse check, for a gross leak only: it also carries the allocator's and Fast DDS's
+  // churn from 100 flightctl clients (with memory locked, every page flightd ever mapped stays
+  // resident). Measured: +6.7 MB over swaps 20..200 in an earlier CI run; -5.8 and +8.8 MB over
+  // swaps 100..200 in two runs of one day (others passed a 6 MB bound). So the bound is 20 MB
+  // (200 kB a swap), well outside that spread. The instance count and the mappings are the exact
+  // checks.
+  EXPECT_LT(rss_end - rss_warm, 20480) << "RSS grew from " << rss_warm << " to " << rss_end << " kB";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const auto p = json_of({"--json", "plugins"});
   EXPECT_LE(p["loaded"].size(), 2u) << p.dump(2);  // the active one and the warm one
