@@ -138,27 +138,12 @@ TEST_F(LockstepFlight, AStartThatHangsWithoutAWordIsMadeAgainAndFliesTheSame) {
   }
 }
 
-// The processes whose parent is `parent`, from /proc: "pid (comm) state ppid ...".
-std::vector<pid_t> children_of(pid_t parent) {
-  std::vector<pid_t> out;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string stat = slurp((e.path() / "stat").string());
-    const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
-    char state = 0;
-    int ppid = 0;
-    if (std::sscanf(stat.c_str() + close + 1, " %c %d", &state, &ppid) == 2 && ppid == parent) out.push_back(std::stoi(name));
-  }
-  return out;
-}
+using flight::test::children_of;
 
 // Running, not a zombie or gone.
 bool running(pid_t pid) {
-  const std::string stat = slurp("/proc/" + std::to_string(pid) + "/stat");
-  const auto close = stat.rfind(')');
-  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z' && stat[close + 2] != 'X';
+  const char state = flight::test::process_state(pid);
+  return state != 0 && state != 'Z' && state != 'X';
 }
 
 TEST(LockstepFlightFaults, ALauncherKilledMidFlightLeavesNothingRunning) {

@@ -39,32 +39,45 @@ inline pid_t spawn(const std::vector<std::string>& argv, const std::string& out_
   return rc == 0 ? pid : -1;
 }
 
-// The pid of `parent`'s child whose program is `name` (its comm), or -1.
-inline pid_t child_named(pid_t parent, const std::string& name) {
+// What /proc/PID/stat says of a process: "pid (comm) state ppid ...". comm may hold spaces and
+// parentheses, so it ends at the last ')'. Empty comm and state 0 when the process is gone.
+struct ProcStat {
+  std::string comm;
+  char state = 0;
+  long ppid = 0;
+};
+inline ProcStat proc_stat(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(f)), {});
+  ProcStat p;
+  const auto open_paren = stat.find('('), close_paren = stat.rfind(')');
+  if (open_paren == std::string::npos || close_paren == std::string::npos) return p;
+  if (std::sscanf(stat.c_str() + close_paren + 1, " %c %ld", &p.state, &p.ppid) != 2) return ProcStat{};
+  p.comm = stat.substr(open_paren + 1, close_paren - open_paren - 1);
+  return p;
+}
+
+// The processes whose parent is `parent` (zombies included).
+inline std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
   for (const auto& e : std::filesystem::directory_iterator("/proc")) {
-    const std::string pid = e.path().filename().string();
-    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream f(e.path() / "stat");
-    std::string stat((std::istreambuf_iterator<char>(f)), {});
-    // pid (comm) state ppid ...: comm may hold spaces, so it ends at the last ')'.
-    const auto open_paren = stat.find('('), close_paren = stat.rfind(')');
-    if (open_paren == std::string::npos || close_paren == std::string::npos) continue;
-    const std::string comm = stat.substr(open_paren + 1, close_paren - open_paren - 1);
-    char state = 0;
-    long ppid = 0;
-    if (std::sscanf(stat.c_str() + close_paren + 1, " %c %ld", &state, &ppid) != 2) continue;
-    if (ppid == parent && comm == name.substr(0, 15)) return static_cast<pid_t>(std::stol(pid));
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(name));
+    if (proc_stat(pid).ppid == parent) out.push_back(pid);
   }
+  return out;
+}
+
+// The pid of `parent`'s child whose program is `name` (its comm, at most 15 characters), or -1.
+inline pid_t child_named(pid_t parent, const std::string& name) {
+  for (const pid_t c : children_of(parent))
+    if (proc_stat(c).comm == name.substr(0, 15)) return c;
   return -1;
 }
 
-// A process's state letter from /proc (R, S, T for stopped, Z, ...), or 0 when it is gone.
-inline char process_state(pid_t pid) {
-  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
-  std::string stat((std::istreambuf_iterator<char>(f)), {});
-  const auto close_paren = stat.rfind(')');
-  return close_paren != std::string::npos && close_paren + 2 < stat.size() ? stat[close_paren + 2] : 0;
-}
+// A process's state letter (R, S, T for stopped, Z, ...), or 0 when it is gone.
+inline char process_state(pid_t pid) { return proc_stat(pid).state; }
 
 inline std::string slurp(const std::string& path) {
   std::ifstream f(path);
