@@ -126,7 +126,7 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
   DaemonConfig c;
   try {
     known_keys(root, "", {"vehicle_model", "loop_rate_hz", "time_mode", "trigger", "rt", "plugin", "mission", "failsafe",
-                          "status_rate_hz", "dds", "swap", "ground", "envelope", "watchdog"});
+                          "status_rate_hz", "dds", "swap", "ground", "envelope", "watchdog", "resume"});
     if (root["vehicle_model"]) {
       read(root, "vehicle_model", "", c.vehicle_model);
       c.vehicle_model = resolve(c.vehicle_model, base);
@@ -220,6 +220,14 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
       read(w, "max_slow_steps", s, c.watchdog.max_slow_steps);
       read(w, "max_overruns", s, c.watchdog.max_overruns);
     }
+    if (const auto r = root["resume"]) {
+      known_keys(r, "resume.", {"state_file", "max_age_s"});
+      if (r["state_file"]) {
+        read(r, "state_file", "resume.", c.resume_file);
+        c.resume_file = resolve(c.resume_file, base);
+      }
+      read(r, "max_age_s", "resume.", c.resume_max_age_s);
+    }
   } catch (const KeyError& e) {
     return path + ": " + e.message;
   } catch (const YAML::Exception& e) {
@@ -265,6 +273,8 @@ std::string validate(const DaemonConfig& c) {
   if (!(c.swap_max_error_growth_m > 0.0 && std::isfinite(c.swap_max_error_growth_m))) return "swap.max_error_growth_m must be positive";
   if (!(c.swap_step_budget > 0.0 && c.swap_step_budget <= 1.0)) return "swap.step_budget must be in (0, 1]";
   if (!(c.swap_vet_timeout_s > 0.0 && c.swap_vet_timeout_s <= 60.0)) return "swap.vet_timeout_s must be in (0, 60]";
+  // Longer, and a vehicle carried by hand minutes after a crash could spin up in the hand.
+  if (!(c.resume_max_age_s > 0.0 && c.resume_max_age_s <= 60.0)) return "resume.max_age_s must be in (0, 60]";
   return {};
 }
 

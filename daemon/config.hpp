@@ -55,6 +55,12 @@ struct DaemonConfig {
   double swap_step_budget = 0.25;      // step() may take this share of the loop period
   double swap_vet_timeout_s = 5.0;     // wall time for the out-of-process vetting
 
+  // A restart in flight (resume_state.hpp): the file kept while armed, for the flightd started
+  // next ("": none kept or read, and a restarted flightd starts disarmed whatever the vehicle
+  // does), and how old it may be for that flightd to trust it and take over.
+  std::string resume_file;
+  double resume_max_age_s = 10.0;
+
   SafetyEnvelope envelope;             // geofence, tilt, speed, output limits (safety_envelope.hpp)
   Watchdog watchdog;                   // the active controller's timing, real time only
 };

@@ -263,6 +263,7 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   stats_.step = item.step;
   stats_.mode = core_.mode();
   stats_.mission_complete = core_.mission_complete();
+  stats_.origin_m = core_.origin();
   stats_.phase = item.out.reference.phase;
   stats_.core = core_.counters();
   stats_.event = core_.last_event();

@@ -47,6 +47,7 @@ struct LoopSnapshot {
   uint64_t trigger_timeouts = 0;  // trigger: estimate: cycles run because no estimate came in time
   Mode mode = Mode::disarmed;
   bool mission_complete = false;
+  std::array<double, 3> origin_m{};  // where the vehicle was armed (FlightCore::origin)
   int phase = -1;
   CoreCounters core;
   EventText event;
@@ -105,6 +106,7 @@ class ControlLoop {
   void set_autostart(const mission::Mission* m) { core_.set_autostart(m); }
   void set_autostart(const mission::AttitudeSteps* s) { core_.set_autostart(s); }
   void set_arm_not_before(int64_t ns) { core_.set_arm_not_before(ns); }
+  void set_resume(const std::array<double, 3>& origin_m) { core_.set_resume(origin_m); }
   void start();
   void stop();
   // What the RT thread got of its real-time setup (SCHED_FIFO, mlockall, affinity).

@@ -245,6 +245,29 @@ void FlightCore::enter_fallback(int64_t now_ns, const char* why) {
   event("fallback: %s; holding at %.1f %.1f %.1f, then landing", why, hold_[0], hold_[1], hold_[2]);
 }
 
+void FlightCore::resume(int64_t now_ns) {
+  resume_pending_ = false;
+  autostart_ = nullptr;
+  const double height = est_.position_m[2] - resume_origin_[2];
+  const double vz = est_.velocity_mps[2];
+  if (height < kGroundBand_m && std::abs(vz) < kTouchdownSpeed_mps) {
+    event("resume: on the ground (%.2f m above the previous arming point), staying disarmed", height);
+    return;
+  }
+  // The same fresh start as an arming, without the plugins' reset(): none of them flies now.
+  origin_ = resume_origin_;
+  mission_complete_ = false;
+  landing_ = false;
+  touchdown_since_ns_ = -1;
+  consecutive_plugin_errors_ = 0;
+  unreachable_cycles_ = 0;
+  spread_since_ns_ = -1;
+  slow_steps_ = 0;
+  mode_ = Mode::position;  // enter_fallback takes over from a flying mode only
+  event("resume: the vehicle is in the air, %.2f m above the previous arming point at %.2f m/s", height, vz);
+  enter_fallback(now_ns, "resumed after a restart in flight");
+}
+
 double FlightCore::control_yaw() const {
   const auto& q = est_.attitude_q;  // w x y z
   return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
@@ -557,6 +580,7 @@ CycleOutput FlightCore::cycle(int64_t now_ns, const Estimate* fresh, const Groun
   if (ground && !heli_) take_ground(now_ns, *ground);
   const bool est_ok = estimate_ok(now_ns);
   if (heli_) return heli_cycle(now_ns, est_ok, o);
+  if (resume_pending_ && est_ok && mode_ == Mode::disarmed) resume(now_ns);
   if (autostart_ && est_ok && mode_ == Mode::disarmed && now_ns >= arm_not_before_ns_) {
     CommandEvent start;
     start.kind = CommandEvent::start_mission;

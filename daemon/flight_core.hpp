@@ -138,6 +138,17 @@ class FlightCore {
   void set_autostart(const mission::Mission* m) { autostart_ = m; }
   // The same for a 2-DOF helicopter's pitch/yaw step file.
   void set_autostart(const mission::AttitudeSteps* s) { autostart_steps_ = s; }
+  // A flightd started after the previous one died with the vehicle armed (resume_state.hpp):
+  // where that one armed. At the first valid estimate a vehicle still in the air (above the
+  // arming point's ground band, or falling) is taken over by the fallback controller, which
+  // holds and lands it against that point; one on the ground stays disarmed. Either way the
+  // autostart is dropped: after a crash nothing takes off by itself. Multirotors only.
+  void set_resume(const std::array<double, 3>& origin_m) {
+    resume_origin_ = origin_m;
+    resume_pending_ = true;
+  }
+  // Where the vehicle was armed (its ground reference); meaningful while armed.
+  [[nodiscard]] const std::array<double, 3>& origin() const { return origin_; }
   // No arming (by request or autostart) before this loop time: a new flightd first listens for
   // another one that already flies the vehicle (flightd_main.cpp).
   void set_arm_not_before(int64_t ns) { arm_not_before_ns_ = ns; }
@@ -185,6 +196,8 @@ class FlightCore {
   [[nodiscard]] double clamped_dt(int64_t now_ns, int64_t last_ns) const;
   // The fallback controller takes over from the plugin; why is the event text.
   void enter_fallback(int64_t now_ns, const char* why);
+  // set_resume()'s decision, at the first cycle with a valid estimate.
+  void resume(int64_t now_ns);
   // Envelope and watchdog on this cycle's estimate and timing: true when the fallback took over.
   bool supervise_envelope(int64_t now_ns);
   // The plugin's output judged against what the rotors can give, and the rotor speeds it mixed
@@ -241,6 +254,8 @@ class FlightCore {
   int64_t last_step_ns_ = 0;
 
   std::array<double, 3> origin_{};         // where the vehicle was armed: the ground reference
+  std::array<double, 3> resume_origin_{};  // set_resume(): the previous flightd's arming point
+  bool resume_pending_ = false;
   std::array<double, 3> hold_{};           // position setpoint
   double hold_yaw_ = 0.0;
   const mission::Mission* mission_ = nullptr;

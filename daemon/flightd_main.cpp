@@ -39,6 +39,7 @@
 #include "plugin_guard.hpp"
 #include "plugin_loader.hpp"
 #include "plugin_manager.hpp"
+#include "resume_state.hpp"
 #include "service_notify.hpp"
 #include "status_json.hpp"
 
@@ -164,7 +165,7 @@ int run(int argc, char** argv) {
   std::string config_path = "/etc/flight/flightd.yaml";
   std::string model, controller, plugin_dir, params_file, mission;
   bool lockstep = false, autostart = false, stay_up = false, follow = false;
-  std::string setpoint_loss, trigger;
+  std::string setpoint_loss, trigger, resume_file;
   int domain = -1;
   double rate = 0.0;
   std::string log_level = "info";
@@ -181,6 +182,7 @@ int run(int argc, char** argv) {
   app.add_option("--trigger", trigger, "timer or estimate: what starts a real-time cycle (overrides trigger)");
   auto* rate_opt = app.add_option("--rate", rate, "loop rate in Hz, 10..2000 (overrides loop_rate_hz)");
   auto* domain_opt = app.add_option("--domain", domain, "DDS domain id, 0..232 (FLIGHT_DOMAIN_ID overrides both)");
+  app.add_option("--resume-file", resume_file, "state kept while armed, for a restarted flightd to land the vehicle (overrides resume.state_file)");
   app.add_flag("--stay-up-on-plugin-error", stay_up, "run without a controller (disarmed) if the plugin cannot be loaded");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
@@ -217,6 +219,7 @@ int run(int argc, char** argv) {
     spdlog::error("--trigger must be timer or estimate");
     return kExitConfig;
   }
+  if (!resume_file.empty()) cfg.resume_file = resume_file;
   if (rate_opt->count()) cfg.loop_rate_hz = rate;
   if (domain_opt->count()) cfg.domain_id = domain;
   if (!params_file.empty()) {
@@ -285,6 +288,19 @@ int run(int argc, char** argv) {
   using flight::dds::QosKind;
   namespace topic = flight::dds::topic;
   const QosKind stream = cfg.time_mode == TimeMode::lockstep ? QosKind::lockstep : QosKind::sensor;
+  // The previous flightd may have died with the vehicle in the air (resume_state.hpp). Read
+  // before the estimate reader is made: in lockstep a flightd that joins a flight in progress
+  // must read the estimates from now on, not the history from the first step.
+  const std::string boot_id = flight::daemon::current_boot_id();
+  flight::daemon::ResumeRead resume;
+  if (!cfg.resume_file.empty() && !heli) {
+    resume = flight::daemon::read_resume_state(cfg.resume_file, flight::rt::monotonic_ns(), cfg.resume_max_age_s, boot_id);
+    if (resume.outcome == flight::daemon::ResumeRead::Outcome::ignored) {
+      spdlog::warn("resume: {}; not trusted, starting disarmed", resume.why);
+      if (auto e = flight::daemon::remove_resume_state(cfg.resume_file); !e.empty()) spdlog::warn("resume: {}", e);
+    }
+  }
+  const bool resuming = resume.outcome == flight::daemon::ResumeRead::Outcome::resume;
   const QosKind command = cfg.time_mode == TimeMode::lockstep ? QosKind::lockstep : QosKind::command;
   auto cmd_writer = participant->writer<fm::ActuatorCommand, fm::ActuatorCommandPubSubType>(topic::actuator_command, command, err);
   auto sp_writer = participant->writer<fm::Setpoint, fm::SetpointPubSubType>(topic::setpoint, stream, err);
@@ -416,7 +432,7 @@ int run(int argc, char** argv) {
   std::deque<flight::mission::AttitudeSteps> step_files;  // likewise, for a helicopter
 
   auto estimate_reader = participant->reader<fm::StateEstimate, fm::StateEstimatePubSubType>(
-      topic::state_estimate, stream,
+      topic::state_estimate, resuming && stream == QosKind::lockstep ? QosKind::lockstep_join : stream,
       [&](const fm::StateEstimate& m) {
         Estimate e;
         e.stamp_ns = static_cast<int64_t>(m.stamp_ns());
@@ -496,6 +512,15 @@ int run(int argc, char** argv) {
     loop.set_autostart(&autostart_mission);
   }
   loop.set_arm_not_before(claim_until_ns);
+  if (resuming) {
+    const auto& st = resume.state;
+    spdlog::warn("resume: the previous flightd had the vehicle armed ({} with '{}', {:.1f} s ago, armed at {:.2f} {:.2f} "
+                 "{:.2f}): if it is still in the air, the fallback controller lands it",
+                 st.mode, st.controller, static_cast<double>(flight::rt::monotonic_ns() - st.written_ns) * 1e-9,
+                 st.origin_m[0], st.origin_m[1], st.origin_m[2]);
+    loop.set_resume(st.origin_m);
+  }
+  flight::daemon::ResumeStateKeeper resume_keeper(cfg.resume_file, boot_id);
   loop.start();
   std::atexit(on_foreign_exit);  // again, ahead of the DDS library's handlers (on_foreign_exit)
   manager->start();
@@ -553,6 +578,12 @@ int run(int argc, char** argv) {
       }
     }
     notifier.tick({hb.core.cycles, hb.overruns}, flight::rt::monotonic_ns());
+    if (!cfg.resume_file.empty() && !heli) {
+      const std::string active = manager ? manager->name_of(hb.active) : controller_name;
+      if (auto e = resume_keeper.update(hb.mode != Mode::disarmed, hb.origin_m, mode_name(hb.mode), active, flight::rt::monotonic_ns());
+          !e.empty())
+        spdlog::warn("resume: {} (a restart in flight would not land the vehicle)", e);
+    }
     if (!reported_no_step && hb.core.cycles == 0 && flight::rt::monotonic_ns() - started_ns > 5'000'000'000) {
       reported_no_step = true;
       spdlog::warn("lockstep: no step in 5 s (state-estimate writers matched {}, command readers matched {})",

@@ -62,6 +62,11 @@ watchdog:
   step_budget: 0.5           # share of the loop period one step() may take ...
   max_slow_steps: 5          # ... this many times in a row: fallback
   max_overruns: 25           # cycles late in a row: fallback
+# A flightd that ends in flight (a plugin's crash on another thread, _exit()): while armed it keeps
+# this file, and the flightd started after it lands a vehicle it finds in the air (docs/safety.md).
+resume:
+  state_file: ""             # "": none (flight-sitl --restart-flightd passes --resume-file); installed: /run/flightd/resume
+  max_age_s: 10.0            # an older file is not trusted: the new flightd starts disarmed
 dds:
   domain_id: 0               # FLIGHT_DOMAIN_ID in the environment overrides
 swap:                        # hot-swap: flightctl swap NAME, or swap: NAME on a mission item

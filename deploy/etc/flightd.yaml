@@ -23,5 +23,8 @@ failsafe:                    # every key: deploy/config/flightd.yaml in the sour
   setpoint_timeout_s: 0.25   # follow mode: ground setpoint older: setpoint_loss
   setpoint_loss: hover       # or hold_last (seed 004's naive behaviour, for comparison only)
   setpoint_land_after_s: 5.0
+resume:                      # flightd.service restarts flightd and keeps /run/flightd (docs/safety.md)
+  state_file: /run/flightd/resume
+  max_age_s: 10.0
 dds:
   domain_id: 0               # FLIGHT_DOMAIN_ID in flight.env overrides, for every unit at once

@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
         {
           std::lock_guard<std::mutex> l(m);
           // One controller drives the ESCs (flight/dds/command_owner.hpp).
-          if (!owner.accept(a.controller_id(), static_cast<int64_t>(a.stamp_ns()))) {
+          if (!owner.accept(a.controller_id(), static_cast<int64_t>(a.stamp_ns()), flight::rt::monotonic_ns())) {
             if (owner.rejected() == 1 || (owner.rejected() & 4095) == 0)
               spdlog::warn("commands of a second controller ({:#x}) ignored: {:#x} owns the ESCs ({} ignored so far)",
                            a.controller_id(), owner.owner(), owner.rejected());

@@ -296,7 +296,7 @@ int main(int argc, char** argv) {
         [&x, actuators, lockstep](const fm::ActuatorCommand& m) {
           {
             std::lock_guard<std::mutex> l(x.owner_m);
-            if (!x.owner.accept(m.controller_id(), static_cast<int64_t>(m.stamp_ns()))) {
+            if (!x.owner.accept(m.controller_id(), static_cast<int64_t>(m.stamp_ns()), flight::rt::monotonic_ns())) {
               if (x.owner.rejected() == 1 || (x.owner.rejected() & 4095) == 0)
                 spdlog::warn("commands of a second controller ({:#x}) ignored{}: {:#x} owns the motors ({} ignored so far)",
                              m.controller_id(), x.ns.empty() ? "" : " for " + x.ns, x.owner.owner(), x.owner.rejected());

@@ -39,6 +39,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -222,6 +223,10 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-latency", mocap_latency, "motion-capture latency, s")->capture_default_str();
   app.add_option("--timeout", timeout_s, "give up after this much wall time, s")->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "no progress lines");
+  bool restart_flightd = false;
+  app.add_flag("--restart-flightd", restart_flightd,
+               "start flightd again 0.5 s after it ends mid-flight (without --autostart), as its systemd unit would; "
+               "it keeps a resume file in the run directory and lands a vehicle it finds in the air");
   std::string can_if;
   double motor_timeout_s = 0.1;
   app.add_option("--can", can_if,
@@ -300,9 +305,17 @@ int main(int argc, char** argv) {
     }
   // Everything started from here stops when this process dies, however it dies.
   setenv(flight::dds::kStopWithParentEnv, std::to_string(getpid()).c_str(), 1);
+  // A flightd that ended without closing its participant leaves its shared-memory ports behind,
+  // and the flightd started after it got no estimate through them (3 tries of 3). Restarted as the
+  // units restart it, it talks UDP as the units do (deploy/etc/flight.env), unless told otherwise.
+  if (restart_flightd) setenv("FLIGHT_DDS_TRANSPORT", "udp", 0);
   if (vehicles > 1) {
     if (!can_if.empty()) {
       std::cerr << "flight-sitl: --vehicles does not go with --can yet\n";
+      return 2;
+    }
+    if (restart_flightd) {
+      std::cerr << "flight-sitl: --vehicles does not go with --restart-flightd yet\n";
       return 2;
     }
     if (!(spacing_m > 0.0) || !(safety_m >= 0.0)) {
@@ -334,7 +347,7 @@ int main(int argc, char** argv) {
     // Refused rather than ignored: a flight that silently drops an option is not the one asked for.
     for (const char* unsupported : {"--follow", "--can", "--record", "--mocap-link", "--duration", "--vehicle-netns",
                                     "--mocap-rate", "--mocap-timeout", "--no-delay-compensation", "--valid-without-mocap",
-                                    "--setpoint-loss", "--vehicles", "--motor-timeout"})
+                                    "--setpoint-loss", "--vehicles", "--motor-timeout", "--restart-flightd"})
       if (app.count(unsupported)) {
         std::cerr << "flight-sitl: " << unsupported << " is not available for a heli2dof model\n";
         return 2;
@@ -608,6 +621,7 @@ int main(int argc, char** argv) {
                    "--domain", dom_s}},
   };
   if (!params.empty()) procs[3].second.insert(procs[3].second.end(), {"--params", params});
+  if (restart_flightd) procs[3].second.insert(procs[3].second.end(), {"--resume-file", (fs::path(run_dir) / "flightd.resume").string()});
   if (mocap_rate > 0) {
     procs[1].second.insert(procs[1].second.end(), {"--rate", std::to_string(mocap_rate)});
     procs[2].second.insert(procs[2].second.end(), {"--mocap-rate", std::to_string(mocap_rate)});
@@ -781,6 +795,14 @@ int main(int argc, char** argv) {
   const double sim_discovery_s = 30.0 + 5.0 * (vehicles - 1);
   const double sim_limit_s = duration_s > 0 ? duration_s : mission.duration_s() + 30.0;
   bool was_armed = false, duration_reached = false;
+  // --restart-flightd: each time flightd ended mid-flight and was started again.
+  struct FlightdRestart {
+    std::string exit, log;
+    int64_t exit_stamp_ns = 0;  // the newest truth when its end was noticed
+    double z_m = 0.0;
+  };
+  constexpr int kMaxFlightdRestarts = 3;
+  std::vector<FlightdRestart> restarts;
   double next_progress_s = 0.0;
   bool complete = false;
   // A start that stalled is made again from nothing (new processes, new participants). In
@@ -841,6 +863,31 @@ int main(int argc, char** argv) {
                     starts, kMaxStarts, failure_report(group, *c, 3).c_str());
         std::fflush(stdout);
         if (const int rc = start_again(); rc != 0) return rc;
+        continue;
+      }
+      if (restart_flightd && c->name == "flightd" && static_cast<int>(restarts.size()) < kMaxFlightdRestarts) {
+        // As flightd.service would (Restart=always, RestartSec=500ms); without --autostart, as the
+        // installed configuration has none: the new flightd flies only what its resume file says.
+        FlightdRestart r;
+        r.exit = describe_exit(c->status);
+        {
+          std::lock_guard<std::mutex> l(m);
+          r.exit_stamp_ns = truth.empty() ? 0 : truth.back().stamp_ns;
+          r.z_m = truth.empty() ? 0.0 : truth.back().p[2];
+          have_status = false;
+          was_armed = false;  // the new flightd starts disarmed; its resume arms it again
+        }
+        r.log = (fs::path(run_dir) / ("flightd.restart-" + std::to_string(restarts.size() + 1) + ".log")).string();
+        std::printf("flight-sitl: flightd %s at z = %.2f m; starting it again in 0.5 s, as its unit would\n", r.exit.c_str(), r.z_m);
+        std::fflush(stdout);
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        auto args = procs[3].second;
+        std::erase(args, std::string("--autostart"));
+        if (auto e = group.spawn("flightd", placed("flightd", args, 0), r.log); !e.empty()) {
+          failure = "flightd could not be started again: " + e;
+          break;
+        }
+        restarts.push_back(r);
         continue;
       }
       failure = failure_report(group, *c);
@@ -1054,7 +1101,29 @@ int main(int argc, char** argv) {
     swaps.push_back(e);
   }
   // flightd's events, each once, from its log ("event at T s: text"; T in loop time).
-  const nlohmann::json events = read_flightd_events((fs::path(run_dir) / "flightd.log").string(), mission_t0);
+  nlohmann::json events = read_flightd_events((fs::path(run_dir) / "flightd.log").string(), mission_t0);
+  // Each restarted flightd's events after the first one's; and what each restart cost: the
+  // height lost from the end of the old flightd until the new one had held the vehicle 1.5 s.
+  nlohmann::json j_restarts = nlohmann::json::array();
+  for (const auto& r : restarts) {
+    const nlohmann::json later = read_flightd_events(r.log, mission_t0);
+    events.insert(events.end(), later.begin(), later.end());
+    double took_over_s = -1.0;
+    for (const auto& e : later)
+      if (e["text"].get<std::string>().rfind("fallback: resumed", 0) == 0) {
+        took_over_s = e["t_s"].get<double>() - static_cast<double>(r.exit_stamp_ns - mission_t0) * 1e-9;
+        break;
+      }
+    const int64_t until = took_over_s < 0 ? std::numeric_limits<int64_t>::max() : r.exit_stamp_ns + static_cast<int64_t>((took_over_s + 1.5) * 1e9);
+    double lowest = r.z_m;
+    for (const auto& t : truth)
+      if (t.stamp_ns >= r.exit_stamp_ns && t.stamp_ns <= until) lowest = std::min(lowest, t.p[2]);
+    j_restarts.push_back({{"exit", r.exit}, {"t_s", static_cast<double>(r.exit_stamp_ns - mission_t0) * 1e-9}, {"z_m", r.z_m},
+                          {"took_over_after_s", took_over_s}, {"height_lost_m", r.z_m - lowest}, {"log", r.log}});
+    std::printf("flightd restart: %s at z = %.2f m; the new flightd %s; %.3f m lost\n", r.exit.c_str(), r.z_m,
+                took_over_s < 0 ? "did not take over" : ("took over after " + std::to_string(took_over_s) + " s").c_str(),
+                r.z_m - lowest);
+  }
   if (!events.empty()) {
     std::printf("\nflightd events:\n");
     for (const auto& e : events) std::printf("  %8.2f s  %s\n", e["t_s"].get<double>(), e["text"].get<std::string>().c_str());
@@ -1215,6 +1284,7 @@ int main(int argc, char** argv) {
                             {"flightd", loop},
                             {"swaps", swaps},
                             {"events", events},
+                            {"flightd_restarts", j_restarts},
                             {"final_position_m", final_position},
                             {"max_horizontal_from_start_m", max_horizontal},
                             {"ground", ground},

@@ -20,6 +20,10 @@ flight_add_test(fault_safety_envelope_test LABEL faults
   SOURCES safety_envelope_test.cpp
   LIBS flight_daemon_core flight::model)
 
+flight_add_test(fault_resume_state_test LABEL faults
+  SOURCES resume_state_test.cpp
+  LIBS flight_daemon_core)
+
 foreach(t fault_plugin_loader_test fault_flight_core_test fault_flightd_process_test fault_safety_envelope_test)
   target_compile_definitions(${t} PRIVATE
     FLIGHT_FAULT_PLUGIN_DIR="${FLIGHT_FAULT_PLUGIN_DIR}"

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -69,8 +70,22 @@ struct Flown {
 // Plant and core in lockstep: the core sees the plant's true state as its estimate.
 class EnvelopeFlight {
  public:
-  explicit EnvelopeFlight(const fd::CoreConfig& cfg) : plant_(model()), core_(model(), cfg) {}
-  fd::FlightCore& core() { return core_; }
+  explicit EnvelopeFlight(const fd::CoreConfig& cfg)
+      : cfg_(cfg), plant_(model()), core_(std::make_unique<fd::FlightCore>(model(), cfg)) {}
+  fd::FlightCore& core() { return *core_; }
+  // flightd dies and its service manager starts another: for gap_s the rotors get no command
+  // (the ESCs' own timeout has stopped them), then a new core with nothing of the old one but
+  // what the resume file carries (the arming point).
+  void restart(double gap_s, const fd::LoadedPlugin* p) {
+    const std::array<double, 3> origin = core_->origin();
+    for (double t = 0.0; t < gap_s; t += kDt) {
+      plant_.step(kDt, {});
+      t_ += kPeriodNs;
+    }
+    core_ = std::make_unique<fd::FlightCore>(model(), cfg_);
+    core_->set_plugin(p);
+    core_->set_resume(origin);
+  }
   flight::model::RigidBodyPlant& plant() { return plant_; }
 
   fd::Estimate estimate() const {
@@ -89,7 +104,7 @@ class EnvelopeFlight {
 
   fd::CycleOutput cycle() {
     const fd::Estimate e = estimate();
-    const fd::CycleOutput o = core_.cycle(t_, &e);
+    const fd::CycleOutput o = core_->cycle(t_, &e);
     std::array<double, flight::model::kMaxRotors> cmd{};
     if (o.armed)
       for (int i = 0; i < o.count; ++i) cmd[static_cast<size_t>(i)] = o.rotor_speed_radps[static_cast<size_t>(i)];
@@ -102,12 +117,12 @@ class EnvelopeFlight {
     for (int i = 0; i < 10; ++i) cycle();
     fd::CommandEvent arm;
     arm.kind = fd::CommandEvent::arm;
-    core_.apply(arm, t_);
-    ASSERT_TRUE(core_.armed()) << core_.last_event().text;
+    core_->apply(arm, t_);
+    ASSERT_TRUE(core_->armed()) << core_->last_event().text;
   }
   // The controller flies, armed on the ground, toward a position setpoint.
   void start(const fd::LoadedPlugin* p, double x, double y, double z) {
-    core_.set_plugin(p);
+    core_->set_plugin(p);
     ASSERT_NO_FATAL_FAILURE(settle_and_arm());
     setpoint(x, y, z);
   }
@@ -115,7 +130,7 @@ class EnvelopeFlight {
     fd::CommandEvent sp;
     sp.kind = fd::CommandEvent::setpoint;
     sp.position_m = {x, y, z};
-    core_.apply(sp, t_);
+    core_->apply(sp, t_);
   }
 
   // Flies for `seconds` or until disarmed, recording what the assertions need.
@@ -128,14 +143,14 @@ class EnvelopeFlight {
       f.max_radius_m = std::max(f.max_radius_m, s.position_m.head<2>().norm());
       f.max_speed_mps = std::max(f.max_speed_mps, s.velocity_mps.norm());
       f.crashed = f.crashed || plant_.crashed();
-      const std::string ev = core_.last_event().text;
-      if (f.fallback_at_s < 0 && core_.mode() == fd::Mode::fallback) {
+      const std::string ev = core_->last_event().text;
+      if (f.fallback_at_s < 0 && core_->mode() == fd::Mode::fallback) {
         f.fallback_at_s = static_cast<double>(t_) * 1e-9;
         f.height_at_fallback_m = s.position_m.z();
         f.fallback_event = ev;
       }
       f.last_event = ev;
-      if (f.fallback_at_s >= 0 && !core_.armed()) {
+      if (f.fallback_at_s >= 0 && !core_->armed()) {
         f.disarmed_at_s = static_cast<double>(t_) * 1e-9;
         break;
       }
@@ -145,8 +160,9 @@ class EnvelopeFlight {
   double now_s() const { return static_cast<double>(t_) * 1e-9; }
 
  private:
+  fd::CoreConfig cfg_;
   flight::model::RigidBodyPlant plant_;
-  fd::FlightCore core_;
+  std::unique_ptr<fd::FlightCore> core_;
   int64_t t_ = 1'000'000'000;
 };
 
@@ -302,6 +318,59 @@ TEST(SafetyEnvelope, ACrashInTheHoverCostsCentimetres) {
   f = flight.fly(30.0, f);
   expect_landed_by_fallback(f);
   (void)p.release();
+}
+
+// flightd itself ends in a hover at 1 m (a crash on another thread, an _exit() in a plugin) and
+// a new flightd starts with the resume file: whatever the gap without commands cost, the new one
+// catches the vehicle on its fallback and lands it. The gaps: lockstep (time stands still while
+// no command comes) and real time, where the simulated ESCs stop 0.2 s after the last command.
+TEST(SafetyEnvelope, AFlightdRestartedInFlightCatchesTheVehicleAndLandsIt) {
+  // From 1 m, 0.3 s without commands is not survivable here: the rotors spin down, then up again
+  // (their lag), and the vehicle reaches the ground first (measured, docs/safety.md).
+  double lost_before = -1.0;
+  for (const double gap_s : {0.0, 0.1, 0.2}) {
+    SCOPED_TRACE("gap " + std::to_string(gap_s) + " s");
+    auto p = load(FLIGHT_PID_CASCADE_SO);
+    ASSERT_NE(p, nullptr);
+    EnvelopeFlight flight(config());
+    ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
+    Flown f = flight.fly(6.0);
+    ASSERT_LT(f.fallback_at_s, 0.0);
+    const double z0 = flight.plant().state().position_m.z();
+    ASSERT_NEAR(z0, 1.0, 0.02) << "hovering before the restart";
+    flight.restart(gap_s, p.get());
+    double lowest = z0;
+    for (int i = 0; i < 1000; ++i) {  // 2 s: the fallback's hold, before its landing
+      f = flight.fly(0.002, f);
+      lowest = std::min(lowest, flight.plant().state().position_m.z());
+    }
+    ASSERT_GE(f.fallback_at_s, 0.0) << "the new core did not take over; last event: " << f.last_event;
+    EXPECT_TRUE(contains(f.fallback_event, "resumed after a restart in flight"));
+    ::testing::Test::RecordProperty("height_lost_m_gap_" + std::to_string(static_cast<int>(gap_s * 1000)) + "ms",
+                                    std::to_string(z0 - lowest));
+    std::printf("restart after %.1f s without commands: %.3f m lost\n", gap_s, z0 - lowest);
+    if (gap_s == 0.0) EXPECT_LT(z0 - lowest, 0.02) << "height lost with no gap";
+    EXPECT_GT(z0 - lowest, lost_before) << "a longer gap costs more height";
+    lost_before = z0 - lowest;
+    f = flight.fly(30.0, f);
+    expect_landed_by_fallback(f);
+  }
+}
+
+TEST(SafetyEnvelope, AFlightdRestartedOnTheGroundStaysDisarmedAndDoesNotAutostart) {
+  auto p = load(FLIGHT_PID_CASCADE_SO);
+  ASSERT_NE(p, nullptr);
+  flight::mission::Mission m;
+  ASSERT_EQ(flight::mission::Mission::parse("name: up\nitems:\n  - {type: takeoff, altitude_m: 1, duration_s: 3}\n", m), "");
+  EnvelopeFlight flight(config());
+  flight.core().set_plugin(p.get());
+  flight.core().set_autostart(&m);
+  flight.core().set_resume({0.0, 0.0, 0.0});
+  bool armed = false;
+  for (int i = 0; i < 1000; ++i) armed = flight.cycle().armed || armed;
+  EXPECT_FALSE(armed);
+  EXPECT_TRUE(contains(flight.core().last_event().text, "on the ground"));
+  EXPECT_LT(flight.plant().state().position_m.z(), 0.01);
 }
 
 TEST(SafetyEnvelope, ASlowControllerIsTakenOverByTheWatchdog) {

@@ -233,6 +233,35 @@ TEST(LockstepFlightFaults, AControllerThatCrashesOrExitsInFlightDoesNotLoseTheVe
   }
 }
 
+// A plugin that ends flightd itself in the hover (_exit(0): no handler of flightd's runs, and the
+// status is 0). flight-sitl starts flightd again as its unit would; the new flightd finds the
+// resume file the old one kept, takes the vehicle in the air on its fallback and lands it. In
+// lockstep the simulated time stands still while no command comes, so the restart costs no
+// height; real time is measured in docs/safety.md.
+TEST(LockstepFlightFaults, AFlightdThatEndsInFlightIsRestartedAndTheNewOneLandsTheVehicle) {
+  const FlightRun r = fly("restart", {"--plugin-dir", FLIGHT_FAULT_PLUGIN_DIR, "--controller", "exit_hover", "--restart-flightd"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_FALSE(r.summary["ok"].get<bool>());
+  EXPECT_FALSE(r.summary["crashed"].get<bool>()) << r.output;
+  EXPECT_NE(r.output.find("flightd exited with code 0 at z = "), std::string::npos) << r.output;
+  ASSERT_EQ(r.summary["flightd_restarts"].size(), 1u) << r.output;
+  const auto& restart = r.summary["flightd_restarts"][0];
+  EXPECT_GT(restart["z_m"].get<double>(), 0.9) << "it ended in the hover at 1 m";
+  EXPECT_GE(restart["took_over_after_s"].get<double>(), 0.0) << r.output;
+  EXPECT_LT(restart["height_lost_m"].get<double>(), 0.03) << r.output;
+  bool resumed = false, landed = false;
+  for (const auto& e : r.summary["events"]) {
+    const auto text = e["text"].get<std::string>();
+    resumed = resumed || text.rfind("fallback: resumed after a restart in flight; holding at", 0) == 0;
+    landed = landed || text == "disarmed: landed after fallback";
+  }
+  EXPECT_TRUE(resumed) << r.output;
+  EXPECT_TRUE(landed) << r.output;
+  EXPECT_LT(r.summary["final_position_m"][2].get<double>(), 0.1) << "landed";
+  EXPECT_NE(r.summary["failure"].get<std::string>().find("resumed after a restart in flight"), std::string::npos) << r.output;
+}
+
 // Two launchers started at the same instant on one domain the caller chose: one flies, the other
 // refuses at once with the reason and starts nothing (no process of its own left behind). Each
 // used to listen 2 s for the other's writers, hear nothing, and fly: two flights on one domain.

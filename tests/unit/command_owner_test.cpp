@@ -48,3 +48,16 @@ TEST(CommandOwner, AnOldStampDoesNotExtendTheLease) {
   ASSERT_TRUE(o.accept(0xA, 900 * kMs));
   EXPECT_TRUE(o.accept(0xB, 1501 * kMs));
 }
+
+TEST(CommandOwner, InLockstepAnOwnerSilentOnTheReceiversClockLapsesThoughItsStampStandsStill) {
+  // Simulated time waits for the command: a flightd that died leaves its last stamp the newest
+  // one for ever. Its successor's commands carry that same step's stamp.
+  CommandOwner o(500 * kMs);
+  ASSERT_TRUE(o.accept(0xA, 6000 * kMs, 100'000 * kMs));
+  EXPECT_FALSE(o.accept(0xB, 6000 * kMs, 100'400 * kMs)) << "silent for less than the lease";
+  EXPECT_TRUE(o.accept(0xB, 6000 * kMs, 100'501 * kMs)) << "silent for longer";
+  EXPECT_EQ(o.handovers(), 1u);
+  // The new owner keeps answering every step: the old one, back, is a second controller.
+  EXPECT_TRUE(o.accept(0xB, 6002 * kMs, 100'502 * kMs));
+  EXPECT_FALSE(o.accept(0xA, 6004 * kMs, 100'503 * kMs));
+}

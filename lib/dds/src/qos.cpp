@@ -34,8 +34,9 @@ void apply(Qos& q, QosKind k) {
       q.history().depth = 16;
       break;
     case QosKind::lockstep:
+    case QosKind::lockstep_join:
       q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.durability().kind = k == QosKind::lockstep ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
       q.history().kind = KEEP_ALL_HISTORY_QOS;
       q.resource_limits().max_samples = 20000;
       q.resource_limits().max_instances = 1;
@@ -48,7 +49,7 @@ void apply(Qos& q, QosKind k) {
 DataWriterQos writer_qos(QosKind k) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   apply(q, k);
-  if (k == QosKind::lockstep) q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
+  if (k == QosKind::lockstep || k == QosKind::lockstep_join) q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
   // A sample a reader missed (its shared-memory port full while it was busy) is sent again when
   // the reader answers a heartbeat. Fast DDS's default period, 3 s, made a writer at the end of
   // its process wait up to 6 s for the last acknowledgments (~Participant); at 100 ms the repair

@@ -27,7 +27,7 @@ flight_add_fault_plugin(throws SOURCES throws.cpp LIBS Eigen3::Eigen yaml-cpp)
 
 # Hot-swap fixtures: pid_cascade wrapped so that it misbehaves in one named way (misbehaves.c).
 foreach(mode segv_create segv_step hang nan_later drift alloc_bomb huge_initial huge_later slow exit_step exit_create
-    climb grounded segv_hover)
+    climb grounded segv_hover exit_hover)
   string(TOUPPER ${mode} MODE)
   flight_add_fault_plugin(${mode} SOURCES misbehaves.c LIBS ${CMAKE_DL_LIBS})
   target_compile_definitions(flight_fault_plugin_${mode} PRIVATE FAULT_MODE=${MODE} FAULT_NAME="${mode}"

@@ -14,6 +14,7 @@
  *   CLIMB         steers toward a reference 0.5 m/s higher every second: a fly-away upward
  *   GROUNDED      asks for no thrust at all: the vehicle never leaves the ground
  *   SEGV_HOVER    step() number 3001 dereferences NULL (6 s in: hovering)
+ *   EXIT_HOVER    step() number 3001 calls _exit(0): no handler runs, flightd ends with status 0
  * FAULT_INNER_PLUGIN is the path of pid_cascade.so (a compile definition). */
 #include <dlfcn.h>
 #include <math.h>
@@ -22,6 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "flight/plugin_api.h"
 
@@ -39,6 +41,7 @@
 #define CLIMB 12
 #define GROUNDED 13
 #define SEGV_HOVER 14
+#define EXIT_HOVER 15
 
 struct flight_plugin_instance {
   void* lib;
@@ -83,6 +86,7 @@ static int32_t w_step(flight_plugin_instance* w, const flight_plugin_input* in, 
   if (FAULT_MODE == SEGV_STEP && w->calls == 101) crash();
   if (FAULT_MODE == SEGV_HOVER && w->calls == 3001) crash();
   if (FAULT_MODE == EXIT_STEP && w->calls == 101) exit(0);
+  if (FAULT_MODE == EXIT_HOVER && w->calls == 3001) _exit(0);
   if (FAULT_MODE == SLOW && w->calls > 200) {
     const struct timespec nap = {0, 50 * 1000 * 1000};
     nanosleep(&nap, NULL);
