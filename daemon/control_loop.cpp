@@ -53,6 +53,7 @@ ControlLoop::ControlLoop(const DaemonConfig& cfg, const model::VehicleModel& veh
       period_ns_(static_cast<int64_t>(1e9 / cfg.loop_rate_hz)) {
   sem_init(&estimate_ready_, 0, 0);
   sem_init(&outbox_ready_, 0, 0);
+  sem_init(&result_ready_, 0, 0);
   core_.set_plugin(plugin_.get());
   core_.set_step_clock(&rt::monotonic_ns);
   // A status asked for before the first cycle names the controller too.
@@ -63,6 +64,7 @@ ControlLoop::~ControlLoop() {
   stop();
   sem_destroy(&estimate_ready_);
   sem_destroy(&outbox_ready_);
+  sem_destroy(&result_ready_);
 }
 
 void ControlLoop::on_ground_setpoint(const GroundSetpoint& g, bool valid) {
@@ -117,7 +119,22 @@ void ControlLoop::on_estimate(const Estimate& e) {
   }
 }
 
-bool ControlLoop::push_command(const CommandEvent& ev) { return commands_.try_push(ev); }
+uint32_t ControlLoop::push_command(CommandEvent ev) {
+  if (++next_command_id_ == 0) ++next_command_id_;  // 0 means "not queued"
+  ev.id = next_command_id_;
+  return commands_.try_push(ev) ? ev.id : 0;
+}
+
+bool ControlLoop::await_result(uint32_t id, std::chrono::milliseconds timeout, CommandResult& out) {
+  const int64_t deadline = rt::monotonic_ns() + static_cast<int64_t>(timeout.count()) * 1'000'000;
+  while (true) {
+    while (results_.try_pop(out))
+      if (out.id == id) return true;
+    const int64_t left = deadline - rt::monotonic_ns();
+    if (left <= 0) return false;
+    (void)timed_wait(&result_ready_, left);
+  }
+}
 
 bool ControlLoop::offer_swap(const SwapOffer& offer) {
   std::lock_guard<std::mutex> l(offer_mutex_);
@@ -192,8 +209,18 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   const int64_t t0 = rt::monotonic_ns();
   CommandEvent ev;
   while (commands_.try_pop(ev)) {
-    if (ev.kind == CommandEvent::reset_stats) reset_stats();
-    else core_.apply(ev, now_ns);
+    CommandResult r;
+    if (ev.kind == CommandEvent::reset_stats) {
+      reset_stats();
+      r.id = ev.id;
+      r.ok = true;
+      r.code = CommandCode::done;
+    } else {
+      core_.apply(ev, now_ns);
+      r = core_.last_result();
+    }
+    // The requester drains the queue as it waits; one that gave up leaves it to the next wait.
+    if (results_.try_push(r)) sem_post(&result_ready_);
   }
 
   SwapOffer offer;
@@ -267,7 +294,6 @@ void ControlLoop::cycle(int64_t now_ns, const Estimate* fresh) {
   stats_.phase = item.out.reference.phase;
   stats_.core = core_.counters();
   stats_.event = core_.last_event();
-  stats_.command_reply = core_.command_reply();
   // A 2 kB copy every few cycles is cheap; every cycle would be wasteful. Mode changes and
   // events go out at once.
   if ((stats_.core.cycles & 7) == 0 || swap_event || stats_.event.seq != published_event_seq_ ||

@@ -24,6 +24,7 @@
 // cycle sees does not depend on thread scheduling.
 // Nothing on the RT side locks or allocates; DDS writes happen on the publisher thread.
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -51,7 +52,6 @@ struct LoopSnapshot {
   int phase = -1;
   CoreCounters core;
   EventText event;
-  EventText command_reply;  // FlightCore::command_reply()
   rt::LatencyHistogram wake_latency, cycle_time, input_age;
   // Real time only (lockstep stamps are simulated time): from the instant the camera saw the
   // vehicle to the command computed from it, and the part of that spent reaching flightd.
@@ -91,7 +91,11 @@ class ControlLoop {
   void on_estimate(const Estimate& e);        // [DDS listener thread]
   // A ground-station message; valid false: the station's lockstep tick (nothing delivered).
   void on_ground_setpoint(const GroundSetpoint& g, bool valid);  // [DDS listener thread]
-  bool push_command(const CommandEvent& ev);  // [service thread]
+  // Queues a request for the next cycle and returns its id (0: the queue is full). [service thread]
+  uint32_t push_command(CommandEvent ev);
+  // Waits for request `id`'s result, at most `timeout` (false: none came; a cycle runs only when
+  // an estimate or the timer says so). Results of other ids are dropped. [service thread]
+  bool await_result(uint32_t id, std::chrono::milliseconds timeout, CommandResult& out);
   // Hot-swap plumbing for the plugin manager. [non-rt threads; offer is serialised internally]
   bool offer_swap(const SwapOffer& offer);
   bool pop_released(const LoadedPlugin*& p) { return released_.try_pop(p); }
@@ -154,6 +158,9 @@ class ControlLoop {
   rt::SpscQueue<Estimate, 4096> lockstep_estimates_;
   sem_t estimate_ready_{};  // lockstep: a step is queued; trigger: estimate: a new one is there
   rt::SpscQueue<CommandEvent, 64> commands_;
+  uint32_t next_command_id_ = 0;               // service thread
+  rt::SpscQueue<CommandResult, 64> results_;   // RT thread -> service thread, one per command
+  sem_t result_ready_{};
   rt::SpscQueue<PublishItem, 1024> outbox_;
   std::mutex offer_mutex_;  // producers' side only: the RT thread pops without it
   // A mission's swaps are all offered before the loop starts: room for as many as FlightCore

@@ -84,12 +84,9 @@ void FlightCore::event(const char* fmt, ...) {
   va_end(ap);
   ++event_.seq;
   recent_[event_.seq % kRecentEvents] = event_;
-  if (in_apply_) {
-    // The answer to the request being applied: kept apart from the event stream, where an
-    // unrelated event of the same cycle (an estimate rejected) could be newer.
-    std::memcpy(command_reply_.text, event_.text, sizeof(command_reply_.text));
-    ++command_reply_.seq;
-  }
+  // The answer to the request being applied: kept apart from the event stream, where an
+  // unrelated event of the same cycle (an estimate rejected) could be newer.
+  if (in_apply_) result_.text = event_;
 }
 
 bool FlightCore::plausible(const Estimate& e) {
@@ -396,7 +393,21 @@ double FlightCore::clamped_dt(int64_t now_ns, int64_t last_ns) const {
   return std::clamp(dt, 0.2 * cfg_.period_s, 5.0 * cfg_.period_s);
 }
 
+const char* command_code_name(CommandCode c) {
+  switch (c) {
+    case CommandCode::done: return "done";
+    case CommandCode::already: return "already";
+    case CommandCode::refused: return "refused";
+    case CommandCode::crashed: return "crashed";
+  }
+  return "?";
+}
+
 void FlightCore::apply(const CommandEvent& ev, int64_t now_ns) {
+  result_ = CommandResult{};
+  result_.id = ev.id;
+  result_.ok = true;
+  result_.code = CommandCode::done;
   in_apply_ = true;
   apply_command(ev, now_ns);
   in_apply_ = false;
@@ -407,7 +418,10 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
   switch (ev.kind) {
     case CommandEvent::arm:
     case CommandEvent::start_mission:
-      if (arming_refused(now_ns)) return;
+      if (arming_refused(now_ns)) {
+        refuse();
+        return;
+      }
       if (mode_ == Mode::disarmed) {
         origin_ = est_.position_m;
         hold_ = origin_;
@@ -428,18 +442,26 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
           ++counters_.plugin_crashes;
           event("arming refused: the controller crashed in reset() (%s); restart flightd",
                 PluginGuard::cause_name(PluginGuard::last_cause()));
+          refuse(CommandCode::crashed);
           return;
         }
         mode_ = Mode::armed_idle;
         event("armed");
       } else if (ev.kind == CommandEvent::arm) {
         event("already armed (%s)", mode_name(mode_));  // so a repeated request still gets an answer
+        result_.code = CommandCode::already;
       }
-      if (ev.kind == CommandEvent::start_mission && ev.mission && !is_failsafe(mode_)) {
+      if (ev.kind == CommandEvent::start_mission && is_failsafe(mode_)) {
+        event("mission refused: vehicle is %s", mode_name(mode_));
+        refuse();
+        return;
+      }
+      if (ev.kind == CommandEvent::start_mission && ev.mission) {
         // Its absolute points were checked when it was loaded; the whole path is checked here,
         // from where the vehicle really is (a takeoff climbs from it, a circle passes through it).
         if (char buf[192]; !heli_ && mission_outside_fence(*ev.mission, cfg_.envelope, origin_, buf, sizeof buf)) {
           event("mission refused: it leaves the geofence %s", buf);
+          refuse();
           return;
         }
         mission_ = ev.mission;
@@ -450,11 +472,19 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
         event("mission '%s' started", mission_->name().c_str());
       }
       break;
-    case CommandEvent::disarm: disarm("requested"); break;
+    case CommandEvent::disarm:
+      if (mode_ == Mode::disarmed) result_.code = CommandCode::already;
+      disarm("requested");
+      break;
     case CommandEvent::setpoint:
-      if (mode_ == Mode::disarmed || is_failsafe(mode_)) return;
+      if (mode_ == Mode::disarmed || is_failsafe(mode_)) {
+        event("setpoint refused: vehicle is %s", mode_name(mode_));
+        refuse();
+        return;
+      }
       if (char buf[96]; fence_breach(cfg_.envelope, ev.position_m, buf, sizeof buf)) {
         event("setpoint refused: outside the geofence (%s)", buf);
+        refuse();
         return;
       }
       hold_ = ev.position_m;
@@ -466,12 +496,17 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
     case CommandEvent::follow:
       if (mode_ == Mode::disarmed || mode_ == Mode::armed_idle || is_failsafe(mode_)) {
         event("follow refused: vehicle is %s", mode_name(mode_));
+        refuse();
         return;
       }
-      (void)enter_follow(now_ns);
+      if (!enter_follow(now_ns)) refuse();
       break;
     case CommandEvent::land:
-      if (mode_ == Mode::disarmed || is_failsafe(mode_)) return;
+      if (mode_ == Mode::disarmed || is_failsafe(mode_)) {
+        event("land refused: vehicle is %s", mode_name(mode_));
+        refuse();
+        return;
+      }
       hold_ = est_.position_m;
       mode_ = Mode::position;
       landing_ = true;

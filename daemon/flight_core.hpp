@@ -51,6 +51,7 @@ struct GroundSetpoint {
 // Requests from the service thread, already checked there (finite, in range, mission loaded).
 struct CommandEvent {
   enum Kind : uint8_t { arm, disarm, setpoint, start_mission, land, reset_stats, follow } kind = arm;
+  uint32_t id = 0;  // the requester's (ControlLoop::push_command), returned in its CommandResult
   std::array<double, 3> position_m{};
   double yaw_rad = 0.0;
   const mission::Mission* mission = nullptr;  // owned by the service thread, outlives the loop
@@ -100,6 +101,18 @@ struct CoreCounters {
 struct EventText {
   char text[96] = {};
   uint64_t seq = 0;
+};
+
+// What one request came to, for whoever asked: typed, so that nobody has to read the event text
+// to learn whether it worked. done: carried out; already: nothing to do (arm while armed);
+// refused: not now, or not at all (text says why); crashed: a plugin crashed in carrying it out.
+enum class CommandCode : uint8_t { done, already, refused, crashed };
+const char* command_code_name(CommandCode c);
+struct CommandResult {
+  uint32_t id = 0;  // CommandEvent::id
+  bool ok = false;
+  CommandCode code = CommandCode::refused;
+  EventText text;   // the event it produced; empty if none (a setpoint taken, a disarm while disarmed)
 };
 
 struct CoreConfig {
@@ -166,9 +179,8 @@ class FlightCore {
   [[nodiscard]] bool mission_complete() const { return mission_complete_; }
   [[nodiscard]] const CoreCounters& counters() const { return counters_; }
   [[nodiscard]] const EventText& last_event() const { return event_; }
-  // The last event an apply() produced (its seq counts applies that said something): what a
-  // request's reply quotes.
-  [[nodiscard]] const EventText& command_reply() const { return command_reply_; }
+  // What the last apply() came to.
+  [[nodiscard]] const CommandResult& last_result() const { return result_; }
   // The newest kRecentEvents events by seq, for a reader that must see every one of them.
   static constexpr uint64_t kRecentEvents = 8;
   [[nodiscard]] const EventText& recent_event(uint64_t seq) const { return recent_[seq % kRecentEvents]; }
@@ -189,6 +201,11 @@ class FlightCore {
   static bool plausible(const Estimate& e);
   void event(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
   void apply_command(const CommandEvent& ev, int64_t now_ns);
+  // The request being applied is refused (its event says why).
+  void refuse(CommandCode code = CommandCode::refused) {
+    result_.ok = false;
+    result_.code = code;
+  }
   void enter_failsafe(int64_t now_ns, const char* why);
   // Both vehicles' reasons not to arm now (each with its event): true when refused.
   bool arming_refused(int64_t now_ns);
@@ -292,7 +309,7 @@ class FlightCore {
   CoreCounters counters_;
   EventText event_;
   std::array<EventText, kRecentEvents> recent_{};
-  EventText command_reply_;
+  CommandResult result_;
   bool in_apply_ = false;
 };
 

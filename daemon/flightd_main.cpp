@@ -545,16 +545,14 @@ int run(int argc, char** argv) {
     rep.message(msg);
     reply_writer->write(rep);
   };
-  // After pushing an event, wait briefly for the loop to act on it and report what happened.
-  // 2 s: the snapshot reaches this thread through the publisher thread, which is SCHED_OTHER and
-  // may wait behind a loaded machine's other work.
-  auto await_event = [&](uint64_t before_seq) {
-    for (int i = 0; i < 200; ++i) {
-      auto s = loop.snapshot();
-      if (s.command_reply.seq != before_seq) return std::string(s.command_reply.text);
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return std::string("no answer from the control loop within 2 s (is an estimate arriving?)");
+  // Hands a request to the loop and waits for its typed result (2 s: a cycle runs only when an
+  // estimate comes or the timer fires, and a loaded machine delays both).
+  auto run_command = [&](const CommandEvent& ev, CommandResult& res) -> std::string {
+    const uint32_t id = loop.push_command(ev);
+    if (id == 0) return "control loop busy, try again";
+    if (!loop.await_result(id, std::chrono::seconds(2), res))
+      return "no answer from the control loop within 2 s (is an estimate arriving?)";
+    return res.text.text[0] ? std::string(res.text.text) : std::string(command_code_name(res.code));
   };
 
   fm::ControlRequest r;
@@ -612,7 +610,9 @@ int run(int argc, char** argv) {
         j["dropped_outputs"] = loop.dropped_outputs();
         if (r.argument() == "reset") {
           ev.kind = CommandEvent::reset_stats;
-          j["reset"] = loop.push_command(ev);
+          CommandResult res;
+          (void)run_command(ev, res);
+          j["reset"] = res.ok;
         }
         reply(r, true, j.dump());
         break;
@@ -625,13 +625,9 @@ int run(int argc, char** argv) {
                   : r.kind() == fm::REQUEST_DISARM ? CommandEvent::disarm
                   : r.kind() == fm::REQUEST_FOLLOW ? CommandEvent::follow
                                                    : CommandEvent::land;
-        if (!loop.push_command(ev)) {
-          reply(r, false, "control loop busy, try again");
-          break;
-        }
-        const auto what = await_event(before.command_reply.seq);
-        const bool ok = what.rfind("refused") == std::string::npos && what.rfind("no answer", 0) != 0;
-        reply(r, ok, what);
+        CommandResult res;
+        const std::string what = run_command(ev, res);
+        reply(r, res.ok, what);
         break;
       }
       case fm::REQUEST_SETPOINT: {
@@ -651,7 +647,9 @@ int run(int argc, char** argv) {
         ev.kind = CommandEvent::setpoint;
         ev.position_m = p;
         ev.yaw_rad = r.yaw_rad();
-        reply(r, loop.push_command(ev), "setpoint accepted");
+        CommandResult res;
+        const std::string what = run_command(ev, res);
+        reply(r, res.ok, res.ok ? "setpoint accepted" : what);
         break;
       }
       case fm::REQUEST_MISSION: {
@@ -681,12 +679,9 @@ int run(int argc, char** argv) {
           ev.mission = &missions.back();
         }
         ev.kind = CommandEvent::start_mission;
-        if (!loop.push_command(ev)) {
-          reply(r, false, "control loop busy, try again");
-          break;
-        }
-        const auto what = await_event(before.command_reply.seq);
-        reply(r, what.find("started") != std::string::npos, what);
+        CommandResult res;
+        const std::string what = run_command(ev, res);
+        reply(r, res.ok, what);
         break;
       }
       case fm::REQUEST_SWAP: {

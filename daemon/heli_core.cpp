@@ -41,9 +41,13 @@ bool FlightCore::heli_command(const CommandEvent& ev, int64_t now_ns) {
   switch (ev.kind) {
     case CommandEvent::arm:
     case CommandEvent::start_mission:
-      if (arming_refused(now_ns)) return true;
+      if (arming_refused(now_ns)) {
+        refuse();
+        return true;
+      }
       if (ev.kind == CommandEvent::start_mission && !ev.attitude_steps) {
         event("mission refused: a 2-DOF helicopter flies a pitch/yaw step file (kind attitude_steps)");
+        refuse();
         return true;
       }
       if (mode_ == Mode::disarmed) {
@@ -59,14 +63,19 @@ bool FlightCore::heli_command(const CommandEvent& ev, int64_t now_ns) {
           ++counters_.plugin_crashes;
           event("arming refused: the controller crashed in reset() (%s); restart flightd",
                 PluginGuard::cause_name(PluginGuard::last_cause()));
+          refuse(CommandCode::crashed);
           return true;
         }
         mode_ = Mode::armed_idle;
         event("armed (2-DOF helicopter: holding pitch 0, yaw %.3f rad)", hold_yaw_);
       } else if (ev.kind == CommandEvent::arm) {
         event("already armed (%s)", mode_name(mode_));
+        result_.code = CommandCode::already;
       }
-      if (ev.kind == CommandEvent::start_mission && !is_failsafe(mode_)) {
+      if (ev.kind == CommandEvent::start_mission && is_failsafe(mode_)) {
+        event("step file refused: vehicle is %s", mode_name(mode_));
+        refuse();
+      } else if (ev.kind == CommandEvent::start_mission) {
         steps_ = ev.attitude_steps;
         mission_start_ns_ = now_ns;
         last_phase_ = -1;
@@ -76,12 +85,18 @@ bool FlightCore::heli_command(const CommandEvent& ev, int64_t now_ns) {
       return true;
     case CommandEvent::setpoint:
       event("setpoint refused: a 2-DOF helicopter takes pitch/yaw references (a step file), not positions");
+      refuse();
       return true;
     case CommandEvent::follow:
       event("follow refused: a 2-DOF helicopter does not follow position references");
+      refuse();
       return true;
     case CommandEvent::land:
-      if (mode_ == Mode::disarmed || is_failsafe(mode_)) return true;
+      if (mode_ == Mode::disarmed || is_failsafe(mode_)) {
+        event("stop refused: vehicle is %s", mode_name(mode_));
+        refuse();
+        return true;
+      }
       heli_ramp_down(now_ns, Mode::failsafe_land, "stop requested");
       return true;
     case CommandEvent::disarm:

@@ -221,6 +221,50 @@ TEST_F(FlightCoreFaults, ArmingWithoutAControllerIsRefused) {
   EXPECT_TRUE(contains(core_->last_event().text, "refused"));
 }
 
+// Every request gets a typed result with its id: what the requester replies is decided by the
+// code, never by reading the event text.
+TEST_F(FlightCoreFaults, EveryRequestGetsATypedResultWithItsId) {
+  using flight::daemon::CommandCode;
+  auto apply = [&](CommandEvent ev, uint32_t id) {
+    ev.id = id;
+    core_->apply(ev, t_);
+    EXPECT_EQ(core_->last_result().id, id);
+    return core_->last_result();
+  };
+  CommandEvent land;
+  land.kind = CommandEvent::land;
+  CommandEvent disarm;
+  disarm.kind = CommandEvent::disarm;
+  auto r = apply(arm_event(), 1);  // no estimate yet
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.code, CommandCode::refused);
+  EXPECT_TRUE(contains(r.text.text, "arming refused: no valid estimate"));
+  r = apply(land, 2);  // a silent no-op before: the requester waited 2 s for an answer
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.text.text, "land refused: vehicle is disarmed"));
+  r = apply(setpoint_event(1.0), 3);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.text.text, "setpoint refused: vehicle is disarmed"));
+  r = apply(disarm, 4);
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.code, CommandCode::already);
+  step_still(0.0);
+  r = apply(arm_event(), 5);
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.code, CommandCode::done);
+  EXPECT_STREQ(r.text.text, "armed");
+  r = apply(arm_event(), 6);
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.code, CommandCode::already);
+  r = apply(setpoint_event(1.0), 7);  // taken without an event
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.code, CommandCode::done);
+  EXPECT_STREQ(r.text.text, "");
+  r = apply(land, 8);
+  EXPECT_TRUE(r.ok);
+  EXPECT_STREQ(r.text.text, "landing");
+}
+
 // (b) Estimates stop while hovering: failsafe after the timeout, a level below-hover descent,
 // then the motors stop after descent_s.
 TEST_F(FlightCoreFaults, EstimatesStopWhileHoveringFailsafeThenDisarm) {

@@ -202,12 +202,12 @@ TEST_F(HeliCore, RefusesPositionSetpointsAndFollow) {
   sp.kind = CommandEvent::setpoint;
   sp.position_m = {0, 0, 1};
   core_->apply(sp, t_);
-  EXPECT_TRUE(contains(core_->command_reply().text, "setpoint refused"));
+  EXPECT_TRUE(contains(core_->last_result().text.text, "setpoint refused"));
   EXPECT_EQ(core_->mode(), Mode::armed_idle);
   CommandEvent f;
   f.kind = CommandEvent::follow;
   core_->apply(f, t_);
-  EXPECT_TRUE(contains(core_->command_reply().text, "follow refused"));
+  EXPECT_TRUE(contains(core_->last_result().text.text, "follow refused"));
 }
 
 TEST_F(HeliCore, StepFileReferencesReachThePluginAsPitchAndYaw) {

@@ -287,7 +287,7 @@ TEST(SafetyEnvelope, AControllerThatCrashesOrExitsInFlightIsLandedByTheFallback)
     arm.kind = fd::CommandEvent::arm;
     flight.core().apply(arm, static_cast<int64_t>(flight.now_s() * 1e9));
     EXPECT_FALSE(flight.core().armed());
-    EXPECT_TRUE(contains(flight.core().command_reply().text, "crashed"));
+    EXPECT_TRUE(contains(flight.core().last_result().text.text, "crashed"));
     // Not unloaded: a library that crashed is not called again, not even to destroy it.
     (void)p.release();
   }
@@ -436,9 +436,9 @@ TEST(SafetyEnvelope, MissionsAndSetpointsOutsideTheFenceAreRefused) {
   ASSERT_NO_FATAL_FAILURE(flight.start(p.get(), 0, 0, 1));
   (void)flight.fly(3.0);
   flight.setpoint(10, 0, 1);
-  EXPECT_TRUE(contains(flight.core().command_reply().text, "setpoint refused: outside the geofence"));
+  EXPECT_TRUE(contains(flight.core().last_result().text.text, "setpoint refused: outside the geofence"));
   flight.setpoint(0, 0, 4);
-  EXPECT_TRUE(contains(flight.core().command_reply().text, "altitude"));
+  EXPECT_TRUE(contains(flight.core().last_result().text.text, "altitude"));
 
   flight::mission::Mission far, high, circle;
   ASSERT_EQ(flight::mission::Mission::parse(
@@ -462,7 +462,7 @@ TEST(SafetyEnvelope, MissionsAndSetpointsOutsideTheFenceAreRefused) {
     start.kind = fd::CommandEvent::start_mission;
     start.mission = m;
     flight.core().apply(start, static_cast<int64_t>(flight.now_s() * 1e9));
-    EXPECT_TRUE(contains(flight.core().command_reply().text, "mission refused: it leaves the geofence")) << m->name();
+    EXPECT_TRUE(contains(flight.core().last_result().text.text, "mission refused: it leaves the geofence")) << m->name();
     EXPECT_EQ(flight.core().mode(), fd::Mode::position);
   }
 }
