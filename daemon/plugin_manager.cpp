@@ -16,14 +16,16 @@ namespace flight::daemon {
 namespace {
 constexpr size_t kRecentSamples = 300;
 
-nlohmann::json report_json(const SwapReport& r) {
-  std::string result = swap_result_name(r.result);
-  if (r.result != SwapResult::switched || r.reason[0]) result += std::string(": ") + r.reason;
+nlohmann::json record_json(const SwapRecord& rec) {
+  if (!rec.reached_loop)
+    return {{"to", rec.requested}, {"result", "refused: " + rec.refusal}, {"output_step", 0.0}, {"deviation_m", 0.0},
+            {"missed_cycles", 0}};
+  const SwapReport& r = rec.report;
   return {{"id", r.id},
           {"final", r.final},
           {"from", r.from},
           {"to", r.to},
-          {"result", result},
+          {"result", swap_result_text(r)},
           {"output_step", r.output_step},
           {"deviation_m", r.deviation_m},
           {"missed_cycles", r.missed_cycles},
@@ -31,6 +33,12 @@ nlohmann::json report_json(const SwapReport& r) {
           {"switch_time_s", static_cast<double>(r.switch_ns) * 1e-9}};
 }
 }  // namespace
+
+std::string swap_result_text(const SwapReport& r) {
+  std::string result = swap_result_name(r.result);
+  if (r.result != SwapResult::switched || r.reason[0]) result += std::string(": ") + r.reason;
+  return result;
+}
 
 PluginManager::PluginManager(const ManagerConfig& cfg, const model::VehicleModel& vehicle, ControlLoop& loop)
     : cfg_(cfg), vehicle_(vehicle), loop_(loop) {}
@@ -109,8 +117,7 @@ SwapOutcome PluginManager::do_swap(const Job& job) {
     o.message = "refused: " + why;
     spdlog::warn("swap to '{}' {}", job.plugin, o.message);
     std::lock_guard<std::mutex> l(m_);
-    history_.push_back({{"to", job.plugin}, {"result", o.message}, {"output_step", 0.0}, {"deviation_m", 0.0},
-                        {"missed_cycles", 0}});
+    history_.push_back({false, job.plugin, why, {}});
     return o;
   }
   // One swap at a time: the previous one's window must have closed (it may still roll back).
@@ -120,7 +127,7 @@ SwapOutcome PluginManager::do_swap(const Job& job) {
     bool open = false;
     {
       std::lock_guard<std::mutex> l(m_);
-      for (const auto& h : history_) open = open || (h.contains("final") && !h["final"].get<bool>());
+      for (const auto& h : history_) open = open || (h.reached_loop && !h.report.final);
     }
     if (!open) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -145,10 +152,11 @@ SwapOutcome PluginManager::do_swap(const Job& job) {
     drain_loop();
     {
       std::lock_guard<std::mutex> l(m_);
-      for (const auto& entry : history_) {
-        if (entry.contains("id") && entry["id"].get<uint32_t>() == id) {
-          o.ok = entry["result"].get<std::string>().rfind("switched", 0) == 0;
-          o.message = entry["result"].get<std::string>();
+      for (const auto& h : history_) {
+        if (h.reached_loop && h.report.id == id) {
+          o.ok = h.report.result == SwapResult::switched;
+          o.message = swap_result_text(h.report);
+          o.report = h.report;
           return o;
         }
       }
@@ -169,20 +177,20 @@ void PluginManager::drain_loop() {
     if (recent_.size() > kRecentSamples) recent_.pop_front();
   }
   while (loop_.pop_swap_report(r)) {
-    auto j = report_json(r);
+    const SwapRecord rec{true, r.to, {}, r};
     if (r.result == SwapResult::switched && !r.final) {
       spdlog::info("swap {}: switched from {} to {}", r.id, r.from, r.to);
       // The first report of a switch is what a caller waits for; the final one replaces it.
-      history_.push_back(j);
+      history_.push_back(rec);
       continue;
     }
     bool replaced = false;
     for (auto& h : history_)
-      if (h.contains("id") && h["id"].get<uint32_t>() == r.id) {
-        h = j;
+      if (h.reached_loop && h.report.id == r.id) {
+        h = rec;
         replaced = true;
       }
-    if (!replaced) history_.push_back(j);
+    if (!replaced) history_.push_back(rec);
     if (r.result == SwapResult::switched)
       spdlog::info("swap {}: {} -> {} settled: output step {:.4f} of hover thrust, deviation {:.4f} m, {} missed cycles",
                    r.id, r.from, r.to, r.output_step, r.deviation_m, r.missed_cycles);
@@ -260,7 +268,9 @@ nlohmann::json PluginManager::plugins_json() {
       std::string role = raw == s.active ? "active" : raw == s.previous ? "warm" : raw == s.candidate ? "shadow" : "prepared";
       loaded.push_back({{"name", p->name()}, {"version", p->entry().version}, {"path", p->path()}, {"role", role}});
     }
-    j["swaps"] = history_;
+    nlohmann::json swaps = nlohmann::json::array();
+    for (const auto& h : history_) swaps.push_back(record_json(h));
+    j["swaps"] = swaps;
   }
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(cfg_.plugin_dir, ec))

@@ -40,6 +40,18 @@ struct SwapOutcome {
   SwapReport report;
 };
 
+// One swap as the manager keeps it: refused before it reached the loop (file checks, vetting,
+// loading), or the loop's newest report on it (switched, then settled, rolled back or refused).
+// JSON only at the edge (plugins_json).
+struct SwapRecord {
+  bool reached_loop = false;
+  std::string requested;  // the name or path asked for
+  std::string refusal;    // !reached_loop: why
+  SwapReport report;      // reached_loop: the newest report
+};
+// "switched", or "refused: why", "rolled_back: why".
+std::string swap_result_text(const SwapReport& r);
+
 class PluginManager {
  public:
   using Done = std::function<void(const SwapOutcome&)>;
@@ -85,8 +97,7 @@ class PluginManager {
   bool stop_ = false;
   std::map<const LoadedPlugin*, std::unique_ptr<LoadedPlugin>> owned_;
   std::deque<VetSample> recent_;  // the newest few hundred cycles, for vetting
-  std::map<uint32_t, SwapReport> final_reports_;
-  std::vector<nlohmann::json> history_;
+  std::vector<SwapRecord> history_;
   uint32_t next_id_ = 1;
   std::thread thread_;
 };
