@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # False discoveries on the nominal plant: flies the nominal quadrotor through the whole stack on
-# the fit missions (with and without yaw steps), in lockstep and in real time, records each
+# five families of manoeuvre (steps and a square, yaw steps, circles, climbs and descents, fast
+# dashes; tests/modelfit/fit_*mission.yaml), in turn, in lockstep and in real time, records each
 # flight, and diagnoses it against its own model file from the estimate and the IMU (flight-fit's
 # default) and from the simulator's truth (--truth). Nothing is missing from the model, so every
 # named effect is a false discovery. Prints one row per flight and a closing count.
@@ -18,7 +19,7 @@ fly() {
               --run-dir "$dir/run" --json "$dir/summary.json")
   [ "$mode" = lockstep ] && args+=(--lockstep)
   if ! "$build/bin/flight-sitl" "${args[@]}" > "$dir/sitl.txt" 2>&1; then
-    printf '%-14s %-9s %-8s flight failed: %s\n' "$tag" "$mode" "$mission" "$(grep -m1 'result:' "$dir/sitl.txt" || true)"
+    printf '%-14s %-9s %-8s flight failed: %s\n' "$tag" "$mode" "${mission#fit_}" "$(grep -m1 'result:' "$dir/sitl.txt" || true)"
     return
   fi
   "$build/bin/flight-fit" "$dir/flight.mcap" --model "$model" --json "$dir/estimate.json" > "$dir/estimate.txt" 2>&1 || true
@@ -32,16 +33,15 @@ def named(f):
     except Exception:
         return "no verdict"
     return " ".join(e["name"] for e in j["effects"]) or "-"
-print(f"{tag:<14} {mode:<9} {('yaw' if 'yaw' in mission else 'plain'):<8} {named('estimate.json'):<40} {named('truth.json'):<40}")
+print(f"{tag:<14} {mode:<9} {(mission.replace('fit_', '').replace('_mission', '') if mission != 'fit_mission' else 'steps'):<8} {named('estimate.json'):<40} {named('truth.json'):<40}")
 PY
 }
+families=(fit_mission fit_yaw_mission fit_circle_mission fit_vertical_mission fit_dash_mission)
 for i in $(seq 1 "$lockstep"); do
-  mission=fit_mission; [ $((i % 2)) -eq 0 ] && mission=fit_yaw_mission
-  fly "lockstep$i" lockstep "$mission" "$((200 + i))"
+  fly "lockstep$i" lockstep "${families[$(( (i - 1) % 5 ))]}" "$((200 + i))"
 done
 for i in $(seq 1 "$realtime"); do
-  mission=fit_mission; [ $((i % 2)) -eq 0 ] && mission=fit_yaw_mission
-  fly "realtime$i" realtime "$mission" "$((300 + i))"
+  fly "realtime$i" realtime "${families[$(( (i - 1) % 5 ))]}" "$((300 + i))"
 done
 python3 - "$out" << 'PY'
 import json, sys, os, glob
