@@ -33,3 +33,8 @@ flight_add_test(mission_test LABEL unit
 flight_add_test(heli2dof_closed_loop_test LABEL unit
   SOURCES heli2dof_closed_loop_test.cpp
   LIBS flight::control flight::model flight::mission)
+
+# The lock-free handoffs under ThreadSanitizer, built apart from the rest (tsan_lockfree.sh).
+add_test(NAME tsan_lockfree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tsan_lockfree.sh ${CMAKE_CXX_COMPILER}
+  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tsan)
+set_tests_properties(tsan_lockfree PROPERTIES LABELS unit TIMEOUT 300)
