@@ -1,5 +1,5 @@
 # The daemon's logic as a library, so that tests can drive one cycle without threads or DDS.
-add_library(flight_daemon_core STATIC config.cpp resume_state.cpp loop_trigger.cpp plugin_loader.cpp controller_switch.cpp plugin_vetting.cpp plugin_manager.cpp flight_core.cpp safety_envelope.cpp fallback_controller.cpp plugin_guard.cpp heli_core.cpp control_loop.cpp status_json.cpp)
+add_library(flight_daemon_core STATIC config.cpp resume_state.cpp loop_trigger.cpp plugin_loader.cpp controller_switch.cpp plugin_vetting.cpp plugin_manager.cpp flight_core.cpp safety_envelope.cpp fallback_controller.cpp plugin_guard.cpp heli_core.cpp control_loop.cpp status_json.cpp request_server.cpp)
 target_include_directories(flight_daemon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flight_daemon_core
   PUBLIC flight::model flight::mission flight::rt flight::plugin_api flight::idl nlohmann_json::nlohmann_json

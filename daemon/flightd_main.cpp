@@ -39,6 +39,7 @@
 #include "plugin_guard.hpp"
 #include "plugin_loader.hpp"
 #include "plugin_manager.hpp"
+#include "request_server.hpp"
 #include "resume_state.hpp"
 #include "service_notify.hpp"
 #include "status_json.hpp"
@@ -428,8 +429,6 @@ int run(int argc, char** argv) {
     mc.policy.max_voltage_v = vehicle.heli.voltage_max_v;
   }
   manager = std::make_unique<PluginManager>(mc, vehicle, loop);
-  std::deque<flight::mission::Mission> missions;  // kept alive for the loop: it holds raw pointers
-  std::deque<flight::mission::AttitudeSteps> step_files;  // likewise, for a helicopter
 
   auto estimate_reader = participant->reader<fm::StateEstimate, fm::StateEstimatePubSubType>(
       topic::state_estimate, resuming && stream == QosKind::lockstep ? QosKind::lockstep_join : stream,
@@ -545,15 +544,8 @@ int run(int argc, char** argv) {
     rep.message(msg);
     reply_writer->write(rep);
   };
-  // Hands a request to the loop and waits for its typed result (2 s: a cycle runs only when an
-  // estimate comes or the timer fires, and a loaded machine delays both).
-  auto run_command = [&](const CommandEvent& ev, CommandResult& res) -> std::string {
-    const uint32_t id = loop.push_command(ev);
-    if (id == 0) return "control loop busy, try again";
-    if (!loop.await_result(id, std::chrono::seconds(2), res))
-      return "no answer from the control loop within 2 s (is an estimate arriving?)";
-    return res.text.text[0] ? std::string(res.text.text) : std::string(command_code_name(res.code));
-  };
+  RequestServer requests_server(loop, *manager, cfg, heli, reply,
+                                [&](const LoopSnapshot& s) { return status_to_json(make_status(s)); });
 
   fm::ControlRequest r;
   // Lockstep: a loop that has not stepped once after 5 s says whether anyone writes estimates,
@@ -588,117 +580,7 @@ int run(int argc, char** argv) {
                    estimate_reader->matched(), cmd_writer->matched());
     }
     if (!requests.pop(r, std::chrono::milliseconds(100))) continue;
-    const auto before = loop.snapshot();
-    CommandEvent ev;
-    switch (r.kind()) {
-      case fm::REQUEST_STATUS: {
-        auto j = status_to_json(make_status(before));
-        j["rt"] = loop.rt_message();
-        j["dropped_outputs"] = loop.dropped_outputs();
-        reply(r, true, j.dump());
-        break;
-      }
-      case fm::REQUEST_STATS: {
-        // Full histograms for `flightctl stats --hist`; "reset" starts a new measuring window.
-        nlohmann::json j = status_to_json(make_status(before));
-        j["histograms"] = {{"wake_latency", histogram_to_json(before.wake_latency)},
-                           {"cycle_time", histogram_to_json(before.cycle_time)},
-                           {"input_age", histogram_to_json(before.input_age)},
-                           {"sensor_to_actuator", histogram_to_json(before.sensor_to_actuator)},
-                           {"mocap_transport", histogram_to_json(before.mocap_transport)}};
-        j["rt"] = loop.rt_message();
-        j["dropped_outputs"] = loop.dropped_outputs();
-        if (r.argument() == "reset") {
-          ev.kind = CommandEvent::reset_stats;
-          CommandResult res;
-          (void)run_command(ev, res);
-          j["reset"] = res.ok;
-        }
-        reply(r, true, j.dump());
-        break;
-      }
-      case fm::REQUEST_ARM:
-      case fm::REQUEST_DISARM:
-      case fm::REQUEST_LAND:
-      case fm::REQUEST_FOLLOW: {
-        ev.kind = r.kind() == fm::REQUEST_ARM      ? CommandEvent::arm
-                  : r.kind() == fm::REQUEST_DISARM ? CommandEvent::disarm
-                  : r.kind() == fm::REQUEST_FOLLOW ? CommandEvent::follow
-                                                   : CommandEvent::land;
-        CommandResult res;
-        const std::string what = run_command(ev, res);
-        reply(r, res.ok, what);
-        break;
-      }
-      case fm::REQUEST_SETPOINT: {
-        if (heli) {
-          reply(r, false, "setpoint refused: a 2-DOF helicopter takes pitch/yaw references (a step file), not positions");
-          break;
-        }
-        const std::array<double, 3> p{r.position_m()[0], r.position_m()[1], r.position_m()[2]};
-        if (auto why = check_setpoint(p, r.yaw_rad()); !why.empty()) {
-          reply(r, false, why);
-          break;
-        }
-        if (before.mode == Mode::disarmed || is_failsafe(before.mode)) {
-          reply(r, false, std::string("setpoint refused: vehicle is ") + mode_name(before.mode));
-          break;
-        }
-        ev.kind = CommandEvent::setpoint;
-        ev.position_m = p;
-        ev.yaw_rad = r.yaw_rad();
-        CommandResult res;
-        const std::string what = run_command(ev, res);
-        reply(r, res.ok, res.ok ? "setpoint accepted" : what);
-        break;
-      }
-      case fm::REQUEST_MISSION: {
-        if (heli) {
-          flight::mission::AttitudeSteps st;
-          if (auto e = flight::mission::AttitudeSteps::load(r.argument(), st); !e.empty()) {
-            reply(r, false, "mission refused (a heli2dof vehicle flies a pitch/yaw step file): " + e);
-            break;
-          }
-          step_files.push_back(std::move(st));
-          ev.attitude_steps = &step_files.back();
-        } else {
-          flight::mission::Mission m;
-          if (auto e = flight::mission::Mission::load(r.argument(), m); !e.empty()) {
-            reply(r, false, "mission refused: " + e);
-            break;
-          }
-          if (auto e = mission_points_outside_fence(m, cfg.envelope); !e.empty()) {
-            reply(r, false, "mission refused: " + e);
-            break;
-          }
-          if (auto e = manager->prepare_mission(m); !e.empty()) {
-            reply(r, false, "mission refused: " + e);
-            break;
-          }
-          missions.push_back(std::move(m));
-          ev.mission = &missions.back();
-        }
-        ev.kind = CommandEvent::start_mission;
-        CommandResult res;
-        const std::string what = run_command(ev, res);
-        reply(r, res.ok, what);
-        break;
-      }
-      case fm::REQUEST_SWAP: {
-        const std::string arg = r.argument();
-        const auto nl = arg.find('\n');
-        const std::string name = arg.substr(0, nl);
-        const std::string params = nl == std::string::npos ? std::string() : arg.substr(nl + 1);
-        if (name.empty()) {
-          reply(r, false, "swap refused: no plugin named");
-          break;
-        }
-        spdlog::info("swap to '{}' requested", name);
-        manager->request_swap(name, params, [&reply, r](const SwapOutcome& o) { reply(r, o.ok, o.message); });
-        break;
-      }
-      case fm::REQUEST_PLUGINS: reply(r, true, manager->plugins_json().dump()); break;
-    }
+    requests_server.serve(r);
   }
   spdlog::info("stopping");
   notifier.stopping("stopping");
