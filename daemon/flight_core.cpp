@@ -242,6 +242,19 @@ void FlightCore::enter_fallback(int64_t now_ns, const char* why) {
   event("fallback: %s; holding at %.1f %.1f %.1f, then landing", why, hold_[0], hold_[1], hold_[2]);
 }
 
+void FlightCore::start_flight(const std::array<double, 3>& origin_m) {
+  origin_ = origin_m;
+  hold_ = origin_;
+  hold_yaw_ = 0.0;
+  mission_complete_ = false;
+  landing_ = false;
+  touchdown_since_ns_ = -1;
+  consecutive_plugin_errors_ = 0;
+  unreachable_cycles_ = 0;
+  spread_since_ns_ = -1;
+  slow_steps_ = 0;
+}
+
 void FlightCore::resume(int64_t now_ns) {
   resume_pending_ = false;
   autostart_ = nullptr;
@@ -252,14 +265,7 @@ void FlightCore::resume(int64_t now_ns) {
     return;
   }
   // The same fresh start as an arming, without the plugins' reset(): none of them flies now.
-  origin_ = resume_origin_;
-  mission_complete_ = false;
-  landing_ = false;
-  touchdown_since_ns_ = -1;
-  consecutive_plugin_errors_ = 0;
-  unreachable_cycles_ = 0;
-  spread_since_ns_ = -1;
-  slow_steps_ = 0;
+  start_flight(resume_origin_);
   mode_ = Mode::position;  // enter_fallback takes over from a flying mode only
   event("resume: the vehicle is in the air, %.2f m above the previous arming point at %.2f m/s", height, vz);
   enter_fallback(now_ns, "resumed after a restart in flight");
@@ -423,16 +429,7 @@ void FlightCore::apply_command(const CommandEvent& ev, int64_t now_ns) {
         return;
       }
       if (mode_ == Mode::disarmed) {
-        origin_ = est_.position_m;
-        hold_ = origin_;
-        hold_yaw_ = 0.0;
-        mission_complete_ = false;
-        landing_ = false;
-        touchdown_since_ns_ = -1;
-        consecutive_plugin_errors_ = 0;
-        unreachable_cycles_ = 0;
-        spread_since_ns_ = -1;
-        slow_steps_ = 0;
+        start_flight(est_.position_m);
         // A swap made on the ground flies its shadow run on the controller before it: both fresh.
         const bool ok = PluginGuard::run([&] {
           if (const LoadedPlugin* p = switch_.active()) p->entry().reset(p->instance());

@@ -213,6 +213,8 @@ class FlightCore {
   [[nodiscard]] double clamped_dt(int64_t now_ns, int64_t last_ns) const;
   // The fallback controller takes over from the plugin; why is the event text.
   void enter_fallback(int64_t now_ns, const char* why);
+  // A flight's state from nothing, with this ground reference (arming, or a resume).
+  void start_flight(const std::array<double, 3>& origin_m);
   // set_resume()'s decision, at the first cycle with a valid estimate.
   void resume(int64_t now_ns);
   // Envelope and watchdog on this cycle's estimate and timing: true when the fallback took over.
