@@ -42,6 +42,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <fcntl.h>
 #include <sys/file.h>
@@ -471,6 +472,9 @@ int main(int argc, char** argv) {
   bool crashed = false;
   fm::ControllerStatus status;
   bool have_status = false;
+  // --restart-flightd: flightds that ended; a late status of theirs must not be taken for the
+  // new one's.
+  std::set<uint64_t> ended_flightds;
   std::vector<fm::ControllerStatus> swap_reports;  // one status per settled swap (refused, rolled back, switched)
   uint64_t last_swap_seq = 0;
   int64_t first_truth_wall = 0, last_truth_wall = 0;
@@ -530,6 +534,7 @@ int main(int argc, char** argv) {
         ns0, topic::controller_status, QosKind::command,
         [&](const fm::ControllerStatus& s) {
           std::lock_guard<std::mutex> l(m);
+          if (ended_flightds.count(s.instance_id())) return;
           status = s;
           have_status = true;
           if (s.swap_seq() > last_swap_seq) {
@@ -874,6 +879,7 @@ int main(int argc, char** argv) {
           std::lock_guard<std::mutex> l(m);
           r.exit_stamp_ns = truth.empty() ? 0 : truth.back().stamp_ns;
           r.z_m = truth.empty() ? 0.0 : truth.back().p[2];
+          if (have_status) ended_flightds.insert(status.instance_id());
           have_status = false;
           was_armed = false;  // the new flightd starts disarmed; its resume arms it again
         }
@@ -966,6 +972,10 @@ int main(int argc, char** argv) {
         break;
       }
       if (have_status && status.armed()) was_armed = true;
+      // A restarted flightd that resumed in the fallback and is disarmed again has landed: its
+      // first status can come after that (the restart's discovery under load), so its armed
+      // moment may never be seen.
+      if (!restarts.empty() && have_status && !status.armed() && status.fallbacks() > 0) was_armed = true;
       // In a formation the master may land and disarm, its mission complete, before a follower
       // has; that is waited out, not a failure.
       if (have_status && was_armed && !status.armed() && !status.mission_complete()) {

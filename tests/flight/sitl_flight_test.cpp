@@ -260,6 +260,9 @@ TEST(LockstepFlightFaults, AFlightdThatEndsInFlightIsRestartedAndTheNewOneLandsT
   EXPECT_TRUE(landed) << r.output;
   EXPECT_LT(r.summary["final_position_m"][2].get<double>(), 0.1) << "landed";
   EXPECT_NE(r.summary["failure"].get<std::string>().find("resumed after a restart in flight"), std::string::npos) << r.output;
+  // Ended by the landing, not by the wall clock: flight-sitl may first hear the new flightd once
+  // it has landed (seen in a full run, where the flight then ran on for 300 s).
+  EXPECT_EQ(r.summary["failure"].get<std::string>().find("wall-clock timeout"), std::string::npos) << r.output;
 }
 
 // Two launchers started at the same instant on one domain the caller chose: one flies, the other
