@@ -63,6 +63,14 @@ void read(const YAML::Node& parent, const char* key, const std::string& where, T
   }
 }
 
+// A path when present, relative to the config file's directory (resolve).
+void read_path(const YAML::Node& parent, const char* key, const std::string& where, const std::filesystem::path& base,
+               std::string& out) {
+  if (!parent[key]) return;
+  read(parent, key, where, out);
+  out = resolve(out, base);
+}
+
 // Refuses keys a section does not know: a typo must not silently fly the default.
 void known_keys(const YAML::Node& section, const std::string& where, const std::set<std::string>& keys) {
   if (!section.IsMap()) throw KeyError{where.substr(0, where.size() - 1) + " must be a mapping"};
@@ -127,10 +135,7 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
   try {
     known_keys(root, "", {"vehicle_model", "loop_rate_hz", "time_mode", "trigger", "rt", "plugin", "mission", "failsafe",
                           "status_rate_hz", "dds", "swap", "ground", "envelope", "watchdog", "resume"});
-    if (root["vehicle_model"]) {
-      read(root, "vehicle_model", "", c.vehicle_model);
-      c.vehicle_model = resolve(c.vehicle_model, base);
-    }
+    read_path(root, "vehicle_model", "", base, c.vehicle_model);
     read(root, "loop_rate_hz", "", c.loop_rate_hz);
     read(root, "status_rate_hz", "", c.status_rate_hz);
     if (root["time_mode"]) {
@@ -155,14 +160,8 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
     if (const auto p = root["plugin"]) {
       known_keys(p, "plugin.", {"name", "path", "dir", "require_root_owned", "params"});
       read(p, "name", "plugin.", c.plugin);
-      if (p["path"]) {
-        read(p, "path", "plugin.", c.plugin);
-        c.plugin = resolve(c.plugin, base);
-      }
-      if (p["dir"]) {
-        read(p, "dir", "plugin.", c.plugin_dir);
-        c.plugin_dir = resolve(c.plugin_dir, base);
-      }
+      read_path(p, "path", "plugin.", base, c.plugin);
+      read_path(p, "dir", "plugin.", base, c.plugin_dir);
       read(p, "require_root_owned", "plugin.", c.require_root_owned_plugins);
       if (p["params"]) {
         YAML::Emitter e;
@@ -172,10 +171,7 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
     }
     if (const auto m = root["mission"]) {
       known_keys(m, "mission.", {"file", "autostart"});
-      if (m["file"]) {
-        read(m, "file", "mission.", c.mission);
-        c.mission = resolve(c.mission, base);
-      }
+      read_path(m, "file", "mission.", base, c.mission);
       read(m, "autostart", "mission.", c.autostart);
     }
     if (const auto f = root["failsafe"]) {
@@ -222,10 +218,7 @@ std::string load_config(const std::string& path, DaemonConfig& out) {
     }
     if (const auto r = root["resume"]) {
       known_keys(r, "resume.", {"state_file", "max_age_s"});
-      if (r["state_file"]) {
-        read(r, "state_file", "resume.", c.resume_file);
-        c.resume_file = resolve(c.resume_file, base);
-      }
+      read_path(r, "state_file", "resume.", base, c.resume_file);
       read(r, "max_age_s", "resume.", c.resume_max_age_s);
     }
   } catch (const KeyError& e) {
